@@ -1,0 +1,11 @@
+# The one binary, build/bin/flapkit: main.cc plus one file per subcommand.
+file(GLOB FLAPKIT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.cc)
+list(FILTER FLAPKIT_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
+add_library(flapkit_app STATIC ${FLAPKIT_APP_SOURCES})
+target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flapkit_app PUBLIC sysid CLI11::CLI11 PRIVATE flapkit_warnings)
+if(TARGET afc)
+  target_link_libraries(flapkit_app PUBLIC afc)
+endif()
+add_executable(flapkit flapkit/main.cc)
+target_link_libraries(flapkit PRIVATE flapkit_app flapkit_warnings)

@@ -1,0 +1,2 @@
+#include "flapkit/app.h"
+int flapkit::Main(int, char**) { return 0; }

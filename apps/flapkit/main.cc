@@ -1,0 +1,3 @@
+#include "flapkit/app.h"
+
+int main(int argc, char** argv) { return flapkit::Main(argc, argv); }

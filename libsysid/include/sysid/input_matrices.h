@@ -1,0 +1,65 @@
+// Least-squares estimation of B and D for fixed A and C (an output-error fit that is linear in
+// the unknowns), and pole stabilisation by reflection.
+//
+// Model:   y(k) = C x(k) + D u(k) + e(k),  x(k+1) = A x(k) + B u(k),  x(0) = 0.
+// Given A and C, y is linear in (B, D): y(k) = phi(k) B + D u(k) with the row regressor
+//   phi(k) = sum_{m < k} u(m) C A^{k-1-m},  phi(k+1) = phi(k) A + u(k) C,  phi(0) = 0.
+// B and D minimise sum_{k >= K} e(k)^2, where the first K samples (the burn-in) only warm up the
+// regressors so that an unknown initial state has decayed (to 1e-6 of its size) before the fit
+// starts. This is the "B, D by least squares" step of subspace identification
+// ([VanOverschee1996], Section 4.3; [Verhaegen1994]) done in the time domain, which minimises the
+// simulation error rather than a one-step prediction error.
+#ifndef SYSID_INPUT_MATRICES_H_
+#define SYSID_INPUT_MATRICES_H_
+
+#include <Eigen/Dense>
+
+#include "sysid/state_space.h"
+
+namespace sysid {
+
+struct InputMatricesOptions {
+  /// Samples at the start that warm up the regressors without entering the fit. Negative: the
+  /// time for the slowest pole to decay to 1e-6 (ln(1e-6)/ln(max |pole|)), at most 5% of the
+  /// record.
+  long burn_in = -1;
+  /// Estimate D (otherwise D = 0, a strictly proper model).
+  bool estimate_d = true;
+  /// Rows of the regressor matrix formed at a time (memory: rows x (n + 1) doubles).
+  long chunk_rows = 4096;
+};
+
+struct InputMatricesResult {
+  Eigen::VectorXd B;
+  double D = 0.0;
+  long burn_in = 0;         ///< samples used as burn-in
+  long samples_used = 0;    ///< samples in the fit
+  double rms_residual = 0;  ///< RMS of y - y_model over the fitted samples
+  double condition = 0;     ///< condition number of the (scaled) normal equations
+};
+
+/// Estimates B and D. Throws std::invalid_argument on mismatched sizes, or when fewer than
+/// n + 2 samples remain after the burn-in.
+InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& C,
+                                          const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                                          const InputMatricesOptions& options = {});
+
+/// Result of StabilizeByReflection.
+struct StabilizeResult {
+  Eigen::MatrixXd A;        ///< quasi-triangular (real Schur form), eigenvalues reflected
+  Eigen::MatrixXd U;        ///< orthogonal transformation: A_new = U^T A_old U before reflecting
+  int reflected = 0;        ///< number of eigenvalues moved
+  double max_radius_before = 0;
+  double max_radius_after = 0;
+};
+
+/// Moves every eigenvalue with |p| >= max_radius inside the unit circle: p -> 1 / conj(p) (the
+/// reflection that keeps the magnitude response's shape: |e^{jw} - p| = |p| |e^{jw} - 1/conj(p)|),
+/// then, if still outside `max_radius`, radially to `max_radius`. Works on the real Schur form
+/// (orthogonal, so well conditioned): 1 x 1 blocks are inverted, 2 x 2 blocks (complex pairs)
+/// are scaled by 1/|p|^2. The caller re-fits B and D (C becomes C U).
+StabilizeResult StabilizeByReflection(const Eigen::MatrixXd& A, double max_radius);
+
+}  // namespace sysid
+
+#endif  // SYSID_INPUT_MATRICES_H_

@@ -1,0 +1,92 @@
+// Subspace identification of discrete-time SISO state-space models: N4SID, MOESP and CVA.
+//
+// Data u(k), y(k), k = 0..N-1. With horizon i (block rows of the past and of the future) the
+// block-Hankel matrices U_p, U_f, Y_p, Y_f have j = N - 2i + 1 columns and W_p = [U_p; Y_p].
+// The three methods differ only in the weights of the SVD of the oblique projection
+//   O_i = Y_f /_{U_f} W_p,     W_1 O_i W_2 = U S V^T,     Gamma_i = W_1^{-1} U_1 S_1^{1/2}
+// ([VanOverschee1996], Theorem 8 and Table 3.1 of Section 4.3; [Verhaegen1994] for MOESP):
+//   N4SID: W_1 = I, W_2 = I;
+//   MOESP: W_1 = I, W_2 = Pi_{U_f^perp};
+//   CVA:   W_1 = (Y_f Pi_{U_f^perp} Y_f^T / j)^{-1/2}, W_2 = Pi_{U_f^perp}.
+// Everything is computed from the Gram matrix of [U_f; W_p; Y_f], formed from sample cross-
+// products in O(N i) (internal/hankel_gram.h) instead of a QR factorisation of the 4i x j data
+// matrix, which would cost O(N i^2) time and O(N i) memory. The LQ factors the textbook
+// algorithms use are replaced by the equivalent conditional covariances (Schur complements) and
+// symmetric square roots, which also handle rank-deficient noise-free data.
+// A and C come from the shift invariance of the extended observability matrix Gamma_i; B and D
+// by least squares on the simulation error (input_matrices.h). By default the model is made
+// stable by reflecting poles on or outside the unit circle (StabilizeByReflection) followed by a
+// re-fit of B and D.
+#ifndef SYSID_SUBSPACE_H_
+#define SYSID_SUBSPACE_H_
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "sysid/state_space.h"
+
+namespace sysid {
+
+enum class SubspaceWeighting { kN4sid, kMoesp, kCva };
+
+/// "n4sid", "moesp", "cva".
+const char* ToString(SubspaceWeighting w);
+
+struct SubspaceOptions {
+  /// Model order n >= 1; 0 chooses the order at the largest gap of the singular values.
+  int order = 0;
+  /// Block rows i of past and future, > n. 0: the default max(n + 1, round(1.5 n), 10) (with
+  /// order 0: 20). A longer horizon averages more noise but costs O(i) more per sample.
+  int horizon = 0;
+  /// CVA by default: on the sample record it reaches the smallest worst-case frequency-response
+  /// error of the three at order 48 (docs/identification.md, bench/identify_bench.cc).
+  SubspaceWeighting weighting = SubspaceWeighting::kCva;
+  /// Remove the means of u and y before identifying (the model then describes deviations).
+  bool detrend = true;
+  /// Estimate D (otherwise D = 0).
+  bool estimate_d = true;
+  /// Make the model stable (see StabilizeByReflection); off keeps unstable poles.
+  bool stabilize = true;
+  /// Largest pole radius accepted as stable when stabilising.
+  double max_pole_radius = 1.0 - 1e-6;
+  /// Singular values below this fraction of the largest are treated as zero (noise-free data).
+  double rank_tolerance = 1e-11;
+
+  /// Empty when valid, else what is wrong.
+  std::string Validate() const;
+};
+
+enum class IdentifyStatus { kSuccess, kNumericalFailure };
+
+struct IdentifyResult {
+  IdentifyStatus status = IdentifyStatus::kSuccess;
+  std::string message;                ///< what failed, when status is not kSuccess
+  std::vector<std::string> warnings;  ///< e.g. the stabilisation that was applied
+  StateSpace model;
+  Eigen::VectorXd singular_values;    ///< of the weighted projection (i values)
+  int order = 0;
+  int horizon = 0;
+  long samples = 0;
+  bool stabilized = false;            ///< poles were reflected
+  int reflected_poles = 0;
+  double max_pole_radius_before = 0;  ///< of the raw estimate
+  double rms_residual = 0;            ///< simulation error on the identification data
+  double seconds = 0;                 ///< wall time of the identification itself
+};
+
+/// Default horizon for an order (see SubspaceOptions::horizon).
+int DefaultHorizon(int order);
+
+/// Order at the largest gap log(s_k / s_{k+1}), k = 1..max_order.
+int OrderFromLargestGap(const Eigen::VectorXd& singular_values, int max_order);
+
+/// Identifies a model from u, y sampled at fs. Throws std::invalid_argument for invalid options
+/// or data that cannot identify the requested model (too short, input not persistently
+/// exciting, non-finite samples); numerical failures are reported in the status.
+IdentifyResult IdentifySubspace(const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                                double sample_rate_hz, const SubspaceOptions& options);
+
+}  // namespace sysid
+
+#endif  // SYSID_SUBSPACE_H_

@@ -1,0 +1,24 @@
+// Gram matrices of block-Hankel data matrices, formed from sample cross-products in O(N x rows)
+// instead of from the (rows x N) Hankel matrices themselves.
+//
+// For signals x, y and a Hankel matrix with `rows` rows and `cols` columns,
+//   X(a, k) = x(a + k),  Y(b, k) = y(b + k),  0 <= k < cols,
+// the Gram matrix is G(a, b) = sum_k x(a + k) y(b + k). Only the first row and column are
+// formed by dot products; the rest follows from the exact recursion
+//   G(a + 1, b + 1) = G(a, b) - x(a) y(b) + x(a + cols) y(b + cols).
+#ifndef SYSID_INTERNAL_HANKEL_GRAM_H_
+#define SYSID_INTERNAL_HANKEL_GRAM_H_
+
+#include <Eigen/Dense>
+
+namespace sysid::internal {
+
+/// G(a, b) = sum_{k < cols} x(a + k) y(b + k) for 0 <= a, b < rows. Requires
+/// x.size(), y.size() >= rows - 1 + cols. When `symmetric` (x and y the same signal) only one
+/// triangle is computed and mirrored.
+Eigen::MatrixXd HankelGram(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int rows,
+                           Eigen::Index cols, bool symmetric = false);
+
+}  // namespace sysid::internal
+
+#endif  // SYSID_INTERNAL_HANKEL_GRAM_H_

@@ -1,0 +1,301 @@
+#include "sysid/subspace.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "internal/hankel_gram.h"
+#include "sysid/input_matrices.h"
+
+namespace sysid {
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// Minimum columns of the Hankel matrices per Gram row: j >= kColumnsPerRow * 4i, so that the
+// 4i x 4i Gram matrix is a well-averaged estimate and not merely full rank.
+constexpr Index kColumnsPerRow = 2;
+
+std::string Str(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+const char* ToString(SubspaceWeighting w) {
+  switch (w) {
+    case SubspaceWeighting::kN4sid:
+      return "n4sid";
+    case SubspaceWeighting::kMoesp:
+      return "moesp";
+    case SubspaceWeighting::kCva:
+      return "cva";
+  }
+  return "?";
+}
+
+std::string SubspaceOptions::Validate() const {
+  if (order < 0) return "order is " + std::to_string(order) + ", must be >= 1 (or 0 for auto)";
+  if (horizon < 0) return "horizon is " + std::to_string(horizon) + ", must be >= 2";
+  if (horizon > 0 && horizon < 2) return "horizon must be at least 2";
+  if (order > 0 && horizon > 0 && horizon <= order) {
+    return "horizon " + std::to_string(horizon) + " must exceed the order " +
+           std::to_string(order) + " (give --horizon " + std::to_string(order + 1) +
+           " or more)";
+  }
+  if (!(max_pole_radius > 0 && max_pole_radius <= 1)) return "max_pole_radius must be in (0, 1]";
+  if (!(rank_tolerance > 0 && rank_tolerance < 1)) return "rank_tolerance must be in (0, 1)";
+  return "";
+}
+
+int DefaultHorizon(int order) {
+  if (order <= 0) return 20;
+  return std::max({order + 1, static_cast<int>(std::lround(1.5 * order)), 10});
+}
+
+int OrderFromLargestGap(const VectorXd& s, int max_order) {
+  // Values below kZero * s_1 are rounding noise (noise-free data): the first of them ends the
+  // search, and the gap into it counts as infinite.
+  constexpr double kZero = 1e-11;
+  int best = 1;
+  double best_gap = -1;
+  const int last = std::min<int>(max_order, static_cast<int>(s.size()) - 1);
+  for (int k = 1; k <= last; ++k) {
+    if (!(s(k - 1) > kZero * s(0))) break;
+    const bool zero_next = !(s(k) > kZero * s(0));
+    const double gap = zero_next ? INFINITY : std::log(s(k - 1) / s(k));
+    if (gap > best_gap) {
+      best_gap = gap;
+      best = k;
+    }
+    if (zero_next) break;
+  }
+  return best;
+}
+
+IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
+                                const SubspaceOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("IdentifySubspace: " + err);
+  }
+  if (u_in.size() != y_in.size()) {
+    throw std::invalid_argument("IdentifySubspace: u has " + std::to_string(u_in.size()) +
+                                " samples and y " + std::to_string(y_in.size()));
+  }
+  if (!u_in.allFinite() || !y_in.allFinite()) {
+    throw std::invalid_argument("IdentifySubspace: u and y must be finite");
+  }
+  if (!(fs > 0) || !std::isfinite(fs)) {
+    throw std::invalid_argument("IdentifySubspace: sample rate must be positive");
+  }
+  const Index N = u_in.size();
+  const int i = options.horizon > 0 ? options.horizon : DefaultHorizon(options.order);
+  if (options.order > 0 && i <= options.order) {
+    throw std::invalid_argument("horizon " + std::to_string(i) + " must exceed the order " +
+                                std::to_string(options.order));
+  }
+  const Index needed = 2 * i - 1 + kColumnsPerRow * 4 * i;
+  if (N < needed) {
+    throw std::invalid_argument(
+        "the record has " + std::to_string(N) + " samples; order " +
+        std::to_string(options.order) + " with horizon " + std::to_string(i) + " needs at least " +
+        std::to_string(needed) + " (record longer data or give a smaller --order/--horizon)");
+  }
+
+  VectorXd u = u_in, y = y_in;
+  if (options.detrend) {
+    u.array() -= u.mean();
+    y.array() -= y.mean();
+  }
+  const double u_scale = u.cwiseAbs().maxCoeff();
+  if (!(u_scale > 0) || u.squaredNorm() <= 1e-24 * static_cast<double>(N) * u_scale * u_scale) {
+    throw std::invalid_argument(
+        "the input is constant: it is not persistently exciting (record the response to white "
+        "noise or another broadband input)");
+  }
+
+  IdentifyResult result;
+  result.horizon = i;
+  result.samples = N;
+  const Index j = N - 2 * i + 1;
+  const double inv_j = 1.0 / static_cast<double>(j);
+
+  // Gram matrix of [U; Y] (each 2i rows: past then future), scaled by 1/j.
+  const MatrixXd Guu = internal::HankelGram(u, u, 2 * i, j, true) * inv_j;
+  const MatrixXd Gyy = internal::HankelGram(y, y, 2 * i, j, true) * inv_j;
+  const MatrixXd Guy = internal::HankelGram(u, y, 2 * i, j, false) * inv_j;
+
+  // Persistent excitation of order 2i: the input Gram must be well conditioned.
+  {
+    Eigen::SelfAdjointEigenSolver<MatrixXd> eu(Guu, Eigen::EigenvaluesOnly);
+    const double lmin = eu.eigenvalues()(0), lmax = eu.eigenvalues()(2 * i - 1);
+    if (eu.info() != Eigen::Success || !(lmin > 1e-10 * lmax)) {
+      throw std::invalid_argument(
+          "the input is not persistently exciting of order " + std::to_string(2 * i) +
+          " (its covariance matrix has condition " + Str(lmax / std::max(lmin, 1e-300)) +
+          "); record the response to white noise or another broadband input, or give a smaller "
+          "--horizon");
+    }
+  }
+
+  // Reorder to z = [U_f; U_p; Y_p; Y_f] = [U_f; W_p; Y_f].
+  const Index m4 = 4 * i;
+  MatrixXd G(m4, m4);
+  {
+    MatrixXd full(m4, m4);
+    full.topLeftCorner(2 * i, 2 * i) = Guu;
+    full.topRightCorner(2 * i, 2 * i) = Guy;
+    full.bottomLeftCorner(2 * i, 2 * i) = Guy.transpose();
+    full.bottomRightCorner(2 * i, 2 * i) = Gyy;
+    std::vector<Index> p(m4);
+    for (int r = 0; r < i; ++r) {
+      p[r] = i + r;          // U_f
+      p[i + r] = r;          // U_p
+      p[2 * i + r] = 2 * i + r;  // Y_p
+      p[3 * i + r] = 3 * i + r;  // Y_f
+    }
+    for (Index a = 0; a < m4; ++a)
+      for (Index b = 0; b < m4; ++b) G(a, b) = full(p[a], p[b]);
+  }
+
+  // Condition on U_f: the Schur complement S = G_rest - G_rest,f G_ff^{-1} G_f,rest is the Gram
+  // of [W_p; Y_f] Pi_{U_f^perp}; T = L11^{-1} G_f,rest gives L21, L31 of the LQ factor.
+  Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
+  if (l11.info() != Eigen::Success) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "Cholesky factorisation of the future-input covariance failed";
+    return result;
+  }
+  const MatrixXd T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
+  const MatrixXd S = G.bottomRightCorner(3 * i, 3 * i) - T.transpose() * T;
+  const MatrixXd Sww = S.topLeftCorner(2 * i, 2 * i);
+  const MatrixXd Syw = S.bottomLeftCorner(i, 2 * i);
+  const MatrixXd Syy = S.bottomRightCorner(i, i);
+
+  // Symmetric square root of S_ww restricted to its numerical range: L22 = V_r Lambda_r^{1/2};
+  // then L32 = S_yw V_r Lambda_r^{-1/2}.
+  Eigen::SelfAdjointEigenSolver<MatrixXd> eww(Sww);
+  if (eww.info() != Eigen::Success) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "eigen-decomposition of the past-data covariance did not converge";
+    return result;
+  }
+  const double wmax = eww.eigenvalues().maxCoeff();
+  std::vector<Index> keep;
+  for (Index k = 0; k < 2 * i; ++k)
+    if (eww.eigenvalues()(k) > options.rank_tolerance * wmax) keep.push_back(k);
+  const Index r = static_cast<Index>(keep.size());
+  MatrixXd Vr(2 * i, r);
+  VectorXd inv_sqrt(r);
+  for (Index k = 0; k < r; ++k) {
+    Vr.col(k) = eww.eigenvectors().col(keep[k]);
+    inv_sqrt(k) = 1.0 / std::sqrt(eww.eigenvalues()(keep[k]));
+  }
+  const MatrixXd L32 = Syw * Vr * inv_sqrt.asDiagonal();
+
+  MatrixXd M;
+  MatrixXd W1inv;  // empty: identity
+  switch (options.weighting) {
+    case SubspaceWeighting::kMoesp:
+      M = L32;
+      break;
+    case SubspaceWeighting::kN4sid: {
+      // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
+      const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x i)
+      M.resize(i, i + r);
+      M.leftCols(i) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
+      M.rightCols(r) = L32;
+      break;
+    }
+    case SubspaceWeighting::kCva: {
+      Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
+      if (eyy.info() != Eigen::Success) {
+        result.status = IdentifyStatus::kNumericalFailure;
+        result.message = "eigen-decomposition of the future-output covariance did not converge";
+        return result;
+      }
+      const double ymax = eyy.eigenvalues().maxCoeff();
+      VectorXd w(i), winv(i);
+      for (Index k = 0; k < i; ++k) {
+        const double lam = eyy.eigenvalues()(k);
+        const bool ok = lam > options.rank_tolerance * ymax;
+        w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
+        winv(k) = ok ? std::sqrt(lam) : 0.0;
+      }
+      const MatrixXd& E = eyy.eigenvectors();
+      M = E * w.asDiagonal() * (E.transpose() * L32);
+      W1inv = E * winv.asDiagonal() * E.transpose();
+      break;
+    }
+  }
+
+  Eigen::BDCSVD<MatrixXd> svd(M, Eigen::ComputeThinU);
+  if (svd.info() != Eigen::Success) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "SVD of the weighted projection did not converge";
+    return result;
+  }
+  result.singular_values = svd.singularValues();
+  const VectorXd& s = result.singular_values;
+  int n = options.order > 0 ? options.order : OrderFromLargestGap(s, i - 1);
+  result.order = n;
+  if (!(s(n - 1) > options.rank_tolerance * s(0))) {
+    int rank = 0;
+    while (rank < s.size() && s(rank) > options.rank_tolerance * s(0)) ++rank;
+    result.warnings.push_back("order " + std::to_string(n) + " exceeds the numerical rank " +
+                              std::to_string(rank) +
+                              " of the data: the extra states are not determined by it");
+  }
+
+  // Extended observability matrix and the shift-invariance least squares for A.
+  MatrixXd Gamma = svd.matrixU().leftCols(n) * s.head(n).cwiseSqrt().asDiagonal();
+  if (W1inv.size()) Gamma = W1inv * Gamma;
+  Eigen::RowVectorXd C = Gamma.row(0);
+  MatrixXd A = Gamma.topRows(i - 1).completeOrthogonalDecomposition().solve(Gamma.bottomRows(i - 1));
+  if (!A.allFinite()) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "the state matrix from the observability matrix is not finite";
+    return result;
+  }
+
+  result.max_pole_radius_before =
+      Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+  if (options.stabilize && result.max_pole_radius_before >= options.max_pole_radius) {
+    const StabilizeResult st = StabilizeByReflection(A, options.max_pole_radius);
+    A = st.A;
+    C = C * st.U;
+    result.stabilized = true;
+    result.reflected_poles = st.reflected;
+    result.warnings.push_back(
+        "the estimate had " + std::to_string(st.reflected) + " pole(s) on or outside the " +
+        "unit circle (largest radius " + Str(st.max_radius_before) +
+        "): reflected inside (p -> 1/conj(p)) and B, D re-fitted; --allow-unstable keeps them");
+  }
+
+  InputMatricesOptions bd;
+  bd.estimate_d = options.estimate_d;
+  const InputMatricesResult fit = EstimateInputMatrices(A, C, u, y, bd);
+  result.rms_residual = fit.rms_residual;
+
+  result.model.A = std::move(A);
+  result.model.B = fit.B;
+  result.model.C = std::move(C);
+  result.model.D = fit.D;
+  result.model.sample_rate_hz = fs;
+  if (!result.model.B.allFinite() || !std::isfinite(result.model.D)) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "the least-squares fit of B and D is not finite";
+    return result;
+  }
+  result.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace sysid

@@ -1,0 +1,23 @@
+include(GoogleTest)
+# One test executable per folder; every TEST becomes its own ctest entry.
+file(GLOB TEST_UTIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/util/*.cc)
+add_library(flapkit_test_util STATIC ${TEST_UTIL_SOURCES})
+target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapkit_warnings)
+target_compile_definitions(flapkit_test_util PUBLIC
+  FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FLAPKIT_BINARY="$<TARGET_FILE:flapkit>")
+
+foreach(dir sysid afc apps)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
+  if(_srcs)
+    add_executable(${dir}_tests ${_srcs})
+    target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
+    if(TARGET afc)
+      target_link_libraries(${dir}_tests PRIVATE afc)
+    endif()
+    add_dependencies(${dir}_tests flapkit)
+    gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endif()
+endforeach()

@@ -1,0 +1,93 @@
+#include "util/test_util.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace flapkit_test {
+
+std::string SourcePath(const std::string& relative) {
+  return std::string(FLAPKIT_SOURCE_DIR) + "/" + relative;
+}
+
+std::string FlapkitBinary() { return FLAPKIT_BINARY; }
+
+sysid::StateSpace AppendixPlant() {
+  sysid::StateSpace p;
+  p.A.resize(4, 4);
+  p.A << 0.9920, -0.0684, 0.0148, 0.0346,  //
+      0.0684, 0.9602, 0.1562, 0.0089,      //
+      0.0148, -0.1562, 0.8619, -0.4068,    //
+      -0.0346, 0.0089, 0.4068, 0.8308;
+  p.B.resize(4);
+  p.B << -0.0327, 0.0591, 0.0632, -0.0562;
+  p.C.resize(4);
+  p.C << -0.4644, -0.8401, 0.8980, 0.7987;
+  p.D = 0.0;
+  p.sample_rate_hz = 10000.0;
+  return p;
+}
+
+Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed) {
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> d(0.0, std);
+  Eigen::VectorXd v(n);
+  for (long k = 0; k < n; ++k) v(k) = d(gen);
+  return v;
+}
+
+double MaxRelativeResponseError(const sysid::StateSpace& G, const sysid::StateSpace& H,
+                                double lo_hz, double hi_hz, int points) {
+  double worst = 0.0;
+  for (int k = 0; k < points; ++k) {
+    const double f = lo_hz * std::pow(hi_hz / lo_hz, k / double(points - 1));
+    const std::complex<double> h = H.Evaluate(f);
+    worst = std::max(worst, std::abs(G.Evaluate(f) - h) / std::abs(h));
+  }
+  return worst;
+}
+
+TempDir::TempDir() {
+  std::string tmpl = (std::filesystem::temp_directory_path() / "flapkit_test_XXXXXX").string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  path_ = tmpl;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+CommandResult Run(const std::string& command) {
+  TempDir dir;
+  const std::string out = dir.File("out"), err = dir.File("err");
+  const std::string full = command + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(full.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+}  // namespace flapkit_test
