@@ -1,2 +1,88 @@
 #include "flapkit/app.h"
-int flapkit::Main(int, char**) { return 0; }
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <map>
+#include <new>
+
+#include "flapkit/common.h"
+#include "sysid/error.h"
+
+namespace flapkit {
+namespace {
+
+constexpr const char* kAbout =
+    "flapkit: system identification and adaptive feedforward cancellation (AFC) tuning for\n"
+    "flapping-wing microrobots and other plants with periodic disturbances.\n"
+    "Run 'flapkit help COMMAND' for a command's flags.";
+
+int Fail(int code, const std::string& message) {
+  std::cerr << "flapkit: error: " << message << "\n";
+  return code;
+}
+
+}  // namespace
+
+int Main(int argc, char** argv) {
+  CLI::App root(kAbout, "flapkit");
+  root.set_version_flag("--version", kVersion);
+  root.require_subcommand(0, 1);
+  root.fallthrough(false);
+
+  std::map<std::string, Command> commands;
+  for (const Command& c : {AddIdentifyCommand(root)}) commands[c.app->get_name()] = c;
+
+  std::string help_topic;
+  CLI::App* help = root.add_subcommand("help", "Show help for flapkit or one of its commands");
+  help->add_option("command", help_topic, "Command to describe");
+
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << root.help();
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << root.help("", CLI::AppFormatMode::All);
+    return 0;
+  } catch (const CLI::CallForVersion&) {
+    std::cout << kVersion << "\n";
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::string where;
+    for (const auto* sub : root.get_subcommands()) where = sub->get_name();
+    return Fail(2, std::string(e.what()) + " (see 'flapkit help" +
+                       (where.empty() ? std::string() : " " + where) + "')");
+  }
+
+  if (help->parsed() || root.get_subcommands().empty()) {
+    if (help_topic.empty()) {
+      std::cout << root.help();
+      return root.get_subcommands().empty() && argc > 1 ? 2 : 0;
+    }
+    auto it = commands.find(help_topic);
+    if (it == commands.end()) {
+      return Fail(2, "unknown command '" + help_topic + "' (see 'flapkit help')");
+    }
+    std::cout << it->second.app->help();
+    return 0;
+  }
+
+  const std::string name = root.get_subcommands().front()->get_name();
+  try {
+    return commands.at(name).run();
+  } catch (const sysid::InputError& e) {
+    return Fail(2, e.what());
+  } catch (const UsageError& e) {
+    return Fail(2, e.what());
+  } catch (const NumericalError& e) {
+    return Fail(1, e.what());
+  } catch (const std::invalid_argument& e) {
+    return Fail(2, e.what());
+  } catch (const std::bad_alloc&) {
+    return Fail(1, "out of memory (try a smaller --order or --horizon, or a shorter record)");
+  } catch (const std::exception& e) {
+    return Fail(1, e.what());
+  }
+}
+
+}  // namespace flapkit

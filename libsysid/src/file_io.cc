@@ -1,14 +1,14 @@
 #include "sysid/file_io.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -16,19 +16,69 @@
 
 namespace sysid {
 
+namespace {
+
+[[noreturn]] void ThrowCannotRead(const std::string& path, int error) {
+  throw InputError(path, 0, 0,
+                   std::string("cannot read file: ") + std::strerror(error) + " (check the path)");
+}
+
+// Reads everything from fd (a pipe or a file whose size fstat did not tell).
+std::string ReadAll(int fd, const std::string& path) {
+  std::string text;
+  char chunk[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      ThrowCannotRead(path, error);
+    }
+    if (n == 0) break;
+    text.append(chunk, static_cast<size_t>(n));
+  }
+  return text;
+}
+
+}  // namespace
+
+MappedFile::MappedFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) ThrowCannotRead(path, errno);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int error = errno;
+    ::close(fd);
+    ThrowCannotRead(path, error);
+  }
+  if (S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw InputError(path, 0, 0, "is a folder, not a file (give the file's path)");
+  }
+  if (S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ,
+                     MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (p != MAP_FAILED) {
+      ::close(fd);
+      map_ = p;
+      map_size_ = static_cast<size_t>(st.st_size);
+      view_ = std::string_view(static_cast<const char*>(p), map_size_);
+      return;
+    }
+  }
+  buffer_ = ReadAll(fd, path);
+  ::close(fd);
+  view_ = buffer_;
+}
+
+MappedFile::~MappedFile() {
+  if (map_) ::munmap(map_, map_size_);
+}
+
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(path, 0, 0,
-                     std::string("cannot read file: ") + std::strerror(errno) +
-                         " (check the path)");
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) {
-    throw InputError(path, 0, 0, "error while reading the file (check the path)");
-  }
-  return ss.str();
+  const MappedFile file(path);
+  return std::string(file.view());
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& contents) {

@@ -264,31 +264,46 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     return result;
   }
 
-  result.max_pole_radius_before =
-      Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
-  if (options.stabilize && result.max_pole_radius_before >= options.max_pole_radius) {
-    const StabilizeResult st = StabilizeByReflection(A, options.max_pole_radius);
-    A = st.A;
-    C = C * st.U;
-    result.stabilized = true;
-    result.reflected_poles = st.reflected;
-    result.warnings.push_back(
-        "the estimate had " + std::to_string(st.reflected) + " pole(s) on or outside the " +
-        "unit circle (largest radius " + Str(st.max_radius_before) +
-        "): reflected inside (p -> 1/conj(p)) and B, D re-fitted; --allow-unstable keeps them");
-  }
-
+  Eigen::VectorXcd poles = Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues();
+  result.max_pole_radius_before = poles.cwiseAbs().maxCoeff();
+  const bool unstable = result.max_pole_radius_before >= options.max_pole_radius;
   InputMatricesOptions bd;
   bd.estimate_d = options.estimate_d;
-  const InputMatricesResult fit = EstimateInputMatrices(A, C, u, y, bd);
-  result.rms_residual = fit.rms_residual;
-
-  result.model.A = std::move(A);
-  result.model.B = fit.B;
-  result.model.C = std::move(C);
-  result.model.D = fit.D;
+  // Distinct poles (always, in practice, for noisy data): B, D by the O(n)-per-sample modal
+  // fit. Nearly coincident poles (a Jordan block the modal form cannot hold): the general fit
+  // in real Schur coordinates, O(n^2) per sample.
+  constexpr double kMinSeparation = 1e-6;
+  if (MinimumPoleSeparation(poles) > kMinSeparation) {
+    if (options.stabilize && unstable) {
+      result.reflected_poles = ReflectPoles(poles, options.max_pole_radius);
+    }
+    const ModalFitResult fit = FitWithFixedPoles(poles, u, y, bd);
+    result.rms_residual = fit.rms_residual;
+    result.model = fit.model;
+  } else {
+    if (options.stabilize && unstable) {
+      const StabilizeResult st = StabilizeByReflection(A, options.max_pole_radius);
+      A = st.A;
+      C = C * st.U;
+      result.reflected_poles = st.reflected;
+    }
+    const InputMatricesResult fit = EstimateInputMatrices(A, C, u, y, bd);
+    result.rms_residual = fit.rms_residual;
+    result.model.A = std::move(A);
+    result.model.B = fit.B;
+    result.model.C = std::move(C);
+    result.model.D = fit.D;
+  }
   result.model.sample_rate_hz = fs;
-  if (!result.model.B.allFinite() || !std::isfinite(result.model.D)) {
+  if (result.reflected_poles > 0) {
+    result.stabilized = true;
+    result.warnings.push_back(
+        "the estimate had " + std::to_string(result.reflected_poles) + " pole(s) on or outside " +
+        "the unit circle (largest radius " + Str(result.max_pole_radius_before) +
+        "): reflected inside (p -> 1/conj(p)) and B, D re-fitted; --allow-unstable keeps them");
+  }
+  if (!result.model.B.allFinite() || !result.model.C.allFinite() ||
+      !std::isfinite(result.model.D)) {
     result.status = IdentifyStatus::kNumericalFailure;
     result.message = "the least-squares fit of B and D is not finite";
     return result;

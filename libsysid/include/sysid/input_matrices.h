@@ -44,6 +44,35 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
                                           const Eigen::VectorXd& u, const Eigen::VectorXd& y,
                                           const InputMatricesOptions& options = {});
 
+/// Result of FitWithFixedPoles.
+struct ModalFitResult {
+  StateSpace model;         ///< real modal form: 1 x 1 and 2 x 2 diagonal blocks
+  long burn_in = 0;
+  long samples_used = 0;
+  double rms_residual = 0;
+  double condition = 0;
+};
+
+/// The same least-squares problem in modal coordinates: with the poles p_l fixed,
+///   G(z) = D + sum_l r_l / (z - p_l)
+/// is linear in the residues r_l (conjugate pairs share a residue and its conjugate). The
+/// regressors are u filtered by 1/(q - p_l), O(n) per sample instead of O(n^2), and the result
+/// is realised in real modal form (a 2 x 2 block [[Re p, -Im p], [Im p, Re p]] per pair),
+/// scaled so that each block's B and C have equal norms. For distinct poles this spans the same
+/// transfer functions as EstimateInputMatrices with an observable (A, C) of those poles; poles
+/// that coincide (a Jordan block) cannot be represented, so the caller checks separation.
+/// `poles` must be closed under conjugation; entries with |Im p| <= 1e-12 |p| count as real.
+ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::VectorXd& u,
+                                 const Eigen::VectorXd& y, const InputMatricesOptions& options = {});
+
+/// Smallest distance between two poles of the set (conjugates of one pair not counted),
+/// relative to max(1e-300, max |p|). Infinite for fewer than two poles.
+double MinimumPoleSeparation(const Eigen::VectorXcd& poles);
+
+/// Reflects poles with |p| >= max_radius inside (p -> 1/conj(p), then radially to max_radius if
+/// still outside). Returns how many were moved.
+int ReflectPoles(Eigen::VectorXcd& poles, double max_radius);
+
 /// Result of StabilizeByReflection.
 struct StabilizeResult {
   Eigen::MatrixXd A;        ///< quasi-triangular (real Schur form), eigenvalues reflected

@@ -1,5 +1,6 @@
 #include "internal/hankel_gram.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -14,11 +15,21 @@ Eigen::MatrixXd HankelGram(const Eigen::VectorXd& x, const Eigen::VectorXd& y, i
                                 " columns");
   }
   Eigen::MatrixXd G(rows, rows);
-  // First row and first column: 2 * rows dot products of length cols.
-  for (int b = 0; b < rows; ++b) G(0, b) = x.segment(0, cols).dot(y.segment(b, cols));
-  if (!symmetric) {
-    for (int a = 1; a < rows; ++a) G(a, 0) = x.segment(a, cols).dot(y.segment(0, cols));
+  // First row and first column: 2 * rows lagged dot products of length cols, accumulated block
+  // by block so that the x and y windows stay in cache (one pass over memory instead of 2 rows).
+  constexpr Eigen::Index kBlock = 2048;
+  Eigen::VectorXd row0 = Eigen::VectorXd::Zero(rows), col0 = Eigen::VectorXd::Zero(rows);
+  for (Eigen::Index k0 = 0; k0 < cols; k0 += kBlock) {
+    const Eigen::Index len = std::min(kBlock, cols - k0);
+    const auto xb = x.segment(k0, len);
+    const auto yb = y.segment(k0, len);
+    for (int b = 0; b < rows; ++b) row0(b) += xb.dot(y.segment(k0 + b, len));
+    if (!symmetric) {
+      for (int a = 1; a < rows; ++a) col0(a) += x.segment(k0 + a, len).dot(yb);
+    }
   }
+  G.row(0) = row0.transpose();
+  if (!symmetric) G.col(0).tail(rows - 1) = col0.tail(rows - 1);
   for (int a = 0; a + 1 < rows; ++a) {
     for (int b = symmetric ? a : 0; b + 1 < rows; ++b) {
       G(a + 1, b + 1) = G(a, b) - x(a) * y(b) + x(a + cols) * y(b + cols);

@@ -1,0 +1,42 @@
+#include "flapkit/common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace flapkit {
+
+void Warn(const std::string& message) { std::cerr << "flapkit: warning: " << message << "\n"; }
+
+void Progress(const std::string& message) {
+  if (::isatty(STDERR_FILENO)) std::cerr << "flapkit: " << message << "\n";
+}
+
+void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
+
+void CheckWritable(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) {
+    throw UsageError(path + ": is a folder; " + flag + " needs a file name");
+  }
+  fs::path dir = p.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir, ec)) {
+    throw UsageError(path + ": folder " + dir.string() + " does not exist (create it first)");
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    throw UsageError(path + ": folder " + dir.string() + " is not writable");
+  }
+}
+
+std::string Fmt(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+}  // namespace flapkit

@@ -1,0 +1,57 @@
+// Shared plumbing for the subcommands: the registry, output helpers and the error types that
+// map to the contract's exit codes (docs/cli.md: 0 ok, 1 numerical failure, 2 usage/input).
+#ifndef FLAPKIT_COMMON_H_
+#define FLAPKIT_COMMON_H_
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace flapkit {
+
+inline constexpr const char* kVersion = "0.1.0";
+
+/// Bad usage or bad input: exit 2. The message is the part after "flapkit: error: ".
+class UsageError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// A numerical failure the user cannot fix by changing the input format: exit 1.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A subcommand: its CLI11 node and the function that runs it after parsing.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+/// Each subcommand file defines one of these; app.cc calls them all.
+Command AddIdentifyCommand(CLI::App& root);
+
+/// "flapkit: warning: ..." on stderr.
+void Warn(const std::string& message);
+
+/// Progress line on stderr, only when stderr is a terminal.
+void Progress(const std::string& message);
+
+/// Prints one JSON object on stdout (the `--json` contract).
+void PrintJson(const nlohmann::json& j);
+
+/// Throws UsageError unless the folder of `path` exists and is writable, so that commands fail
+/// before doing their work, not after.
+void CheckWritable(const std::string& path, const std::string& flag);
+
+/// Formats with %.*g.
+std::string Fmt(double v, int digits = 6);
+
+}  // namespace flapkit
+
+#endif  // FLAPKIT_COMMON_H_

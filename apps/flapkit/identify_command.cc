@@ -1,0 +1,285 @@
+// flapkit identify DATA.csv --order N [--method n4sid|moesp|cva|arx] [--horizon I]
+//                  [--validate VAL.csv] -o MODEL.json
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "flapkit/common.h"
+#include "sysid/arx.h"
+#include "sysid/csv.h"
+#include "sysid/subspace.h"
+#include "sysid/validation.h"
+
+namespace flapkit {
+namespace {
+
+struct IdentifyFlags {
+  std::string data;
+  std::string order = "";
+  std::string method = "cva";
+  int horizon = 0;
+  int na = -1, nb = -1, nk = 1;
+  std::string validate;
+  std::string out;
+  std::string input_column, output_column, time_column;
+  double fs = 0;
+  bool no_detrend = false;
+  bool allow_unstable = false;
+  bool json = false;
+};
+
+int ParseOrder(const std::string& s) {
+  if (s == "auto") return 0;
+  try {
+    size_t pos = 0;
+    const long v = std::stol(s, &pos);
+    if (pos == s.size() && v >= 1 && v <= 1000) return static_cast<int>(v);
+  } catch (const std::exception&) {
+  }
+  throw UsageError("--order is '" + s + "': give a positive integer (e.g. 48) or 'auto'");
+}
+
+nlohmann::json TestJson(const sysid::CorrelationTest& t) {
+  return {{"lags", t.lags.size()},
+          {"bound", t.bound},
+          {"outside", t.outside},
+          {"max_abs", t.max_abs},
+          {"passed", t.passed()},
+          {"correlation", t.correlation}};
+}
+
+std::string SingularValueTable(const Eigen::VectorXd& s, int order) {
+  std::ostringstream o;
+  for (Eigen::Index k = 0; k < s.size(); ++k) {
+    if (k % 6 == 0) o << (k ? "\n" : "") << "  " << (k + 1 < 10 ? " " : "") << k + 1 << ":";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " %11.4e%s", s(k), k + 1 == order ? "|" : " ");
+    o << buf;
+  }
+  return o.str() + "\n";
+}
+
+sysid::CsvOptions CsvOpts(const IdentifyFlags& f) {
+  sysid::CsvOptions o;
+  o.input_column = f.input_column;
+  o.output_column = f.output_column;
+  o.time_column = f.time_column;
+  o.fs_hz = f.fs;
+  if (const std::string err = o.Validate(); !err.empty()) throw UsageError(err);
+  return o;
+}
+
+int RunIdentify(const IdentifyFlags& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool arx = f.method == "arx";
+  sysid::SubspaceWeighting weighting = sysid::SubspaceWeighting::kCva;
+  if (f.method == "n4sid") weighting = sysid::SubspaceWeighting::kN4sid;
+  else if (f.method == "moesp") weighting = sysid::SubspaceWeighting::kMoesp;
+  else if (f.method != "cva" && !arx) {
+    throw UsageError("--method is '" + f.method + "': choose n4sid, moesp, cva or arx");
+  }
+  int order = -1;
+  sysid::ArxOptions ao;
+  if (arx) {
+    if ((f.na < 0 || f.nb < 0) && f.order.empty()) {
+      throw UsageError("--method arx needs --na and --nb (and optionally --nk, default 1), "
+                       "or --order N for na = nb = N");
+    }
+    if (!f.order.empty() && f.order == "auto") {
+      throw UsageError("--order auto is for the subspace methods; give --na and --nb for arx");
+    }
+    const int n = f.order.empty() ? 0 : ParseOrder(f.order);
+    ao.na = f.na >= 0 ? f.na : n;
+    ao.nb = f.nb >= 0 ? f.nb : n;
+    ao.nk = f.nk;
+    ao.detrend = !f.no_detrend;
+    ao.stabilize = !f.allow_unstable;
+    if (const std::string err = ao.Validate(); !err.empty()) throw UsageError("--" + err);
+  } else {
+    if (f.order.empty()) throw UsageError("--order is required: a positive integer or 'auto'");
+    order = ParseOrder(f.order);
+    if (f.horizon < 0 || (f.horizon > 0 && f.horizon < 2)) {
+      throw UsageError("--horizon is " + std::to_string(f.horizon) + ": give at least 2");
+    }
+  }
+  if (!f.out.empty()) CheckWritable(f.out, "-o");
+  const sysid::CsvOptions csv = CsvOpts(f);
+
+  Progress("reading " + f.data);
+  const sysid::IoRecord rec = sysid::ReadIoCsv(f.data, csv);
+  sysid::IoRecord val;
+  if (!f.validate.empty()) {
+    val = sysid::ReadIoCsv(f.validate, csv);
+    if (std::abs(val.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz) {
+      throw UsageError(f.validate + ": sample rate " + Fmt(val.sample_rate_hz) +
+                       " Hz differs from " + f.data + "'s " + Fmt(rec.sample_rate_hz) +
+                       " Hz (validate with a record taken at the same rate)");
+    }
+  }
+
+  Progress("identifying");
+  sysid::StateSpace model;
+  nlohmann::json result;
+  std::vector<std::string> warnings;
+  Eigen::VectorXd sv;
+  double seconds = 0;
+  int horizon = 0;
+  bool stabilized = false;
+  int reflected = 0;
+  double radius_before = 0;
+  std::string method_name = f.method;
+  if (arx) {
+    sysid::ArxResult r = sysid::IdentifyArx(rec.u, rec.y, rec.sample_rate_hz, ao);
+    if (!r.success) throw NumericalError(r.message);
+    model = std::move(r.model);
+    warnings = r.warnings;
+    seconds = r.seconds;
+    stabilized = r.stabilized;
+    reflected = r.reflected_poles;
+    radius_before = r.max_pole_radius_before;
+    order = model.order();
+  } else {
+    sysid::SubspaceOptions so;
+    so.order = order;
+    so.horizon = f.horizon;
+    so.weighting = weighting;
+    so.detrend = !f.no_detrend;
+    so.stabilize = !f.allow_unstable;
+    if (const std::string err = so.Validate(); !err.empty()) throw UsageError(err);
+    sysid::IdentifyResult r = sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so);
+    if (r.status != sysid::IdentifyStatus::kSuccess) {
+      throw NumericalError("identification failed: " + r.message);
+    }
+    model = std::move(r.model);
+    warnings = r.warnings;
+    sv = r.singular_values;
+    seconds = r.seconds;
+    horizon = r.horizon;
+    stabilized = r.stabilized;
+    reflected = r.reflected_poles;
+    radius_before = r.max_pole_radius_before;
+    order = r.order;
+  }
+  for (const std::string& w : warnings) Warn(w);
+
+  const bool has_val = !f.validate.empty();
+  const sysid::IoRecord& check = has_val ? val : rec;
+  const sysid::ValidationReport report = sysid::ValidateModel(model, check.u, check.y,
+                                                              !f.no_detrend);
+  const double radius = model.MaxPoleRadius();
+  const bool stable = radius < 1.0;
+
+  nlohmann::json prov = {{"method", method_name},
+                         {"order", order},
+                         {"samples", rec.size()},
+                         {"source", f.data},
+                         {"detrend", !f.no_detrend},
+                         {"input_mean", f.no_detrend ? 0.0 : rec.u.mean()},
+                         {"output_mean", f.no_detrend ? 0.0 : rec.y.mean()},
+                         {"stabilized", stabilized},
+                         {"fit_percent", report.fit_percent},
+                         {"fit_on", has_val ? f.validate : f.data},
+                         {"seconds", seconds},
+                         {"flapkit_version", kVersion}};
+  if (arx) {
+    prov["na"] = ao.na;
+    prov["nb"] = ao.nb;
+    prov["nk"] = ao.nk;
+  } else {
+    prov["horizon"] = horizon;
+  }
+  if (stabilized) prov["reflected_poles"] = reflected;
+  model.provenance = prov;
+
+  if (!f.out.empty()) sysid::WriteStateSpace(model, f.out);
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (f.json) {
+    nlohmann::json j = {{"order", order},
+                        {"method", method_name},
+                        {"singular_values", std::vector<double>(sv.data(), sv.data() + sv.size())},
+                        {"stable", stable},
+                        {"max_pole_radius", radius},
+                        {"fit_percent", report.fit_percent},
+                        {"fit_on", has_val ? "validation" : "identification"},
+                        {"samples", rec.size()},
+                        {"sample_rate_hz", rec.sample_rate_hz},
+                        {"stabilized", stabilized},
+                        {"reflected_poles", reflected},
+                        {"max_pole_radius_before_stabilization", radius_before},
+                        {"residual_whiteness", TestJson(report.whiteness)},
+                        {"residual_input_correlation", TestJson(report.input_correlation)},
+                        {"warnings", warnings},
+                        {"seconds", seconds},
+                        {"total_seconds", total},
+                        {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)}};
+    if (!arx) j["horizon"] = horizon;
+    PrintJson(j);
+    return 0;
+  }
+
+  std::ostringstream o;
+  o << "data: " << f.data << ", " << rec.size() << " samples at " << Fmt(rec.sample_rate_hz)
+    << " Hz (u = column " << rec.input_index << ", y = column " << rec.output_index << ")\n";
+  if (arx) {
+    o << "method: arx, na " << ao.na << ", nb " << ao.nb << ", nk " << ao.nk << " -> order "
+      << order << "\n";
+  } else {
+    o << "method: " << method_name << ", horizon " << horizon << ", order " << order
+      << (f.order == "auto" ? " (largest singular-value gap)" : "") << "\n";
+    o << "singular values (| marks the order):\n" << SingularValueTable(sv, order);
+  }
+  o << "model: " << (stable ? "stable" : "UNSTABLE") << ", largest pole radius " << Fmt(radius, 8)
+    << (stabilized ? " (after reflecting " + std::to_string(reflected) + " pole(s))" : "")
+    << "\n";
+  o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
+    << Fmt(report.fit_percent, 5) << " %\n";
+  const auto& w = report.whiteness;
+  o << "residual whiteness (lags 1-25, 99% band +-" << Fmt(w.bound, 3) << "): "
+    << (w.passed() ? "white" : "not white") << ", " << w.outside << " of 25 lags outside, max |r| "
+    << Fmt(w.max_abs, 3) << "\n";
+  const auto& c = report.input_correlation;
+  o << "residual-input correlation (lags -25..25): "
+    << (c.passed() ? "independent" : "correlated") << ", " << c.outside << " of 51 outside, max |r| "
+    << Fmt(c.max_abs, 3) << "\n";
+  if (!w.passed() && c.passed()) {
+    o << "  (coloured residuals uncorrelated with u: the output noise is coloured; the plant "
+         "dynamics are captured)\n";
+  }
+  o << "time: " << Fmt(seconds, 3) << " s identification, " << Fmt(total, 3) << " s in all\n";
+  if (!f.out.empty()) o << "wrote " << f.out << "\n";
+  std::cout << o.str();
+  return 0;
+}
+
+}  // namespace
+
+Command AddIdentifyCommand(CLI::App& root) {
+  auto flags = std::make_shared<IdentifyFlags>();
+  CLI::App* sub = root.add_subcommand(
+      "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
+  sub->add_option("data", flags->data, "Identification record (CSV)")->required();
+  sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
+  sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
+  sub->add_option("--horizon", flags->horizon,
+                  "Block rows i of past and future (default max(N+1, 1.5 N, 10))");
+  sub->add_option("--na", flags->na, "ARX: number of poles");
+  sub->add_option("--nb", flags->nb, "ARX: number of numerator coefficients");
+  sub->add_option("--nk", flags->nk, "ARX: input delay in samples (default 1)");
+  sub->add_option("--validate", flags->validate, "Validation record: fit percent and residual tests");
+  sub->add_option("-o", flags->out, "Write the model (flapkit.statespace/1 JSON) here");
+  sub->add_option("--input", flags->input_column, "Input column: name or 1-based index (default u)");
+  sub->add_option("--output", flags->output_column,
+                  "Output column: name or 1-based index (default y)");
+  sub->add_option("--time", flags->time_column, "Time column: name or 1-based index (default t/time)");
+  sub->add_option("--fs", flags->fs, "Sample rate in Hz (instead of a time column)");
+  sub->add_flag("--no-detrend", flags->no_detrend, "Keep the means of u and y");
+  sub->add_flag("--allow-unstable", flags->allow_unstable, "Keep poles on or outside the unit circle");
+  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  return {sub, [flags]() { return RunIdentify(*flags); }};
+}
+
+}  // namespace flapkit

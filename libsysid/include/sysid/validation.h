@@ -1,0 +1,60 @@
+// Model validation on a record: fit percent (normalised RMS error, as MATLAB's `compare`) and
+// residual correlation tests ([Ljung1999], Section 16.6).
+//
+//   fit = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)   [percent]
+// y_hat is the model's simulated output from zero initial state. Residuals e = y - y_hat.
+// Whiteness: normalised autocorrelation r_e(tau) / r_e(0), tau = 1..lags, inside the band
+// +-z / sqrt(N) (z = 2.576 for 99%). Independence from the input: the normalised cross-
+// correlation r_eu(tau), tau = -lags..lags, against the same band. For an output-error model
+// (no noise model, as the subspace and B, D fits here) coloured output noise makes the
+// residuals coloured even when the plant model is right; the input test is then the one that
+// tells whether the plant dynamics are captured.
+#ifndef SYSID_VALIDATION_H_
+#define SYSID_VALIDATION_H_
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "sysid/state_space.h"
+
+namespace sysid {
+
+/// 100 (1 - ||y - y_hat|| / ||y - mean(y)||). Throws std::invalid_argument on size mismatch.
+double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat);
+
+struct CorrelationTest {
+  std::vector<int> lags;             ///< the lags tested
+  std::vector<double> correlation;   ///< normalised correlation at each lag
+  double bound = 0;                  ///< the confidence band half-width z / sqrt(N)
+  int outside = 0;                   ///< lags outside the band
+  double max_abs = 0;                ///< largest |correlation|
+  bool passed() const { return outside == 0; }
+};
+
+/// Autocorrelation of e at lags 1..max_lag against the `confidence` band.
+CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag = 25,
+                              double confidence = 0.99);
+
+/// Cross-correlation of e with u at lags -max_lag..max_lag (e(k) against u(k - tau)).
+CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::VectorXd& u,
+                                     int max_lag = 25, double confidence = 0.99);
+
+struct ValidationReport {
+  double fit_percent = 0;
+  double rms_error = 0;
+  long samples = 0;
+  CorrelationTest whiteness;
+  CorrelationTest input_correlation;
+};
+
+/// Simulates `model` on u (means removed first when `detrend`, as for identification) and
+/// compares with y.
+ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u,
+                               const Eigen::VectorXd& y, bool detrend = true, int max_lag = 25);
+
+/// Two-sided standard normal quantile for a confidence level, e.g. 0.99 -> 2.5758.
+double NormalQuantileTwoSided(double confidence);
+
+}  // namespace sysid
+
+#endif  // SYSID_VALIDATION_H_

@@ -1,0 +1,739 @@
+// CSV data records: see sysid/csv.h and docs/cli.md, "Data records: CSV".
+//
+// The text is scanned once with pointers: lines are found with memchr, the selected cells are
+// parsed in place with std::from_chars and the unselected ones are skipped without being looked
+// at. Nothing is allocated per row or per field; u, y (and t) are sized from a count of the line
+// breaks up front. Error paths are allowed to be slow (they re-split lines, build strings).
+#include "sysid/csv.h"
+
+#include <locale.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "sysid/error.h"
+#include "sysid/file_io.h"
+
+namespace sysid {
+namespace {
+
+// Roles a column can play; a column plays at most one (checked when the columns are chosen).
+constexpr std::uint8_t kNone = 0;
+constexpr std::uint8_t kInput = 1;
+constexpr std::uint8_t kOutput = 2;
+constexpr std::uint8_t kTime = 3;
+
+// Longest cell text quoted in a message; longer cells are cut with "...".
+constexpr std::size_t kMaxQuoted = 40;
+// Most column names listed in a message.
+constexpr std::size_t kMaxNamesListed = 20;
+
+bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+// Shortest round-trip form, or `digits` significant digits when digits > 0.
+std::string FormatDouble(double v, int digits = 0) {
+  char buf[64];
+  if (digits > 0) {
+    const int n = std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    return std::string(buf, static_cast<std::size_t>(std::clamp(n, 0, 63)));
+  }
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+// Length of the valid UTF-8 sequence starting at p, or 0 when the bytes there are not one.
+std::size_t Utf8Length(const unsigned char* p, const unsigned char* end) {
+  const unsigned c = p[0];
+  if (c < 0x80) return 1;
+  std::size_t n;
+  unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;  // overlong
+    if (c == 0xED) hi = 0x9F;  // surrogates
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;  // overlong
+    if (c == 0xF4) hi = 0x8F;  // beyond U+10FFFF
+  } else {
+    return 0;
+  }
+  if (static_cast<std::size_t>(end - p) < n) return 0;
+  if (p[1] < lo || p[1] > hi) return 0;
+  for (std::size_t i = 2; i < n; ++i) {
+    if ((p[i] & 0xC0) != 0x80) return 0;
+  }
+  return n;
+}
+
+// `s` made safe to print in a one-line message: control characters and bytes that are not valid
+// UTF-8 become \xNN, and long text is cut.
+std::string Printable(std::string_view s) {
+  std::string out;
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const auto* end = p + s.size();
+  std::size_t chars = 0;
+  while (p < end) {
+    if (chars == kMaxQuoted) {
+      out += "...";
+      break;
+    }
+    const std::size_t n = Utf8Length(p, end);
+    if (n == 0 || (n == 1 && (*p < 0x20 || *p == 0x7F))) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[*p >> 4];
+      out += kHex[*p & 0xF];
+      ++p;
+    } else {
+      out.append(reinterpret_cast<const char*>(p), n);
+      p += n;
+    }
+    ++chars;
+  }
+  return out;
+}
+
+// 1-based character column of `p` on the line that starts at `line_begin` (UTF-8 continuation
+// bytes do not start a character).
+long CharColumn(const char* line_begin, const char* p) {
+  long column = 1;
+  for (const char* q = line_begin; q < p; ++q) {
+    if ((static_cast<unsigned char>(*q) & 0xC0) != 0x80) ++column;
+  }
+  return column;
+}
+
+struct Line {
+  const char* begin = nullptr;
+  const char* end = nullptr;  // without the '\n' and a '\r' before it
+  long number = 0;            // 1-based
+};
+
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : p_(text.data()), end_(text.data() + text.size()) {}
+
+  bool Next(Line* line) {
+    if (p_ >= end_) return false;
+    const auto* nl = static_cast<const char*>(std::memchr(p_, '\n', end_ - p_));
+    const char* e = nl != nullptr ? nl : end_;
+    line->begin = p_;
+    line->end = (e > p_ && e[-1] == '\r') ? e - 1 : e;
+    line->number = ++number_;
+    p_ = nl != nullptr ? nl + 1 : end_;
+    return true;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+  long number_ = 0;
+};
+
+enum class LineKind { kBlank, kComment, kContent };
+
+LineKind Classify(const Line& line) {
+  const char* p = line.begin;
+  // Fast path: data lines start with a digit or a sign.
+  if (p < line.end && (IsDigit(*p) || *p == '-')) return LineKind::kContent;
+  while (p < line.end && IsBlank(*p)) ++p;
+  if (p == line.end) return LineKind::kBlank;
+  return *p == '#' ? LineKind::kComment : LineKind::kContent;
+}
+
+struct Field {
+  const char* begin;  // first character after leading blanks
+  const char* end;    // after the last non-blank character
+};
+
+// Splits a line into fields, blanks around them trimmed (the slow path: first line, errors).
+std::vector<Field> SplitFields(const Line& line, char delimiter) {
+  std::vector<Field> fields;
+  const char* p = line.begin;
+  const char* const end = line.end;
+  if (delimiter == ' ') {
+    while (true) {
+      while (p < end && IsBlank(*p)) ++p;
+      if (p == end) break;
+      const char* b = p;
+      while (p < end && !IsBlank(*p)) ++p;
+      fields.push_back({b, p});
+    }
+    return fields;
+  }
+  while (true) {
+    const char* b = p;
+    while (b < end && IsBlank(*b) && *b != delimiter) ++b;
+    const char* e = b;
+    while (e < end && *e != delimiter) ++e;
+    const char* next = e;
+    while (e > b && IsBlank(e[-1]) && e[-1] != delimiter) --e;
+    fields.push_back({b, e});
+    if (next == end) break;
+    p = next + 1;
+  }
+  return fields;
+}
+
+// Removes one pair of double quotes around [*b, *e) and the blanks inside them.
+void Unquote(const char** b, const char** e) {
+  if (*e - *b >= 2 && **b == '"' && (*e)[-1] == '"') {
+    ++*b;
+    --*e;
+    while (*b < *e && IsBlank(**b)) ++*b;
+    while (*e > *b && IsBlank((*e)[-1])) --*e;
+  }
+}
+
+// Parses a number at p (no leading blanks); returns the end of the number, or nullptr when no
+// number starts at p. Non-finite results (nan, inf, overflow) are returned as such; underflow
+// gives the nearest representable value (from_chars reports it as out of range).
+const char* ParseNumber(const char* p, const char* end, double* value) {
+  if (p < end && *p == '+' && end - p >= 2 && (IsDigit(p[1]) || p[1] == '.')) ++p;
+  const auto r = std::from_chars(p, end, *value, std::chars_format::general);
+  if (r.ec == std::errc()) return r.ptr;
+  if (r.ec != std::errc::result_out_of_range) return nullptr;
+  // 0 or a subnormal on underflow, inf on overflow; in the "C" locale whatever the program's.
+  static const locale_t c_locale = ::newlocale(LC_ALL_MASK, "C", static_cast<locale_t>(0));
+  const std::string copy(p, r.ptr);
+  *value = c_locale != static_cast<locale_t>(0) ? ::strtod_l(copy.c_str(), nullptr, c_locale)
+                                                : std::strtod(copy.c_str(), nullptr);
+  return r.ptr;
+}
+
+bool IsNumber(Field f) {
+  Unquote(&f.begin, &f.end);
+  double v;
+  return f.begin < f.end && ParseNumber(f.begin, f.end, &v) == f.end;
+}
+
+std::string_view View(const char* b, const char* e) {
+  return std::string_view(b, static_cast<std::size_t>(e - b));
+}
+
+std::string Quoted(std::string_view s) { return "'" + Printable(s) + "'"; }
+
+const char* RoleName(std::uint8_t role) {
+  switch (role) {
+    case kInput:
+      return "input";
+    case kOutput:
+      return "output";
+    case kTime:
+      return "time";
+    default:
+      return "";
+  }
+}
+
+// Everything the row loop and the error paths need to know about the columns.
+struct Layout {
+  char delimiter = ',';
+  bool has_header = false;
+  std::vector<std::string> header;
+  long columns = 0;                   // fields per row
+  int index[4] = {0, 0, 0, 0};        // 1-based column of each role, 0 when not read
+  std::vector<std::uint8_t> role_of;  // role of each 1-based column, size columns + 1
+  long first_data_line = 0;
+
+  // "'y'" with a header, else "input", "output" or "time" (or nothing for unselected columns).
+  std::string Label(long column) const {
+    if (has_header && column >= 1 && column <= columns) return Quoted(header[column - 1]);
+    if (column >= 1 && column <= columns && role_of[column] != kNone) {
+      return RoleName(role_of[column]);
+    }
+    return {};
+  }
+  std::string FieldName(long column) const {
+    const std::string label = Label(column);
+    return "field " + std::to_string(column) + (label.empty() ? "" : " (" + label + ")");
+  }
+};
+
+class Parser {
+ public:
+  Parser(std::string_view text, const std::string& source, const CsvOptions& options)
+      : text_(text), source_(source), options_(options) {}
+
+  IoRecord Run();
+
+ private:
+  [[noreturn]] void Fail(long line, long column, const std::string& what) const {
+    throw InputError(source_, line, column, what);
+  }
+
+  void CheckNoNul() const;
+  void CheckFirstLineIsText(const Line& line) const;
+  void ReadFirstLine(const Line& line);
+  void ChooseColumns();
+  int FindName(const std::string& name) const;
+  int ResolveColumn(const std::string& spec, std::uint8_t role) const;
+  void ParseRow(const Line& line, long row);
+  [[noreturn]] void FailCell(const Line& line, const char* cell, long column) const;
+  [[noreturn]] void FailFieldCount(const Line& line, long fields) const;
+  double SampleRateFromTime() const;
+  Field LocateCell(long row, long column, Line* line) const;
+
+  std::string_view text_;
+  const std::string& source_;
+  const CsvOptions& options_;
+  Layout layout_;
+  Eigen::VectorXd u_, y_;
+  std::vector<double> t_;
+};
+
+void Parser::CheckNoNul() const {
+  const auto* nul = static_cast<const char*>(std::memchr(text_.data(), '\0', text_.size()));
+  if (nul == nullptr) return;
+  const char* line_begin = text_.data();
+  long line = 1;
+  for (const char* p = text_.data(); p < nul; ++p) {
+    if (*p == '\n') {
+      ++line;
+      line_begin = p + 1;
+    }
+  }
+  Fail(line, CharColumn(line_begin, nul),
+       "NUL byte: this is a binary file, not CSV text (give a text file of numbers)");
+}
+
+// The first content line decides the delimiter and the header, so junk there gets a clear
+// message instead of a confusing one later.
+void Parser::CheckFirstLineIsText(const Line& line) const {
+  const auto* p = reinterpret_cast<const unsigned char*>(line.begin);
+  const auto* end = reinterpret_cast<const unsigned char*>(line.end);
+  while (p < end) {
+    const std::size_t n = Utf8Length(p, end);
+    const char* byte = reinterpret_cast<const char*>(p);
+    auto column = [&] { return CharColumn(line.begin, byte); };  // only on error: O(line)
+    if (n == 0) {
+      Fail(line.number, column(),
+           "byte " + Printable(View(byte, byte + 1)) +
+               " is not UTF-8 text: this does not look like a CSV file (save it as UTF-8 text)");
+    }
+    if (*p == '\r') {
+      Fail(line.number, column(),
+           "carriage return inside a line: lines must end with LF or CRLF (convert the line "
+           "endings)");
+    }
+    if (n == 1 && ((*p < 0x20 && *p != '\t') || *p == 0x7F)) {
+      Fail(line.number, column(),
+           "control character " + Printable(View(byte, byte + 1)) +
+               ": this does not look like a CSV text file (give a text file of numbers)");
+    }
+    p += n;
+  }
+}
+
+void Parser::ReadFirstLine(const Line& line) {
+  CheckFirstLineIsText(line);
+  const std::string_view view = View(line.begin, line.end);
+  if (view.find('\t') != std::string_view::npos) {
+    layout_.delimiter = '\t';
+  } else if (view.find(';') != std::string_view::npos) {
+    layout_.delimiter = ';';
+  } else if (view.find(',') != std::string_view::npos) {
+    layout_.delimiter = ',';
+  } else {
+    layout_.delimiter = ' ';
+  }
+  const std::vector<Field> fields = SplitFields(line, layout_.delimiter);
+  layout_.columns = static_cast<long>(fields.size());
+  // A header iff some field is not a number; empty fields do not count (they are an error in a
+  // data row only when selected).
+  layout_.has_header = std::any_of(fields.begin(), fields.end(),
+                                   [](const Field& f) { return f.begin != f.end && !IsNumber(f); });
+  if (layout_.has_header) {
+    for (Field f : fields) {
+      Unquote(&f.begin, &f.end);
+      layout_.header.emplace_back(f.begin, f.end);
+    }
+  }
+}
+
+int Parser::FindName(const std::string& name) const {
+  int found = 0;
+  for (std::size_t i = 0; i < layout_.header.size(); ++i) {
+    if (layout_.header[i] != name) continue;
+    if (found != 0) {
+      Fail(0, 0,
+           "the header names two columns " + Quoted(name) + " (" + std::to_string(found) + " and " +
+               std::to_string(i + 1) +
+               "); rename one or choose the column by its "
+               "1-based index");
+    }
+    found = static_cast<int>(i + 1);
+  }
+  return found;
+}
+
+int Parser::ResolveColumn(const std::string& spec, std::uint8_t role) const {
+  const std::string what = std::string(RoleName(role)) + " column";
+  if (layout_.has_header) {
+    if (const int i = FindName(spec); i != 0) return i;
+  }
+  const bool digits =
+      !spec.empty() && std::all_of(spec.begin(), spec.end(), [](char c) { return IsDigit(c); });
+  const std::string range = "1 to " + std::to_string(layout_.columns);
+  if (digits) {
+    long index = 0;
+    const auto r = std::from_chars(spec.data(), spec.data() + spec.size(), index);
+    if (r.ec == std::errc() && index >= 1 && index <= layout_.columns) {
+      return static_cast<int>(index);
+    }
+    Fail(0, 0,
+         what + " " + Printable(spec) + " does not exist: the file has " +
+             std::to_string(layout_.columns) + (layout_.columns == 1 ? " column" : " columns") +
+             " (give " + range + (layout_.has_header ? " or a column name)" : ")"));
+  }
+  if (!layout_.has_header) {
+    Fail(0, 0,
+         "no " + what + " named " + Quoted(spec) +
+             ": the file has no header (give a 1-based column index, " + range + ")");
+  }
+  std::string names;
+  for (std::size_t i = 0; i < layout_.header.size(); ++i) {
+    if (i == kMaxNamesListed) {
+      names += ", ... (" + std::to_string(layout_.header.size()) + " columns)";
+      break;
+    }
+    names += (i == 0 ? "" : ", ") + Printable(layout_.header[i]);
+  }
+  Fail(0, 0,
+       "no " + what + " named " + Quoted(spec) + " (available: " + names +
+           "; names are case-sensitive, or give a 1-based index)");
+}
+
+void Parser::ChooseColumns() {
+  const long n = layout_.columns;
+  if (n < 2) {
+    Fail(0, 0,
+         "the file has " + std::to_string(n) +
+             " column: a record needs an input and an output column (check the delimiter)");
+  }
+  auto pick = [&](const std::string& spec, std::uint8_t role, const char* name, int fallback) {
+    if (!spec.empty()) return ResolveColumn(spec, role);
+    if (layout_.has_header) {
+      if (const int i = FindName(name); i != 0) return i;
+    }
+    return fallback;
+  };
+  int* index = layout_.index;
+  index[kInput] = pick(options_.input_column, kInput, "u", n == 3 ? 2 : 1);
+  index[kOutput] = pick(options_.output_column, kOutput, "y", n == 3 ? 3 : 2);
+  if (options_.fs_hz <= 0.0) {
+    if (!options_.time_column.empty()) {
+      index[kTime] = ResolveColumn(options_.time_column, kTime);
+    } else if (layout_.has_header) {
+      index[kTime] = FindName("t");
+      if (index[kTime] == 0) index[kTime] = FindName("time");
+    }
+    if (index[kTime] == 0) {
+      Fail(0, 0, "no sample rate: give --fs HZ or a time column named t or time (or --time COL)");
+    }
+  }
+  auto describe = [&](int column) {
+    return "column " + std::to_string(column) +
+           (layout_.has_header ? " (" + Quoted(layout_.header[column - 1]) + ")" : "");
+  };
+  if (index[kInput] == index[kOutput]) {
+    Fail(0, 0,
+         "the input and the output are the same " + describe(index[kInput]) +
+             " (choose different columns)");
+  }
+  for (std::uint8_t role : {kInput, kOutput}) {
+    if (index[kTime] == index[role]) {
+      Fail(0, 0,
+           "the " + std::string(RoleName(role)) + " and the time are the same " +
+               describe(index[role]) + " (choose different columns, or give --fs HZ)");
+    }
+  }
+  layout_.role_of.assign(static_cast<std::size_t>(n) + 1, kNone);
+  for (std::uint8_t role : {kInput, kOutput, kTime}) {
+    if (index[role] != 0) layout_.role_of[index[role]] = role;
+  }
+}
+
+[[noreturn]] void Parser::FailCell(const Line& line, const char* cell, long column) const {
+  // The cell's extent: up to the delimiter (a blank for whitespace-delimited records).
+  const char* e = cell;
+  if (layout_.delimiter == ' ') {
+    while (e < line.end && !IsBlank(*e)) ++e;
+  } else {
+    while (e < line.end && *e != layout_.delimiter) ++e;
+    while (e > cell && IsBlank(e[-1])) --e;
+  }
+  const std::string_view text = View(cell, e);
+  std::string what = layout_.FieldName(column);
+  if (text.empty()) {
+    what += " is empty, not a finite number (fill in or remove this row)";
+  } else {
+    what += " is " + Quoted(text) + ", not a finite number (fix or remove this row";
+    if (layout_.delimiter != ',' && text.find(',') != std::string_view::npos) {
+      what += "; the decimal separator must be '.'";
+    }
+    what += ")";
+  }
+  Fail(line.number, CharColumn(line.begin, cell), what);
+}
+
+[[noreturn]] void Parser::FailFieldCount(const Line& line, long fields) const {
+  const long n = layout_.columns;
+  const std::string has =
+      "row has " + std::to_string(fields) + (fields == 1 ? " field" : " fields");
+  if (fields > n) {
+    // Column of the first extra field.
+    const std::vector<Field> split = SplitFields(line, layout_.delimiter);
+    const long column = CharColumn(line.begin, split[static_cast<std::size_t>(n)].begin);
+    Fail(line.number, column,
+         has + ", the " + (layout_.has_header ? "header" : "first row") + " has " +
+             std::to_string(n) + " (remove the extra fields" +
+             (layout_.has_header ? " or name them in the header)" : ")"));
+  }
+  // The first missing selected column, else the first missing column.
+  long missing = fields + 1;
+  for (long c = fields + 1; c <= n; ++c) {
+    if (layout_.role_of[c] != kNone) {
+      missing = c;
+      break;
+    }
+  }
+  const std::string label = layout_.Label(missing);
+  Fail(line.number, CharColumn(line.begin, line.end),
+       has + ", column " + std::to_string(missing) + (label.empty() ? "" : " (" + label + ")") +
+           " is missing (every row needs " + std::to_string(n) + " fields)");
+}
+
+// The hot loop: one row, the selected cells parsed in place, the others skipped.
+void Parser::ParseRow(const Line& line, long row) {
+  const char* p = line.begin;
+  const char* const end = line.end;
+  const char delimiter = layout_.delimiter;
+  const long n = layout_.columns;
+  const std::uint8_t* role_of = layout_.role_of.data();
+  long column = 1;
+  if (delimiter == ' ') {
+    while (p < end && IsBlank(*p)) ++p;  // the line is not blank
+  }
+  while (true) {
+    const std::uint8_t role = column <= n ? role_of[column] : kNone;
+    if (role != kNone) {
+      while (p < end && IsBlank(*p) && *p != delimiter) ++p;
+      const char* cell = p;
+      double value = 0.0;
+      const bool quoted = p < end && *p == '"';
+      if (quoted) {
+        ++p;
+        while (p < end && IsBlank(*p)) ++p;
+      }
+      p = ParseNumber(p, end, &value);
+      if (p == nullptr || !std::isfinite(value)) FailCell(line, cell, column);
+      if (quoted) {
+        while (p < end && IsBlank(*p)) ++p;
+        if (p == end || *p != '"') FailCell(line, cell, column);
+        ++p;
+      }
+      if (delimiter == ' ') {
+        if (p < end && !IsBlank(*p)) FailCell(line, cell, column);
+      } else {
+        while (p < end && IsBlank(*p) && *p != delimiter) ++p;
+        if (p < end && *p != delimiter) FailCell(line, cell, column);
+      }
+      switch (role) {
+        case kInput:
+          u_[row] = value;
+          break;
+        case kOutput:
+          y_[row] = value;
+          break;
+        default:
+          t_[static_cast<std::size_t>(row)] = value;
+          break;
+      }
+    } else if (delimiter == ' ') {
+      while (p < end && !IsBlank(*p)) ++p;
+    } else {
+      const auto* d = static_cast<const char*>(std::memchr(p, delimiter, end - p));
+      p = d != nullptr ? d : end;
+    }
+    // p is at a delimiter or at the end of the line.
+    if (delimiter == ' ') {
+      while (p < end && IsBlank(*p)) ++p;
+      if (p == end) break;
+    } else {
+      if (p == end) break;
+      ++p;
+    }
+    ++column;
+  }
+  if (column != n) FailFieldCount(line, column);
+}
+
+// Finds the line of data row `row` (0-based) and the extent of its 1-based `column`; only used
+// for messages, after the text was parsed successfully up to that row.
+Field Parser::LocateCell(long row, long column, Line* line) const {
+  LineReader reader(text_);
+  long r = -1;
+  while (reader.Next(line)) {
+    if (line->number < layout_.first_data_line) continue;
+    if (Classify(*line) != LineKind::kContent) continue;
+    if (++r == row) break;
+  }
+  const std::vector<Field> fields = SplitFields(*line, layout_.delimiter);
+  return fields[static_cast<std::size_t>(column - 1)];
+}
+
+double Parser::SampleRateFromTime() const {
+  const long rows = static_cast<long>(t_.size());
+  const long column = layout_.index[kTime];
+  if (rows < 2) {
+    Fail(0, 0,
+         "one data row: a time column needs at least two rows to give the sample rate "
+         "(add rows or give --fs HZ)");
+  }
+  const double mean = (t_.back() - t_.front()) / static_cast<double>(rows - 1);
+  const double tolerance = options_.time_tolerance * mean;
+  for (long k = 1; k < rows; ++k) {
+    const double t0 = t_[static_cast<std::size_t>(k - 1)];
+    const double t1 = t_[static_cast<std::size_t>(k)];
+    const double step = t1 - t0;
+    std::string what;
+    if (!(step > 0.0)) {
+      what = "time " + FormatDouble(t1) + " is not after the previous row's " + FormatDouble(t0) +
+             " (the time column must increase strictly)";
+    } else if (mean > 0.0 && !(std::fabs(step - mean) <= tolerance)) {
+      // (mean <= 0 means some later step is not positive; that one is reported.)
+      what = "time step " + FormatDouble(step, 6) +
+             " from the previous row differs from the "
+             "mean step " +
+             FormatDouble(mean, 6) + " by " + FormatDouble(std::fabs(step - mean) / mean, 3) +
+             " relative, more than " + FormatDouble(options_.time_tolerance) +
+             " (the time column must be uniform; fix it or give --fs HZ)";
+    } else {
+      continue;
+    }
+    Line line;
+    const Field cell = LocateCell(k, column, &line);
+    Fail(line.number, CharColumn(line.begin, cell.begin), layout_.FieldName(column) + ": " + what);
+  }
+  const double fs = 1.0 / mean;
+  if (!std::isfinite(fs) || !(fs > 0.0)) {
+    Fail(0, 0,
+         "the mean time step " + FormatDouble(mean) +
+             " gives no finite sample rate (check the time column or give --fs HZ)");
+  }
+  return fs;
+}
+
+IoRecord Parser::Run() {
+  if (const std::string e = options_.Validate(); !e.empty()) {
+    throw std::invalid_argument("CsvOptions: " + e);
+  }
+  // A UTF-8 byte order mark (as some spreadsheet programs write) is not part of the first field.
+  if (text_.size() >= 3 && text_.compare(0, 3, "\xEF\xBB\xBF") == 0) text_.remove_prefix(3);
+  CheckNoNul();
+
+  // Upper bound on the rows: one per line (memchr is about twice as fast as std::count here).
+  long max_rows = 1;
+  for (const char *p = text_.data(), *end = p + text_.size();
+       (p = static_cast<const char*>(std::memchr(p, '\n', end - p))) != nullptr; ++p) {
+    ++max_rows;
+  }
+
+  LineReader reader(text_);
+  Line line;
+  bool first = true;
+  long rows = 0;
+  long pending_blank = 0;  // first blank line since the last content line
+  long header_line = 0;
+  while (reader.Next(&line)) {
+    const LineKind kind = Classify(line);
+    if (kind == LineKind::kComment) continue;
+    if (kind == LineKind::kBlank) {
+      if (!first && pending_blank == 0) pending_blank = line.number;
+      continue;
+    }
+    if (pending_blank != 0) {
+      Fail(pending_blank, 0,
+           "empty line inside the data (remove it, or start it with # to make it a comment)");
+    }
+    if (first) {
+      first = false;
+      ReadFirstLine(line);
+      ChooseColumns();
+      u_.resize(max_rows);
+      y_.resize(max_rows);
+      if (layout_.index[kTime] != 0) t_.resize(static_cast<std::size_t>(max_rows));
+      if (layout_.has_header) {
+        header_line = line.number;
+        layout_.first_data_line = line.number + 1;
+        continue;
+      }
+      layout_.first_data_line = line.number;
+    }
+    ParseRow(line, rows);
+    ++rows;
+  }
+  if (first) Fail(0, 0, "no data rows (the file is empty or has only comments)");
+  if (rows == 0) {
+    Fail(header_line, 0, "header but no data rows (add data rows below the header)");
+  }
+
+  IoRecord record;
+  u_.conservativeResize(rows);
+  y_.conservativeResize(rows);
+  t_.resize(layout_.index[kTime] != 0 ? static_cast<std::size_t>(rows) : 0);
+  record.sample_rate_hz = options_.fs_hz > 0.0 ? options_.fs_hz : SampleRateFromTime();
+  record.u = std::move(u_);
+  record.y = std::move(y_);
+  record.source = source_;
+  record.header = std::move(layout_.header);
+  record.input_index = layout_.index[kInput];
+  record.output_index = layout_.index[kOutput];
+  record.time_index = layout_.index[kTime];
+  record.delimiter = layout_.delimiter;
+  return record;
+}
+
+}  // namespace
+
+std::string CsvOptions::Validate() const {
+  if (!std::isfinite(fs_hz) || fs_hz < 0.0) {
+    return "fs_hz is " + FormatDouble(fs_hz) +
+           " (give a positive sample rate in Hz, or 0 to take it from the time column)";
+  }
+  if (fs_hz > 0.0 && !time_column.empty()) {
+    return "both fs_hz (" + FormatDouble(fs_hz) + ") and time_column ('" + time_column +
+           "') are given (give one of them)";
+  }
+  if (!std::isfinite(time_tolerance) || time_tolerance < 0.0) {
+    return "time_tolerance is " + FormatDouble(time_tolerance) +
+           " (give a relative tolerance >= 0, e.g. 1e-6)";
+  }
+  return {};
+}
+
+IoRecord ParseIoCsv(std::string_view text, const std::string& source, const CsvOptions& options) {
+  return Parser(text, source, options).Run();
+}
+
+IoRecord ReadIoCsv(const std::string& path, const CsvOptions& options) {
+  const MappedFile file(path);
+  return ParseIoCsv(file.view(), path, options);
+}
+
+}  // namespace sysid

@@ -1,0 +1,99 @@
+#include "sysid/validation.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace sysid {
+
+double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat) {
+  if (y.size() != y_hat.size() || y.size() == 0) {
+    throw std::invalid_argument("FitPercent: y and y_hat must have the same, non-zero length");
+  }
+  const double den = (y.array() - y.mean()).matrix().norm();
+  if (!(den > 0)) return y == y_hat ? 100.0 : -INFINITY;
+  return 100.0 * (1.0 - (y - y_hat).norm() / den);
+}
+
+double NormalQuantileTwoSided(double confidence) {
+  if (!(confidence > 0 && confidence < 1)) {
+    throw std::invalid_argument("confidence must be in (0, 1)");
+  }
+  // Solve erf(z / sqrt 2) = confidence by Newton's method (erf is monotone; converges from 1).
+  double z = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double f = std::erf(z / std::sqrt(2.0)) - confidence;
+    const double df = std::sqrt(2.0 / M_PI) * std::exp(-0.5 * z * z);
+    const double step = f / df;
+    z -= step;
+    if (std::abs(step) < 1e-15) break;
+  }
+  return z;
+}
+
+CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag, double confidence) {
+  const Eigen::Index N = e.size();
+  if (max_lag < 1 || N <= max_lag) {
+    throw std::invalid_argument("WhitenessTest: need more than " + std::to_string(max_lag) +
+                                " samples");
+  }
+  const Eigen::VectorXd x = e.array() - e.mean();
+  const double r0 = x.squaredNorm();
+  CorrelationTest t;
+  t.bound = NormalQuantileTwoSided(confidence) / std::sqrt(static_cast<double>(N));
+  for (int tau = 1; tau <= max_lag; ++tau) {
+    const double r = r0 > 0 ? x.head(N - tau).dot(x.tail(N - tau)) / r0 : 0.0;
+    t.lags.push_back(tau);
+    t.correlation.push_back(r);
+    t.max_abs = std::max(t.max_abs, std::abs(r));
+    if (std::abs(r) > t.bound) ++t.outside;
+  }
+  return t;
+}
+
+CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::VectorXd& u,
+                                     int max_lag, double confidence) {
+  const Eigen::Index N = e.size();
+  if (u.size() != N || max_lag < 0 || N <= max_lag) {
+    throw std::invalid_argument("InputCorrelationTest: e and u must have the same length > lags");
+  }
+  const Eigen::VectorXd x = e.array() - e.mean();
+  const Eigen::VectorXd v = u.array() - u.mean();
+  const double norm = std::sqrt(x.squaredNorm() * v.squaredNorm());
+  CorrelationTest t;
+  t.bound = NormalQuantileTwoSided(confidence) / std::sqrt(static_cast<double>(N));
+  for (int tau = -max_lag; tau <= max_lag; ++tau) {
+    // sum_k e(k) u(k - tau)
+    const Eigen::Index len = N - std::abs(tau);
+    const double s = tau >= 0 ? x.tail(len).dot(v.head(len)) : x.head(len).dot(v.tail(len));
+    const double r = norm > 0 ? s / norm : 0.0;
+    t.lags.push_back(tau);
+    t.correlation.push_back(r);
+    t.max_abs = std::max(t.max_abs, std::abs(r));
+    if (std::abs(r) > t.bound) ++t.outside;
+  }
+  return t;
+}
+
+ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u_in,
+                               const Eigen::VectorXd& y_in, bool detrend, int max_lag) {
+  if (u_in.size() != y_in.size()) {
+    throw std::invalid_argument("ValidateModel: u and y must have the same length");
+  }
+  Eigen::VectorXd u = u_in, y = y_in;
+  if (detrend) {
+    u.array() -= u.mean();
+    y.array() -= y.mean();
+  }
+  const Eigen::VectorXd y_hat = Simulate(model, u);
+  const Eigen::VectorXd e = y - y_hat;
+  ValidationReport r;
+  r.samples = y.size();
+  r.fit_percent = FitPercent(y, y_hat);
+  r.rms_error = std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
+  r.whiteness = WhitenessTest(e, max_lag);
+  r.input_correlation = InputCorrelationTest(e, u, max_lag);
+  return r;
+}
+
+}  // namespace sysid
