@@ -2,7 +2,9 @@ include(GoogleTest)
 # One test executable per folder; every TEST becomes its own ctest entry.
 file(GLOB TEST_UTIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/util/*.cc)
 add_library(flapkit_test_util STATIC ${TEST_UTIL_SOURCES})
-target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests may include the libraries' internal headers (src/internal/) to test them directly.
+target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapkit_warnings)
 target_compile_definitions(flapkit_test_util PUBLIC
   FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -56,14 +56,16 @@ int Main(int argc, char** argv) {
 
   if (help->parsed() || root.get_subcommands().empty()) {
     if (help_topic.empty()) {
-      std::cout << root.help();
+      // Not root.help(): CLI11 delegates that to the parsed subcommand, here `help` itself.
+      std::cout << root.get_formatter()->make_help(&root, root.get_name(),
+                                                   CLI::AppFormatMode::Normal);
       return root.get_subcommands().empty() && argc > 1 ? 2 : 0;
     }
     auto it = commands.find(help_topic);
     if (it == commands.end()) {
       return Fail(2, "unknown command '" + help_topic + "' (see 'flapkit help')");
     }
-    std::cout << it->second.app->help();
+    std::cout << it->second.app->help(root.get_name());
     return 0;
   }
 

@@ -71,6 +71,18 @@ sysid::CsvOptions CsvOpts(const IdentifyFlags& f) {
   return o;
 }
 
+// The identifiers throw std::invalid_argument for problems of the record itself (too few samples
+// for the order and horizon, an input that is not persistently exciting); the contract's error
+// line names the file then: "DATA.csv: the record has 50 samples; ...".
+template <typename Identify>
+auto NameTheData(const std::string& data, Identify identify) {
+  try {
+    return identify();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(data + ": " + e.what());
+  }
+}
+
 int RunIdentify(const IdentifyFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool arx = f.method == "arx";
@@ -131,7 +143,9 @@ int RunIdentify(const IdentifyFlags& f) {
   double radius_before = 0;
   std::string method_name = f.method;
   if (arx) {
-    sysid::ArxResult r = sysid::IdentifyArx(rec.u, rec.y, rec.sample_rate_hz, ao);
+    sysid::ArxResult r = NameTheData(f.data, [&] {
+      return sysid::IdentifyArx(rec.u, rec.y, rec.sample_rate_hz, ao);
+    });
     if (!r.success) throw NumericalError(r.message);
     model = std::move(r.model);
     warnings = r.warnings;
@@ -148,7 +162,9 @@ int RunIdentify(const IdentifyFlags& f) {
     so.detrend = !f.no_detrend;
     so.stabilize = !f.allow_unstable;
     if (const std::string err = so.Validate(); !err.empty()) throw UsageError(err);
-    sysid::IdentifyResult r = sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so);
+    sysid::IdentifyResult r = NameTheData(f.data, [&] {
+      return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so);
+    });
     if (r.status != sysid::IdentifyStatus::kSuccess) {
       throw NumericalError("identification failed: " + r.message);
     }
@@ -265,7 +281,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
   sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
   sub->add_option("--horizon", flags->horizon,
-                  "Block rows i of past and future (default max(N+1, 1.5 N, 10))");
+                  "Block rows i of past and future (default max(N+1, 1.25 N, 10))");
   sub->add_option("--na", flags->na, "ARX: number of poles");
   sub->add_option("--nb", flags->nb, "ARX: number of numerator coefficients");
   sub->add_option("--nk", flags->nk, "ARX: input delay in samples (default 1)");

@@ -606,7 +606,19 @@ double Parser::SampleRateFromTime() const {
          "(add rows or give --fs HZ)");
   }
   const double mean = (t_.back() - t_.front()) / static_cast<double>(rows - 1);
-  const double tolerance = options_.time_tolerance * mean;
+  // Each step is compared with the median step, not the mean: one dropped sample shifts the
+  // mean by 1/rows, which would flag the first row instead of the gap.
+  double reference = mean;
+  {
+    std::vector<double> steps(static_cast<std::size_t>(rows - 1));
+    for (long k = 1; k < rows; ++k) {
+      steps[static_cast<std::size_t>(k - 1)] =
+          t_[static_cast<std::size_t>(k)] - t_[static_cast<std::size_t>(k - 1)];
+    }
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    if (steps[steps.size() / 2] > 0.0) reference = steps[steps.size() / 2];
+  }
+  const double tolerance = options_.time_tolerance * reference;
   for (long k = 1; k < rows; ++k) {
     const double t0 = t_[static_cast<std::size_t>(k - 1)];
     const double t1 = t_[static_cast<std::size_t>(k)];
@@ -615,12 +627,13 @@ double Parser::SampleRateFromTime() const {
     if (!(step > 0.0)) {
       what = "time " + FormatDouble(t1) + " is not after the previous row's " + FormatDouble(t0) +
              " (the time column must increase strictly)";
-    } else if (mean > 0.0 && !(std::fabs(step - mean) <= tolerance)) {
-      // (mean <= 0 means some later step is not positive; that one is reported.)
+    } else if (reference > 0.0 && !(std::fabs(step - reference) <= tolerance)) {
+      // (reference <= 0 means some later step is not positive; that one is reported.)
       what = "time step " + FormatDouble(step, 6) +
              " from the previous row differs from the "
-             "mean step " +
-             FormatDouble(mean, 6) + " by " + FormatDouble(std::fabs(step - mean) / mean, 3) +
+             "median step " +
+             FormatDouble(reference, 6) + " by " +
+             FormatDouble(std::fabs(step - reference) / reference, 3) +
              " relative, more than " + FormatDouble(options_.time_tolerance) +
              " (the time column must be uniform; fix it or give --fs HZ)";
     } else {

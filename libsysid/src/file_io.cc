@@ -132,6 +132,12 @@ nlohmann::json ParseJson(const std::string& text, const std::string& source) {
     const auto pos = what.find("syntax error");
     if (pos != std::string::npos) what = what.substr(pos);
     throw InputError(source, line, column, "invalid JSON: " + what + " (fix the file's syntax)");
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range 406: a number too large for a double (1e999).
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw InputError(source, 0, 0, "invalid JSON: " + what + " (write finite numbers)");
   }
 }
 

@@ -312,7 +312,7 @@ StabilizeResult StabilizeByReflection(const Eigen::MatrixXd& A, double max_radiu
     r.max_radius_before = std::max(r.max_radius_before, radius);
     double after = radius;
     if (radius >= max_radius) {
-      ++r.reflected;
+      r.reflected += static_cast<int>(size);
       if (radius > 0) {
         double scale = 1.0 / (radius * radius);  // p -> p / |p|^2 = 1 / conj(p)
         after = radius * scale;

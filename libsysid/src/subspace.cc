@@ -55,7 +55,7 @@ std::string SubspaceOptions::Validate() const {
 
 int DefaultHorizon(int order) {
   if (order <= 0) return 20;
-  return std::max({order + 1, static_cast<int>(std::lround(1.5 * order)), 10});
+  return std::max({order + 1, static_cast<int>(std::lround(1.25 * order)), 10});
 }
 
 int OrderFromLargestGap(const VectorXd& s, int max_order) {
@@ -199,42 +199,46 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   }
   const MatrixXd L32 = Syw * Vr * inv_sqrt.asDiagonal();
 
-  MatrixXd M;
-  MatrixXd W1inv;  // empty: identity
-  switch (options.weighting) {
-    case SubspaceWeighting::kMoesp:
-      M = L32;
-      break;
-    case SubspaceWeighting::kN4sid: {
-      // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
-      const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x i)
-      M.resize(i, i + r);
-      M.leftCols(i) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
-      M.rightCols(r) = L32;
-      break;
-    }
-    case SubspaceWeighting::kCva: {
-      Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
-      if (eyy.info() != Eigen::Success) {
-        result.status = IdentifyStatus::kNumericalFailure;
-        result.message = "eigen-decomposition of the future-output covariance did not converge";
-        return result;
+  // The weighted matrix whose SVD gives Gamma_i; W1inv is W_1^{-1} (empty: identity).
+  auto weighted = [&](SubspaceWeighting weighting, MatrixXd* M, MatrixXd* W1inv) -> bool {
+    W1inv->resize(0, 0);
+    switch (weighting) {
+      case SubspaceWeighting::kMoesp:
+        *M = L32;
+        return true;
+      case SubspaceWeighting::kN4sid: {
+        // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
+        const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x i)
+        M->resize(i, i + r);
+        M->leftCols(i) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
+        M->rightCols(r) = L32;
+        return true;
       }
-      const double ymax = eyy.eigenvalues().maxCoeff();
-      VectorXd w(i), winv(i);
-      for (Index k = 0; k < i; ++k) {
-        const double lam = eyy.eigenvalues()(k);
-        const bool ok = lam > options.rank_tolerance * ymax;
-        w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
-        winv(k) = ok ? std::sqrt(lam) : 0.0;
+      case SubspaceWeighting::kCva: {
+        Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
+        if (eyy.info() != Eigen::Success) return false;
+        const double ymax = eyy.eigenvalues().maxCoeff();
+        VectorXd w(i), winv(i);
+        for (Index k = 0; k < i; ++k) {
+          const double lam = eyy.eigenvalues()(k);
+          const bool ok = lam > options.rank_tolerance * ymax;
+          w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
+          winv(k) = ok ? std::sqrt(lam) : 0.0;
+        }
+        const MatrixXd& E = eyy.eigenvectors();
+        *M = E * w.asDiagonal() * (E.transpose() * L32);
+        *W1inv = E * winv.asDiagonal() * E.transpose();
+        return true;
       }
-      const MatrixXd& E = eyy.eigenvectors();
-      M = E * w.asDiagonal() * (E.transpose() * L32);
-      W1inv = E * winv.asDiagonal() * E.transpose();
-      break;
     }
+    return false;
+  };
+  MatrixXd M, W1inv;
+  if (!weighted(options.weighting, &M, &W1inv)) {
+    result.status = IdentifyStatus::kNumericalFailure;
+    result.message = "eigen-decomposition of the future-output covariance did not converge";
+    return result;
   }
-
   Eigen::BDCSVD<MatrixXd> svd(M, Eigen::ComputeThinU);
   if (svd.info() != Eigen::Success) {
     result.status = IdentifyStatus::kNumericalFailure;
@@ -242,9 +246,30 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     return result;
   }
   result.singular_values = svd.singularValues();
-  const VectorXd& s = result.singular_values;
-  int n = options.order > 0 ? options.order : OrderFromLargestGap(s, i - 1);
+  int n = options.order > 0 ? options.order : OrderFromLargestGap(result.singular_values, i - 1);
   result.order = n;
+  // CVA's singular values are canonical correlations (at most 1); on (nearly) noise-free data
+  // every deterministic direction has correlation 1, and a cut that drops one of them picks an
+  // arbitrary subspace. MOESP's values carry the energy that orders those directions.
+  // (Noise-free data give 1 - 1e-8 and closer; at 30 dB SNR the value at the cut of an order-48
+  // model is about 0.017.)
+  constexpr double kDeterministic = 1e-6;
+  if (options.weighting == SubspaceWeighting::kCva && n < result.singular_values.size() &&
+      result.singular_values(n) >= 1.0 - kDeterministic) {
+    weighted(SubspaceWeighting::kMoesp, &M, &W1inv);
+    svd.compute(M, Eigen::ComputeThinU);
+    if (svd.info() != Eigen::Success) {
+      result.status = IdentifyStatus::kNumericalFailure;
+      result.message = "SVD of the weighted projection did not converge";
+      return result;
+    }
+    result.warnings.push_back(
+        "CVA canonical correlation " + std::to_string(n + 1) + " is 1 to within 1e-6 (noise-free "
+        "data?), so order " + std::to_string(n) + " drops a deterministic direction: used MOESP "
+        "weighting instead");
+    result.singular_values = svd.singularValues();
+  }
+  const VectorXd& s = result.singular_values;
   if (!(s(n - 1) > options.rank_tolerance * s(0))) {
     int rank = 0;
     while (rank < s.size() && s(rank) > options.rank_tolerance * s(0)) ++rank;

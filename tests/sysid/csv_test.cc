@@ -290,7 +290,7 @@ TEST(CsvTest, TimeWithinToleranceIsAccepted) {
 
 TEST(CsvTest, NonUniformTimeNamesTheFirstBadLine) {
   EXPECT_EQ(ErrorOf("t,u,y\n0,1,1\n0.1,1,1\n# comment\n0.25,1,1\n0.3,1,1\n"),
-            "f.csv:5:1: field 1 ('t'): time step 0.15 from the previous row differs from the mean "
+            "f.csv:5:1: field 1 ('t'): time step 0.15 from the previous row differs from the median "
             "step 0.1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix it "
             "or give --fs HZ)");
 }
@@ -300,7 +300,7 @@ TEST(CsvTest, NonUniformTimeColumnPointsAtTheTimeCell) {
   options.time_column = "clock";
   EXPECT_EQ(ErrorOf("u ,  clock,y\n1,   0,2\n1,   1,2\n1,   2,2\n1,   3.5,2\n1,   4,2\n", options),
             "f.csv:5:6: field 2 ('clock'): time step 1.5 from the previous row differs from the "
-            "mean step 1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix "
+            "median step 1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix "
             "it or give --fs HZ)");
 }
 

@@ -57,3 +57,28 @@ TEST(SubspaceTest, AutoOrderFindsTheTrueOrderOfNoiseFreeData) {
 
 }  // namespace
 }  // namespace sysid
+
+namespace sysid {
+namespace {
+
+// Regression: noise-free data from rest, means removed (the default). Removing the sample
+// means adds an exact constant, a fifth "state"; CVA's canonical correlations are then five
+// exact 1s and the order-4 cut picked an arbitrary subspace (38.6% fit, no warning). Now CVA
+// falls back to MOESP weighting at such a tie and says so.
+TEST(SubspaceTest, CvaTieAtTheCutOnNoiseFreeDetrendedDataFallsBackToMoesp) {
+  const StateSpace truth = flapkit_test::AppendixPlant();
+  const Eigen::VectorXd u = flapkit_test::WhiteNoise(20000, 1.0, 7);
+  const Eigen::VectorXd y = Simulate(truth, u);
+  SubspaceOptions opt;
+  opt.order = 4;
+  opt.horizon = 20;
+  const IdentifyResult r = IdentifySubspace(u, y, 10000.0, opt);
+  ASSERT_EQ(r.status, IdentifyStatus::kSuccess);
+  ASSERT_FALSE(r.warnings.empty()) << r.singular_values.head(8).transpose();
+  EXPECT_NE(r.warnings.front().find("MOESP"), std::string::npos);
+  // The offset is not part of the model, so the fit is not exact, but close (n4sid: 99.3%).
+  EXPECT_LT(flapkit_test::MaxRelativeResponseError(r.model, truth, 10.0, 4000.0), 0.05);
+}
+
+}  // namespace
+}  // namespace sysid

@@ -36,11 +36,12 @@ const char* ToString(SubspaceWeighting w);
 struct SubspaceOptions {
   /// Model order n >= 1; 0 chooses the order at the largest gap of the singular values.
   int order = 0;
-  /// Block rows i of past and future, > n. 0: the default max(n + 1, round(1.5 n), 10) (with
-  /// order 0: 20). A longer horizon averages more noise but costs O(i) more per sample.
+  /// Block rows i of past and future, > n. 0: the default max(n + 1, round(1.25 n), 10) (with
+  /// order 0: 20), 60 for order 48: with CVA it had the smallest median error in the study of
+  /// bench/identify_study.cc (docs/identification.md). Cost grows as O(N i).
   int horizon = 0;
-  /// CVA by default: on the sample record it reaches the smallest worst-case frequency-response
-  /// error of the three at order 48 (docs/identification.md, bench/identify_bench.cc).
+  /// CVA by default: at order 48 it had the smallest median worst-case frequency-response error
+  /// and needed the fewest pole reflections (docs/identification.md, bench/identify_study.cc).
   SubspaceWeighting weighting = SubspaceWeighting::kCva;
   /// Remove the means of u and y before identifying (the model then describes deviations).
   bool detrend = true;
