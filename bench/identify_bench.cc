@@ -1,0 +1,108 @@
+// Speed of identification (issue: order 48 from 200,000 samples, CSV reading included, under
+// 150 ms on one core; time linear in the record length from 20,000 to 2,000,000 samples).
+// Peak memory is measured on the whole command by bench/run.sh (/usr/bin/time).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "sysid/arx.h"
+#include "sysid/csv.h"
+#include "sysid/state_space.h"
+#include "sysid/subspace.h"
+
+namespace {
+
+using namespace sysid;
+
+const std::string kIdent = FLAPKIT_SOURCE_DIR "/data/ident.csv";
+
+// The truth plant driven by clipped white noise (std 0.3) plus white output noise at 30 dB,
+// of any length: the scaling study needs records longer than the shipped one.
+const IoRecord& SyntheticRecord(long n) {
+  static std::map<long, IoRecord> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  const StateSpace truth = ReadStateSpace(FLAPKIT_SOURCE_DIR "/data/truth_plant.json");
+  std::mt19937_64 gen(2024);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  IoRecord r;
+  r.u.resize(n);
+  for (long k = 0; k < n; ++k) r.u(k) = std::clamp(0.3 * nd(gen), -1.0, 1.0);
+  r.y = Simulate(truth, r.u);
+  const double noise = std::sqrt(r.y.squaredNorm() / n / 1000.0);
+  for (long k = 0; k < n; ++k) r.y(k) += noise * nd(gen);
+  r.sample_rate_hz = 10000.0;
+  return cache.emplace(n, std::move(r)).first->second;
+}
+
+// The issue's measure: read data/ident.csv and identify order 48 (default CVA, horizon 60).
+void BM_ReadAndIdentifyOrder48(benchmark::State& state) {
+  for (auto _ : state) {
+    const IoRecord rec = ReadIoCsv(kIdent);
+    SubspaceOptions opt;
+    opt.order = 48;
+    IdentifyResult r = IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt);
+    benchmark::DoNotOptimize(r.model.A.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 200000);
+}
+BENCHMARK(BM_ReadAndIdentifyOrder48)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_IdentifyOrder48ByWeighting(benchmark::State& state) {
+  const IoRecord rec = ReadIoCsv(kIdent);
+  const auto w = static_cast<SubspaceWeighting>(state.range(0));
+  for (auto _ : state) {
+    SubspaceOptions opt;
+    opt.order = 48;
+    opt.weighting = w;
+    IdentifyResult r = IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt);
+    benchmark::DoNotOptimize(r.model.A.data());
+  }
+  state.SetLabel(ToString(w));
+}
+BENCHMARK(BM_IdentifyOrder48ByWeighting)
+    ->Arg(static_cast<int>(SubspaceWeighting::kN4sid))
+    ->Arg(static_cast<int>(SubspaceWeighting::kMoesp))
+    ->Arg(static_cast<int>(SubspaceWeighting::kCva))
+    ->Unit(benchmark::kMillisecond);
+
+// Time against record length: O(N) means the per-sample time stays flat.
+void BM_IdentifyOrder48Scaling(benchmark::State& state) {
+  const IoRecord& rec = SyntheticRecord(state.range(0));
+  for (auto _ : state) {
+    SubspaceOptions opt;
+    opt.order = 48;
+    IdentifyResult r = IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt);
+    benchmark::DoNotOptimize(r.model.A.data());
+  }
+  state.SetComplexityN(state.range(0));
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_IdentifyOrder48Scaling)
+    ->Arg(20000)
+    ->Arg(50000)
+    ->Arg(200000)
+    ->Arg(500000)
+    ->Arg(2000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
+// ARX 48/48 (Octave's arx takes 6.9 s and 1.1 GB on such a record, per the issue).
+void BM_Arx48(benchmark::State& state) {
+  const IoRecord rec = ReadIoCsv(kIdent);
+  for (auto _ : state) {
+    ArxOptions opt;
+    opt.na = 48;
+    opt.nb = 48;
+    opt.nk = 1;
+    ArxResult r = IdentifyArx(rec.u, rec.y, rec.sample_rate_hz, opt);
+    benchmark::DoNotOptimize(r.model.A.data());
+  }
+}
+BENCHMARK(BM_Arx48)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Builds the Release tree and runs every benchmark and study of bench/, printing the numbers
+# quoted in issue closing notes. Pin to one core with taskset when available (the issue's
+# targets are for one core). Usage: bench/run.sh [--quick]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+quick=${1:-}
+build=${FLAPKIT_BENCH_BUILD:-build-bench}
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLAPKIT_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build" -j2 >/dev/null
+pin=()
+command -v taskset >/dev/null && pin=(taskset -c 0)
+
+echo "== CSV reading (200,000 rows; target well under 30 ms)"
+"${pin[@]}" "$build/bin/csv_bench" --benchmark_min_time=1
+
+echo "== identification (targets: read + order 48 under 150 ms on one core; linear in N)"
+"${pin[@]}" "$build/bin/identify_bench" ${quick:+--benchmark_filter=ReadAndIdentify}
+
+echo "== whole command, peak memory (target under 64 MB)"
+out=$(mktemp -d)
+for k in 1 2 3; do
+  /usr/bin/time -f "wall %e s, user %U s, peak RSS %M kB" "${pin[@]}" "$build/bin/flapkit" \
+    identify data/ident.csv --order 48 -o "$out/m48.json" 2>&1 >/dev/null | tail -1
+done
+/usr/bin/time -f "with --validate: wall %e s, peak RSS %M kB" "${pin[@]}" "$build/bin/flapkit" \
+  identify data/ident.csv --order 48 --validate data/validate.csv -o "$out/m48.json" 2>&1 \
+  >/dev/null | tail -1
+rm -rf "$out"
+
+if [[ -z "$quick" ]]; then
+  echo "== weighting and horizon study (docs/identification.md)"
+  "$build/bin/identify_study" 8 2>/dev/null
+fi
