@@ -1,7 +1,8 @@
 # The one binary, build/bin/flapkit: main.cc plus one file per subcommand.
 file(GLOB FLAPKIT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.cc)
 list(FILTER FLAPKIT_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
-add_library(flapkit_app STATIC ${FLAPKIT_APP_SOURCES})
+# OBJECT library: every command file is linked in, so each can register itself (common.h).
+add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
 target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flapkit_app PUBLIC sysid CLI11::CLI11 PRIVATE flapkit_warnings)
 if(TARGET afc)

@@ -30,7 +30,10 @@ int Main(int argc, char** argv) {
   root.fallthrough(false);
 
   std::map<std::string, Command> commands;
-  for (const Command& c : {AddIdentifyCommand(root)}) commands[c.app->get_name()] = c;
+  for (CommandFactory factory : RegisteredCommands()) {
+    const Command c = factory(root);
+    commands[c.app->get_name()] = c;
+  }
 
   std::string help_topic;
   CLI::App* help = root.add_subcommand("help", "Show help for flapkit or one of its commands");

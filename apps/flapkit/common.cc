@@ -2,11 +2,33 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 namespace flapkit {
+
+namespace {
+std::vector<std::pair<int, CommandFactory>>& Registry() {
+  static std::vector<std::pair<int, CommandFactory>> registry;
+  return registry;
+}
+}  // namespace
+
+bool RegisterCommand(int order, CommandFactory factory) {
+  Registry().emplace_back(order, factory);
+  return true;
+}
+
+std::vector<CommandFactory> RegisteredCommands() {
+  auto entries = Registry();
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<CommandFactory> out;
+  for (const auto& e : entries) out.push_back(e.second);
+  return out;
+}
 
 void Warn(const std::string& message) { std::cerr << "flapkit: warning: " << message << "\n"; }
 

@@ -33,8 +33,17 @@ struct Command {
   std::function<int()> run;
 };
 
-/// Each subcommand file defines one of these; app.cc calls them all.
-Command AddIdentifyCommand(CLI::App& root);
+/// A function that adds one subcommand to the root app.
+using CommandFactory = Command (*)(CLI::App& root);
+
+/// Each subcommand file registers its factory with a file-scope
+///   static const bool kRegistered = RegisterCommand(order, &AddFooCommand);
+/// `order` sorts the commands in `flapkit help` (the pipeline order: identify 10, reduce 20,
+/// bode 30, margins 40, ...).
+bool RegisterCommand(int order, CommandFactory factory);
+
+/// The registered factories, sorted by order.
+std::vector<CommandFactory> RegisteredCommands();
 
 /// "flapkit: warning: ..." on stderr.
 void Warn(const std::string& message);

@@ -273,6 +273,10 @@ int RunIdentify(const IdentifyFlags& f) {
 
 }  // namespace
 
+namespace {
+Command AddIdentifyCommand(CLI::App& root);
+const bool kRegistered = RegisterCommand(10, &AddIdentifyCommand);
+
 Command AddIdentifyCommand(CLI::App& root) {
   auto flags = std::make_shared<IdentifyFlags>();
   CLI::App* sub = root.add_subcommand(
@@ -297,5 +301,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunIdentify(*flags); }};
 }
+
+}  // namespace
 
 }  // namespace flapkit

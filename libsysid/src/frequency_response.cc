@@ -1,0 +1,98 @@
+#include "sysid/frequency_response.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace sysid {
+
+namespace {
+// Residues lose about log10(cond(V)) digits; above this the Hessenberg path is used.
+constexpr double kMaxModalCondition = 1e6;
+}  // namespace
+
+FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys)
+    : fs_(sys.sample_rate_hz), d_(sys.D) {
+  sys.Validate();
+  const Eigen::Index n = sys.order();
+  if (n == 0) {
+    modal_ = true;
+    return;
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(sys.A, true);
+  if (eig.info() == Eigen::Success) {
+    const Eigen::MatrixXcd V = eig.eigenvectors();
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(V);
+    const auto& s = svd.singularValues();
+    const double cond = s(n - 1) > 0 ? s(0) / s(n - 1) : INFINITY;
+    if (cond <= kMaxModalCondition) {
+      Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
+      const Eigen::VectorXcd vb = lu.solve(sys.B.cast<std::complex<double>>());
+      const Eigen::RowVectorXcd cv = sys.C.cast<std::complex<double>>() * V;
+      poles_ = eig.eigenvalues();
+      residues_ = cv.transpose().cwiseProduct(vb);
+      modal_ = residues_.allFinite();
+    }
+  }
+  if (!modal_) {
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(sys.A);
+    const Eigen::MatrixXd Q = hess.matrixQ();
+    H_ = hess.matrixH();
+    b_ = Q.transpose() * sys.B;
+    c_ = sys.C * Q;
+  }
+}
+
+std::complex<double> FrequencyEvaluator::AtZ(std::complex<double> z) const {
+  using C = std::complex<double>;
+  if (modal_) {
+    C g = d_;
+    for (Eigen::Index l = 0; l < poles_.size(); ++l) g += residues_(l) / (z - poles_(l));
+    return g;
+  }
+  // Solve (zI - H) x = b, H upper Hessenberg: eliminate the subdiagonal top-down with partial
+  // pivoting between neighbouring rows, then back-substitute. O(n^2).
+  const Eigen::Index n = H_.rows();
+  Eigen::MatrixXcd M = -H_.cast<C>();
+  M.diagonal().array() += z;
+  Eigen::VectorXcd x = b_.cast<C>();
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
+      M.row(k).tail(n - k).swap(M.row(k + 1).tail(n - k));
+      std::swap(x(k), x(k + 1));
+    }
+    if (M(k, k) == C(0)) continue;
+    const C f = M(k + 1, k) / M(k, k);
+    M.row(k + 1).tail(n - k) -= f * M.row(k).tail(n - k);
+    x(k + 1) -= f * x(k);
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    C acc = x(k);
+    for (Eigen::Index j = k + 1; j < n; ++j) acc -= M(k, j) * x(j);
+    x(k) = acc / M(k, k);
+  }
+  return (c_.cast<C>() * x)(0) + d_;
+}
+
+std::complex<double> FrequencyEvaluator::AtHz(double hz) const {
+  return AtZ(std::polar(1.0, 2.0 * M_PI * hz / fs_));
+}
+
+Eigen::VectorXcd FrequencyEvaluator::AtHz(const std::vector<double>& hz) const {
+  Eigen::VectorXcd g(static_cast<Eigen::Index>(hz.size()));
+  for (size_t k = 0; k < hz.size(); ++k) g(static_cast<Eigen::Index>(k)) = AtHz(hz[k]);
+  return g;
+}
+
+std::vector<double> LogGrid(double from_hz, double to_hz, int points) {
+  if (!(from_hz > 0) || !(to_hz > from_hz) || points < 2) {
+    throw std::invalid_argument("LogGrid: need 0 < from < to and at least 2 points");
+  }
+  std::vector<double> f(static_cast<size_t>(points));
+  const double ratio = std::log(to_hz / from_hz);
+  for (int k = 0; k < points; ++k) f[k] = from_hz * std::exp(ratio * k / (points - 1));
+  f.back() = to_hz;
+  return f;
+}
+
+}  // namespace sysid
