@@ -205,7 +205,17 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
                                 " must be below the model's order " + std::to_string(n));
   }
   ReduceResult result;
-  const AdditiveSplit split = SplitStableUnstable(sys, options.stability_radius);
+  // The Schur reordering of the split is only needed when some pole is outside.
+  AdditiveSplit split;
+  if (sys.MaxPoleRadius() < options.stability_radius) {
+    split.stable = sys;
+    split.unstable.sample_rate_hz = sys.sample_rate_hz;
+    split.unstable.A.resize(0, 0);
+    split.unstable.B.resize(0);
+    split.unstable.C.resize(0);
+  } else {
+    split = SplitStableUnstable(sys, options.stability_radius);
+  }
   const int nu = split.unstable.order();
   result.unstable_states = nu;
   if (nu > 0) {
@@ -240,7 +250,7 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
     Lp = ControllabilityGramianFactor(G.A, G.B);
   }
   const MatrixXd Lq = ControllabilityGramianFactor(G.A.transpose(), G.C.transpose());
-  Eigen::JacobiSVD<MatrixXd> svd(Lq.transpose() * Lp, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::BDCSVD<MatrixXd> svd(Lq.transpose() * Lp, Eigen::ComputeFullU | Eigen::ComputeFullV);
   VectorXd hsv = VectorXd::Zero(ns);
   hsv.head(svd.singularValues().size()) = svd.singularValues();
   result.hankel_singular_values = hsv;
