@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sysid/state_space.h"
 
@@ -50,6 +51,13 @@ struct CommandResult {
   std::string err;
 };
 CommandResult Run(const std::string& command);
+
+/// Checks the contract's error form: exit `code`, nothing on stdout, exactly one line on stderr
+/// that starts with "flapkit: error: " and contains `needle`.
+void ExpectOneLineError(const CommandResult& r, int code, const std::string& needle);
+
+/// Names of the files in a folder (sorted).
+std::vector<std::string> ListFolder(const std::string& path);
 
 }  // namespace flapkit_test
 
