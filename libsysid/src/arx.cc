@@ -107,7 +107,7 @@ ArxResult IdentifyArx(const VectorXd& u_in, const VectorXd& y_in, double fs,
   VectorXd s(p);
   for (int r = 0; r < p; ++r) s(r) = G(r, r) > 0 ? 1.0 / std::sqrt(G(r, r)) : 0.0;
   Eigen::LDLT<MatrixXd> ldlt(s.asDiagonal() * G * s.asDiagonal());
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14)) {
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) {
     throw std::invalid_argument(
         "the ARX regressors are linearly dependent (the input is not persistently exciting of "
         "order " + std::to_string(nb) + ", or the orders exceed the data's): lower na/nb or "

@@ -53,11 +53,13 @@ TEST(ArxTest, RecoversCoefficientsAndResponseFromNoiseFreeData) {
 }
 
 TEST(ArxTest, DirectFeedthroughWithZeroDelay) {
-  // y(k) = 0.5 y(k-1) + 2 u(k) - u(k-1): nk = 0 gives D = 2.
+  // y(k) = 0.5 y(k-1) + 2 u(k) - 0.3 u(k-1): nk = 0 gives D = 2. (Regression: the first version
+  // used -u(k-1), whose zero cancels the pole, y = 2 u, so the regressors were dependent and
+  // only rounding let the Release build pass.)
   const Eigen::VectorXd u = WhiteNoise(3000, 1.0, 5);
   Eigen::VectorXd y(u.size());
   y(0) = 2 * u(0);
-  for (Eigen::Index k = 1; k < u.size(); ++k) y(k) = 0.5 * y(k - 1) + 2 * u(k) - u(k - 1);
+  for (Eigen::Index k = 1; k < u.size(); ++k) y(k) = 0.5 * y(k - 1) + 2 * u(k) - 0.3 * u(k - 1);
   ArxOptions opt;
   opt.na = 1;
   opt.nb = 2;
@@ -65,7 +67,7 @@ TEST(ArxTest, DirectFeedthroughWithZeroDelay) {
   opt.detrend = false;
   const ArxResult r = IdentifyArx(u, y, 1.0, opt);
   EXPECT_NEAR(r.model.D, 2.0, kExactTol);
-  EXPECT_NEAR(r.model.DcGain(), (2.0 - 1.0) / (1.0 - 0.5), kExactTol);
+  EXPECT_NEAR(r.model.DcGain(), (2.0 - 0.3) / (1.0 - 0.5), kExactTol);
 }
 
 TEST(ArxTest, UnstableEstimateIsStabilisedUnlessAllowed) {
