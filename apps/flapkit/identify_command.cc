@@ -8,6 +8,7 @@
 
 #include "flapkit/common.h"
 #include "sysid/arx.h"
+#include "sysid/bode.h"
 #include "sysid/csv.h"
 #include "sysid/subspace.h"
 #include "sysid/validation.h"
@@ -28,6 +29,7 @@ struct IdentifyFlags {
   bool no_detrend = false;
   bool allow_unstable = false;
   bool json = false;
+  bool normalize_dc = false;
 };
 
 int ParseOrder(const std::string& s) {
@@ -208,6 +210,15 @@ int RunIdentify(const IdentifyFlags& f) {
   }
   if (stabilized) prov["reflected_poles"] = reflected;
   model.provenance = prov;
+  const double dc_before = model.DcGain();
+  if (f.normalize_dc) {
+    try {
+      model = sysid::NormalizeDcGain(model);  // records dc_normalization_factor in provenance
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--normalize-dc: ") + e.what());
+    }
+  }
+  const double dc_factor = model.provenance.value("dc_normalization_factor", 1.0);
 
   if (!f.out.empty()) sysid::WriteStateSpace(model, f.out);
   const double total =
@@ -233,6 +244,8 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"total_seconds", total},
                         {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)}};
     if (!arx) j["horizon"] = horizon;
+    j["normalized_dc"] = f.normalize_dc;
+    if (f.normalize_dc) j["dc_normalization_factor"] = dc_factor;
     PrintJson(j);
     return 0;
   }
@@ -266,6 +279,10 @@ int RunIdentify(const IdentifyFlags& f) {
          "dynamics are captured)\n";
   }
   o << "time: " << Fmt(seconds, 3) << " s identification, " << Fmt(total, 3) << " s in all\n";
+  if (f.normalize_dc) {
+    o << "normalized to 0 dB DC gain: C and D scaled by " << Fmt(dc_factor, 10) << " (DC gain was "
+      << Fmt(dc_before, 10) << "; the fit above is of the model before scaling)\n";
+  }
   if (!f.out.empty()) o << "wrote " << f.out << "\n";
   std::cout << o.str();
   return 0;
@@ -298,6 +315,8 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--fs", flags->fs, "Sample rate in Hz (instead of a time column)");
   sub->add_flag("--no-detrend", flags->no_detrend, "Keep the means of u and y");
   sub->add_flag("--allow-unstable", flags->allow_unstable, "Keep poles on or outside the unit circle");
+  sub->add_flag("--normalize-dc", flags->normalize_dc,
+                "Scale the model to 0 dB DC gain (C and D divided by G(1)), as the paper does");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunIdentify(*flags); }};
 }

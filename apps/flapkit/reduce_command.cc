@@ -6,6 +6,7 @@
 
 #include "flapkit/common.h"
 #include "sysid/balanced_truncation.h"
+#include "sysid/bode.h"
 
 namespace flapkit {
 namespace {
@@ -17,6 +18,7 @@ struct ReduceFlags {
   std::string method = "balanced";
   std::string band;
   std::string out;
+  bool normalize_dc = false;
   bool json = false;
 };
 
@@ -74,6 +76,7 @@ int RunReduce(const ReduceFlags& f) {
                        {"unstable_states_kept", r.unstable_states}};
   prov["order"] = f.order;
   r.model.provenance = prov;
+  if (f.normalize_dc) r.model = sysid::NormalizeDcGain(r.model);  // records the factor
   if (!f.out.empty()) sysid::WriteStateSpace(r.model, f.out);
 
   const Eigen::VectorXd& h = r.hankel_singular_values;
@@ -136,6 +139,8 @@ Command AddReduceCommand(CLI::App& root) {
   sub->add_option("--band", flags->band,
                   "LO:HI in Hz: keep this band accurate (frequency-weighted balanced truncation)");
   sub->add_option("-o", flags->out, "Write the reduced model here");
+  sub->add_flag("--normalize-dc", flags->normalize_dc,
+                "Scale the reduced model to 0 dB DC gain (as the paper does)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunReduce(*flags); }};
 }

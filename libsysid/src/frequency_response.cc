@@ -22,11 +22,12 @@ FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys)
   Eigen::EigenSolver<Eigen::MatrixXd> eig(sys.A, true);
   if (eig.info() == Eigen::Success) {
     const Eigen::MatrixXcd V = eig.eigenvectors();
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(V);
-    const auto& s = svd.singularValues();
-    const double cond = s(n - 1) > 0 ? s(0) / s(n - 1) : INFINITY;
+    // The LU's reciprocal condition estimate (1-norm) costs O(n^2) beyond the factorisation,
+    // where an SVD of V took most of the set-up time.
+    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
+    const double rcond = lu.rcond();
+    const double cond = rcond > 0 ? 1.0 / rcond : INFINITY;
     if (cond <= kMaxModalCondition) {
-      Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
       const Eigen::VectorXcd vb = lu.solve(sys.B.cast<std::complex<double>>());
       const Eigen::RowVectorXcd cv = sys.C.cast<std::complex<double>>() * V;
       poles_ = eig.eigenvalues();

@@ -1,0 +1,469 @@
+#include "sysid/bode.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sysid/frequency_response.h"
+
+namespace sysid {
+namespace {
+
+using Complex = std::complex<double>;
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Largest number of grid maxima refined: an all-pass or flat response has a "local maximum"
+// at almost every grid point (rounding noise); the 64 highest are enough, since refinement
+// raises a maximum by at most the grid's local variation.
+constexpr int kMaxRefinedMaxima = 64;
+
+// The peak search grid spans [kGridLowFraction * f_s/2, f_s/2] on a log scale (plus 0).
+constexpr double kGridLowFraction = 1e-6;
+
+std::string Shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+double PrincipalPhaseDeg(Complex g) {
+  const double p = std::arg(g) * (180.0 / M_PI);
+  return p <= -180.0 ? 180.0 : p;  // arg is in [-pi, pi]; the first point is in (-180, 180]
+}
+
+// G(z) and dG/dz = -C (zI - A)^{-2} B from the Hessenberg form A = Q H Q^T: one elimination of
+// (zI - H) with pivoting between neighbouring rows (as in FrequencyEvaluator), applied to two
+// right-hand sides. O(n^2) per point and backward stable whatever the eigenvectors.
+class ResponseWithDerivative {
+ public:
+  explicit ResponseWithDerivative(const StateSpace& sys) : fs_(sys.sample_rate_hz), d_(sys.D) {
+    if (sys.order() == 0) return;
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(sys.A);
+    const Eigen::MatrixXd Q = hess.matrixQ();
+    H_ = hess.matrixH();
+    b_ = Q.transpose() * sys.B;
+    c_ = sys.C * Q;
+  }
+
+  // Writes G and dG/dz at z.
+  void AtZ(Complex z, Complex* g, Complex* dg) const {
+    const Eigen::Index n = H_.rows();
+    if (n == 0) {
+      *g = d_;
+      *dg = 0.0;
+      return;
+    }
+    Eigen::MatrixXcd M = -H_.cast<Complex>();
+    M.diagonal().array() += z;
+    std::vector<char> swapped(static_cast<size_t>(n), 0);
+    std::vector<Complex> mult(static_cast<size_t>(n), Complex(0));
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
+        M.row(k).tail(n - k).swap(M.row(k + 1).tail(n - k));
+        swapped[k] = 1;
+      }
+      if (M(k, k) == Complex(0)) continue;
+      const Complex f = M(k + 1, k) / M(k, k);
+      M.row(k + 1).tail(n - k) -= f * M.row(k).tail(n - k);
+      mult[k] = f;
+    }
+    auto solve = [&](Eigen::VectorXcd& x) {
+      for (Eigen::Index k = 0; k + 1 < n; ++k) {
+        if (swapped[k]) std::swap(x(k), x(k + 1));
+        x(k + 1) -= mult[k] * x(k);
+      }
+      for (Eigen::Index k = n - 1; k >= 0; --k) {
+        Complex acc = x(k);
+        for (Eigen::Index j = k + 1; j < n; ++j) acc -= M(k, j) * x(j);
+        x(k) = acc / M(k, k);
+      }
+    };
+    Eigen::VectorXcd x = b_.cast<Complex>();
+    solve(x);  // x = (zI - H)^{-1} b
+    const Complex cx = (c_.cast<Complex>() * x)(0);
+    solve(x);  // x = (zI - H)^{-2} b
+    *g = cx + d_;
+    *dg = -(c_.cast<Complex>() * x)(0);
+  }
+
+  // d|G|^2/df at f (Hz): 2 Re(conj(G) dG/dz dz/dw) dw/df, z = e^{jw}, w = 2 pi f / f_s.
+  double SlopeOfSquaredGain(double hz) const {
+    const double w = 2.0 * M_PI * hz / fs_;
+    const Complex z = std::polar(1.0, w);
+    Complex g, dg;
+    AtZ(z, &g, &dg);
+    return 2.0 * std::real(std::conj(g) * dg * Complex(0.0, 1.0) * z) * (2.0 * M_PI / fs_);
+  }
+
+ private:
+  double fs_;
+  double d_;
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd b_;
+  Eigen::RowVectorXd c_;
+};
+
+// Brent's localmin (R. P. Brent, "Algorithms for Minimization without Derivatives", 1973,
+// ch. 5): golden section with parabolic interpolation, minimizing `f` on [a, b]. Stops when
+// x is known to sqrt(eps)|x| + tol_abs. On return [*a, *b] brackets the minimizer x.
+template <typename F>
+double BrentMinimize(const F& f, double* a_io, double* b_io, double tol_abs, double* fx_out,
+                     int* evaluations) {
+  const double golden = 0.5 * (3.0 - std::sqrt(5.0));
+  const double rel = std::sqrt(kEps);
+  double a = *a_io, b = *b_io;
+  double x = a + golden * (b - a), w = x, v = x;
+  double fx = f(x), fw = fx, fv = fx;
+  ++*evaluations;
+  double d = 0.0, e = 0.0;
+  for (int iter = 0; iter < 200; ++iter) {
+    const double m = 0.5 * (a + b);
+    const double tol = rel * std::abs(x) + tol_abs / 3.0;
+    const double t2 = 2.0 * tol;
+    if (std::abs(x - m) <= t2 - 0.5 * (b - a)) break;
+    double p = 0.0, q = 0.0, r = 0.0;
+    if (std::abs(e) > tol) {
+      r = (x - w) * (fx - fv);
+      q = (x - v) * (fx - fw);
+      p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0)
+        p = -p;
+      else
+        q = -q;
+      r = e;
+      e = d;
+    }
+    if (std::abs(p) < std::abs(0.5 * q * r) && p > q * (a - x) && p < q * (b - x)) {
+      d = p / q;  // parabolic step
+      const double u = x + d;
+      if (u - a < t2 || b - u < t2) d = x < m ? tol : -tol;
+    } else {
+      e = (x < m ? b : a) - x;  // golden-section step
+      d = golden * e;
+    }
+    const double u = x + (std::abs(d) >= tol ? d : (d > 0.0 ? tol : -tol));
+    const double fu = f(u);
+    ++*evaluations;
+    if (fu <= fx) {
+      if (u < x)
+        b = x;
+      else
+        a = x;
+      v = w, fv = fw;
+      w = x, fw = fx;
+      x = u, fx = fu;
+    } else {
+      if (u < x)
+        a = u;
+      else
+        b = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw;
+        w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
+  }
+  *a_io = a;
+  *b_io = b;
+  *fx_out = fx;
+  return x;
+}
+
+struct Maximum {
+  double hz = 0;
+  double gain = 0;
+  bool edge = false;
+};
+
+// Refines a grid maximum bracketed by [lo, hi]: Brent on -|G|, then bisection on the sign of
+// d|G|^2/df (positive below the maximum, negative above), which locates it to a few ulps where
+// |G| values alone stop at sqrt(eps) times the resonance width.
+Maximum Refine(const FrequencyEvaluator& ev, const ResponseWithDerivative& slope, double lo,
+               double hi, double tol_hz, int* evaluations) {
+  auto neg_gain = [&](double hz) { return -std::abs(ev.AtHz(hz)); };
+  double a = lo, b = hi, fx = 0.0;
+  double x = BrentMinimize(neg_gain, &a, &b, tol_hz, &fx, evaluations);
+  // Bracket the sign change of the slope around x: from Brent's interval outwards (noise in |G|
+  // can end Brent's search on an interval just beside the maximum), within [lo, hi].
+  double step = std::max(b - a, 4.0 * kEps * std::abs(x));
+  for (int iter = 0; iter < 60; ++iter) {
+    a = std::max(lo, x - step);
+    b = std::min(hi, x + step);
+    const double sa = slope.SlopeOfSquaredGain(a), sb = slope.SlopeOfSquaredGain(b);
+    *evaluations += 2;
+    if (sa > 0.0 && sb < 0.0) break;
+    if (a == lo && b == hi) return {x, -fx, false};  // no clean sign change: keep Brent's point
+    step *= 4.0;
+  }
+  for (int iter = 0; iter < 200; ++iter) {
+    const double m = 0.5 * (a + b);
+    if (b - a <= tol_hz || m <= a || m >= b) break;
+    const double sm = slope.SlopeOfSquaredGain(m);
+    ++*evaluations;
+    if (sm > 0.0) {
+      a = m;
+    } else if (sm < 0.0) {
+      b = m;
+    } else {
+      a = b = m;
+    }
+  }
+  // The slope's sign locates the maximum better than any comparison of |G| values (whose
+  // rounding, ~1e-14 relative, is larger than the variation of |G| within 1e-6 Hz of a
+  // resonance): keep this point and report |G| there.
+  x = 0.5 * (a + b);
+  fx = -std::abs(ev.AtHz(x));
+  ++*evaluations;
+  return {x, -fx, false};
+}
+
+// Distance below which a computed pole is indistinguishable from a point (1, or the unit
+// circle): a few ulps of ||A||, the backward error of the eigenvalues of a non-defective A.
+double PoleTolerance(const StateSpace& sys) {
+  return 16.0 * kEps * std::max(1.0, sys.A.lpNorm<Eigen::Infinity>());
+}
+
+double CheckedDcGain(const StateSpace& sys) {
+  const double g = sys.DcGain();
+  if (!std::isfinite(g) || sys.order() == 0) return g;
+  // A pole at z = 1 that rounding kept the LU from seeing as a zero pivot: the DC gain is then
+  // not a number to trust.
+  const double tol = PoleTolerance(sys);
+  const Eigen::VectorXcd poles = sys.Poles();
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    if (std::abs(poles(i) - 1.0) <= tol) return kInf;
+  }
+  return g;
+}
+
+}  // namespace
+
+FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<double>& hz) {
+  for (size_t k = 0; k < hz.size(); ++k) {
+    if (!std::isfinite(hz[k]) || hz[k] < 0.0) {
+      throw std::invalid_argument("BodeResponse: hz[" + std::to_string(k) + "] is " +
+                                  Shortest(hz[k]) +
+                                  ", frequencies must be finite and non-negative (Hz)");
+    }
+  }
+  const FrequencyEvaluator ev(sys);  // validates sys
+  FrequencyResponseTable t;
+  const size_t n = hz.size();
+  t.hz = hz;
+  t.magnitude_db.resize(n);
+  t.phase_deg.resize(n);
+  t.re.resize(n);
+  t.im.resize(n);
+  t.modal = ev.modal();
+  for (size_t k = 0; k < n; ++k) {
+    const Complex g = ev.AtHz(hz[k]);
+    t.re[k] = g.real();
+    t.im[k] = g.imag();
+    t.magnitude_db[k] = 20.0 * std::log10(std::abs(g));
+    const double p = PrincipalPhaseDeg(g);
+    // The principal value plus the multiple of 360 nearest the previous phase: exact multiples,
+    // so no rounding accumulates over many turns.
+    t.phase_deg[k] = k == 0 ? p : p + 360.0 * std::round((t.phase_deg[k - 1] - p) / 360.0);
+  }
+  return t;
+}
+
+std::string FrequencyResponseCsv(const FrequencyResponseTable& t) {
+  std::string s = "hz,magnitude_db,phase_deg,re,im\n";
+  s.reserve(s.size() + t.size() * 5 * 25);
+  char buf[160];
+  for (size_t k = 0; k < t.size(); ++k) {
+    char* p = buf;
+    char* const end = buf + sizeof buf;
+    for (const double v : {t.hz[k], t.magnitude_db[k], t.phase_deg[k], t.re[k], t.im[k]}) {
+      if (p != buf) *p++ = ',';
+      p = std::to_chars(p, end, v).ptr;  // shortest round-trip form (at most 24 chars)
+    }
+    *p++ = '\n';
+    s.append(buf, p);
+  }
+  return s;
+}
+
+std::string BodeSummaryOptions::Validate() const {
+  if (!(damping_threshold > 0.0 && damping_threshold <= 1.0)) {
+    return "damping_threshold is " + Shortest(damping_threshold) +
+           ", must be in (0, 1] (a damping ratio; default 0.3)";
+  }
+  if (peak_grid_points < 16 || peak_grid_points > 10000000) {
+    return "peak_grid_points is " + std::to_string(peak_grid_points) +
+           ", must be in [16, 10000000] (default 20000)";
+  }
+  if (!(peak_tolerance_hz >= 0.0) || !std::isfinite(peak_tolerance_hz)) {
+    return "peak_tolerance_hz is " + Shortest(peak_tolerance_hz) +
+           ", must be finite and >= 0 (Hz; default 1e-9)";
+  }
+  return "";
+}
+
+BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& options) {
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("SummarizeResponse: " + err);
+  }
+  const FrequencyEvaluator ev(sys);  // validates sys
+  const double fs = sys.sample_rate_hz;
+  const double nyquist = 0.5 * fs;
+  BodeSummary s;
+  s.modal = ev.modal();
+
+  // DC gain.
+  s.dc_gain = CheckedDcGain(sys);
+  if (!std::isfinite(s.dc_gain)) {
+    s.dc_gain = kInf;
+    s.dc_gain_db = kInf;
+    s.dc_gain_message =
+        "the model has a pole at z = 1 (an integrator): the DC gain G(1) is infinite";
+  } else if (s.dc_gain == 0.0) {
+    s.dc_gain_db = -kInf;
+    s.dc_gain_message = "G(1) = 0: the model has a zero at z = 1 (the DC gain is -inf dB)";
+  } else {
+    s.dc_gain_defined = true;
+    s.dc_gain_db = 20.0 * std::log10(std::abs(s.dc_gain));
+  }
+
+  // Poles and modes.
+  const Eigen::VectorXcd poles = sys.Poles();
+  s.max_pole_radius = poles.size() ? poles.cwiseAbs().maxCoeff() : 0.0;
+  s.stable = s.max_pole_radius < 1.0 - PoleTolerance(sys);
+  if (!s.stable) {
+    s.warnings.push_back("the model is unstable (largest pole radius " +
+                         Shortest(s.max_pole_radius) +
+                         "): G(e^{jw}) is not its steady-state response");
+  }
+  std::vector<double> pole_hz;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    const Complex p = poles(i);
+    if (!(p.imag() > 0.0)) continue;
+    const Complex sp = fs * std::log(p);
+    Mode m;
+    m.pole = p;
+    m.pole_radius = std::abs(p);
+    m.natural_frequency_hz = std::abs(sp) / (2.0 * M_PI);
+    m.damping_ratio = -sp.real() / std::abs(sp);
+    m.damped_frequency_hz = sp.imag() / (2.0 * M_PI);
+    if (m.damped_frequency_hz > 0.0 && m.damped_frequency_hz < nyquist) {
+      pole_hz.push_back(m.damped_frequency_hz);
+    }
+    s.pole_pairs.push_back(m);
+  }
+  std::sort(s.pole_pairs.begin(), s.pole_pairs.end(), [](const Mode& a, const Mode& b) {
+    return a.natural_frequency_hz != b.natural_frequency_hz
+               ? a.natural_frequency_hz < b.natural_frequency_hz
+               : a.damping_ratio < b.damping_ratio;
+  });
+  for (const Mode& m : s.pole_pairs) {
+    if (m.damping_ratio < options.damping_threshold) s.modes.push_back(m);
+  }
+
+  // Peak: dense grid, then refinement of its highest local maxima.
+  std::vector<double> grid = LogGrid(kGridLowFraction * nyquist, nyquist, options.peak_grid_points);
+  grid.push_back(0.0);
+  grid.insert(grid.end(), pole_hz.begin(), pole_hz.end());
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  std::vector<double> gain(grid.size());
+  for (size_t k = 0; k < grid.size(); ++k) {
+    gain[k] = std::abs(ev.AtHz(grid[k]));
+    if (!std::isfinite(gain[k])) {  // a pole on the unit circle, at a grid point
+      s.peak_hz = grid[k];
+      s.peak_gain = kInf;
+      s.peak_db = kInf;
+      s.peak_at_band_edge = k == 0 || k + 1 == grid.size();
+      s.peak_evaluations = static_cast<int>(k + 1);
+      return s;
+    }
+  }
+  s.peak_evaluations = static_cast<int>(grid.size());
+  const size_t last = grid.size() - 1;
+  std::vector<size_t> interior;
+  Maximum best;
+  best.gain = -1.0;
+  auto consider = [&best](const Maximum& m) {
+    if (m.gain > best.gain) best = m;
+  };
+  if (gain[0] >= gain[1]) consider({grid[0], gain[0], true});
+  if (gain[last] >= gain[last - 1]) consider({grid[last], gain[last], true});
+  for (size_t k = 1; k < last; ++k) {
+    if (gain[k] > gain[k - 1] && gain[k] >= gain[k + 1]) interior.push_back(k);
+  }
+  if (interior.size() > static_cast<size_t>(kMaxRefinedMaxima)) {
+    std::partial_sort(interior.begin(), interior.begin() + kMaxRefinedMaxima, interior.end(),
+                      [&gain](size_t a, size_t b) { return gain[a] > gain[b]; });
+    interior.resize(kMaxRefinedMaxima);
+  }
+  if (!interior.empty()) {
+    const ResponseWithDerivative slope(sys);
+    for (const size_t k : interior) {
+      Maximum m = Refine(ev, slope, grid[k - 1], grid[k + 1], options.peak_tolerance_hz,
+                         &s.peak_evaluations);
+      // Never worse than the grid, beyond rounding (the refined point is at least as good up to
+      // the ~1e-14 relative noise of |G|; a bigger shortfall means the refinement failed).
+      if (m.gain < gain[k] * (1.0 - 1e-12)) m = {grid[k], gain[k], false};
+      consider(m);
+    }
+  }
+  s.peak_hz = best.hz;
+  s.peak_gain = best.gain;
+  s.peak_db = 20.0 * std::log10(best.gain);
+  s.peak_at_band_edge = best.edge;
+  return s;
+}
+
+StateSpace NormalizeDcGain(const StateSpace& sys) {
+  sys.Validate();
+  const double g = CheckedDcGain(sys);
+  if (!std::isfinite(g)) {
+    throw std::invalid_argument(
+        "NormalizeDcGain: the DC gain G(1) is infinite (the model has a pole at z = 1, an "
+        "integrator); only a model with a finite nonzero DC gain can be normalized to 0 dB");
+  }
+  if (g == 0.0) {
+    throw std::invalid_argument(
+        "NormalizeDcGain: the DC gain G(1) is 0 (the model has a zero at z = 1); only a model "
+        "with a finite nonzero DC gain can be normalized to 0 dB");
+  }
+  StateSpace out = sys;
+  double factor = 1.0 / g;
+  out.C *= factor;
+  out.D *= factor;
+  if (!std::isfinite(factor) || !out.C.allFinite() || !std::isfinite(out.D)) {
+    throw std::invalid_argument("NormalizeDcGain: the DC gain G(1) = " + Shortest(g) +
+                                " is too small to divide C and D by without overflow");
+  }
+  // Divide out the rounding residue of the first scaling; keep a pass only if it helps.
+  double err = std::abs(out.DcGain() - 1.0);
+  for (int pass = 0; pass < 2 && err > 0.0; ++pass) {
+    const double g2 = out.DcGain();
+    StateSpace next = out;
+    next.C /= g2;
+    next.D /= g2;
+    const double err2 = std::abs(next.DcGain() - 1.0);
+    if (!(err2 < err)) break;
+    out = std::move(next);
+    factor /= g2;
+    err = err2;
+  }
+  if (!out.provenance.is_object()) out.provenance = nlohmann::json::object();
+  double prior = 1.0;
+  const auto it = out.provenance.find("dc_normalization_factor");
+  if (it != out.provenance.end() && it->is_number()) prior = it->get<double>();
+  out.provenance["dc_normalization_factor"] = prior * factor;
+  out.provenance["dc_gain_before_normalization"] = g;
+  return out;
+}
+
+}  // namespace sysid
