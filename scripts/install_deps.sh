@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages flapkit needs to build, test and benchmark, only when missing.
+# Run as root, or as a user with sudo. Prints one line per action and nothing when all are present.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential   # gcc/g++ 12 (and libasan/libubsan for the sanitizer build), make, libc headers
+  cmake
+  ninja-build
+  pkg-config
+  libeigen3-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  libfftw3-dev
+  libsuitesparse-dev
+  libnlopt-cxx-dev
+  libgtest-dev
+  libgmock-dev
+  libbenchmark-dev
+  python3           # scripts/gen_sample_data.py
+  time              # /usr/bin/time: peak memory in bench/run.sh
+  util-linux        # taskset: bench/run.sh pins to one core
+)
+
+say() { echo "install_deps: $*"; }
+die() { echo "install_deps: error: $*" >&2; exit 2; }
+
+command -v dpkg-query >/dev/null 2>&1 ||
+  die "dpkg-query not found: this script is for Debian 12; install the packages listed in it by hand"
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+SUDO=()
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null 2>&1 ||
+    die "not root and sudo not found; as root run: apt-get install ${missing[*]}"
+  SUDO=(sudo)
+fi
+
+log=$(mktemp "${TMPDIR:-/tmp}/install_deps.XXXXXX.log")
+trap 'rm -f "$log"' EXIT
+apt() {
+  if ! "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive "$@" >"$log" 2>&1 </dev/null; then
+    cat "$log" >&2
+    die "'$*' failed (output above)"
+  fi
+}
+
+say "apt-get update"
+apt apt-get update
+say "installing ${missing[*]}"
+apt apt-get install -y --no-install-recommends "${missing[@]}"

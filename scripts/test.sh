@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# The README's second command: install the Debian packages, then
+#   (a) Release build in build/ with warnings as errors (library, app, tests and benchmarks;
+#       the benchmarks are compiled, not run) and the whole test suite;
+#   (b) ASan + UBSan build in build-asan/ and the whole test suite again.
+# Exits non-zero if any build or test fails. ctest's summary line
+# ("100% tests passed, 0 tests failed out of N") is printed for each suite.
+# Works from any current directory.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+JOBS=2
+CTEST=(ctest --output-on-failure --no-tests=error -j"$JOBS")
+
+TIMES=()
+FAILED=()
+T0=$SECONDS
+TIMES_FILE=$(mktemp "${TMPDIR:-/tmp}/flapkit-test-times.XXXXXX")
+
+# cpu_ms: sets CPU_MS to the user + system CPU time of all finished child processes, in ms.
+# Printed next to wall time because wall time depends on what else the machine is running.
+cpu_ms() {
+  times >"$TIMES_FILE"  # a builtin, redirected, so it reports this shell's children
+  local shell_line child_line part
+  { read -r shell_line; read -r child_line; } <"$TIMES_FILE"
+  CPU_MS=0
+  for part in $child_line; do  # "1m2.345s 0m0.678s"
+    if [[ $part =~ ^([0-9]+)m([0-9]+)\.([0-9]{3})s$ ]]; then
+      CPU_MS=$((CPU_MS + BASH_REMATCH[1] * 60000 + 10#${BASH_REMATCH[2]} * 1000 +
+                10#${BASH_REMATCH[3]}))
+    fi
+  done
+}
+
+# stage NAME COMMAND...: runs COMMAND, prints its wall and CPU time, remembers a failure.
+stage() {
+  local name=$1 start=$SECONDS rc=0 cpu0 line
+  shift
+  echo "==> $name"
+  cpu_ms
+  cpu0=$CPU_MS
+  "$@" || rc=$?
+  cpu_ms
+  line=$(printf '%-28s %5d s wall %6d s cpu%s' "$name" $((SECONDS - start)) \
+    $(((CPU_MS - cpu0) / 1000)) "$([[ $rc -eq 0 ]] || echo "  FAILED (exit $rc)")")
+  echo "<== $line"
+  TIMES+=("$line")
+  [[ $rc -eq 0 ]] || FAILED+=("$name")
+  return $rc
+}
+
+summary() {
+  cpu_ms
+  rm -f "$TIMES_FILE"
+  echo
+  echo "==> elapsed per stage ($(nproc) cores)"
+  printf '    %s\n' "${TIMES[@]}"
+  printf '    %-28s %5d s wall %6d s cpu\n' "total" $((SECONDS - T0)) $((CPU_MS / 1000))
+  if [[ ${#FAILED[@]} -gt 0 ]]; then
+    echo "FAILED: ${FAILED[*]}"
+  else
+    echo "all stages passed"
+  fi
+}
+trap summary EXIT
+
+# The stage functions run where `set -e` is ignored (inside `||`), so every step ends in
+# `|| return`.
+release_build() {
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLAPKIT_WERROR=ON \
+    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=ON >/dev/null || return
+  if ! grep -q '^benchmark_DIR:PATH=/' build/CMakeCache.txt; then
+    echo "test.sh: Google Benchmark not found by CMake (is libbenchmark-dev installed?)" >&2
+    return 1
+  fi
+  cmake --build build -j"$JOBS"
+}
+
+release_test() {
+  "${CTEST[@]}" --test-dir build
+}
+
+# Debug with -O1 -g1: assertions (Eigen's bounds and size checks) stay on, -O1 keeps the
+# instrumented Eigen code fast enough to run, and -g1 (line tables only) gives file:line in
+# sanitizer reports at a fraction of -g's compile time. Measured on the 2-core machine (busy) for
+# libsysid/src/subspace.cc, the longest file: -O2 -g 289 s, -O1 -g 244 s, -O1 -g1 167-183 s.
+# -Wno-maybe-uninitialized: with -fsanitize=address,undefined GCC 12 warns falsely inside
+# libstdc++'s <regex> (std::function in regex_automaton.h) at -O1 and -O2, and the GCC manual
+# advises against combining -Werror with sanitizers. The Release build keeps the warning fatal.
+ASAN_FLAGS="-O1 -g1 -Wno-maybe-uninitialized"
+asan_build() {
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_CXX_FLAGS_DEBUG="$ASAN_FLAGS" -DCMAKE_C_FLAGS_DEBUG="$ASAN_FLAGS" \
+    -DFLAPKIT_SANITIZERS="address;undefined" -DFLAPKIT_WERROR=ON \
+    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=OFF >/dev/null || return
+  cmake --build build-asan -j"$JOBS"
+}
+
+asan_test() {
+  "${CTEST[@]}" --test-dir build-asan
+}
+
+# Test discovery at build time runs the instrumented test programs, so set these for both.
+export ASAN_OPTIONS=detect_leaks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+stage "install deps" ./scripts/install_deps.sh
+# A test failure does not stop the script: the other suite still runs, and the exit status
+# is non-zero at the end. A build failure stops it.
+stage "release: configure+build" release_build
+stage "release: ctest" release_test || true
+stage "asan+ubsan: configure+build" asan_build
+stage "asan+ubsan: ctest" asan_test || true
+
+[[ ${#FAILED[@]} -eq 0 ]]
