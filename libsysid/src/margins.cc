@@ -1,0 +1,694 @@
+#include "sysid/margins.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "sysid/frequency_response.h"
+
+namespace sysid {
+namespace {
+
+using Complex = std::complex<double>;
+constexpr double kPi = M_PI;
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// 1 + D is treated as zero below this (relative to max(1, |D|)): the loop is then ill-posed and
+// A - B (1 + D)^{-1} C does not exist. A few ulps: anything larger is a legitimate (if extreme)
+// direct feed-through.
+constexpr double kIllPosedTol = 8 * kEps;
+
+// Local grids start at this fraction of a critical point's distance d to the circle: inside
+// |w - theta| < d the response is smooth on the scale d, so 1% of d is ample.
+constexpr double kInnerFraction = 0.01;
+
+// A polished phase root is genuine when |Im L / |L|| is below this. At a true root polished to
+// root_tol it is |d(Im L/|L|)/dw| * 1e-13, below 1e-4 unless a pole lies within ~1e-9 of the
+// circle (and those are on-circle poles, whose brackets are skipped); a sign change through a
+// jump of arg L (a pole or zero on the circle) leaves |sin(arg L)| = O(1) on both sides.
+constexpr double kPhaseRootTol = 1e-4;
+
+// A zero of L on the circle (e.g. at z = -1 from (z + 1) factors) evaluates to rounding noise
+// of random sign, which must not count as a phase crossing. |L| is taken as zero when it is
+// below kNoiseMultiple times the rounding level of its evaluation, eps times the sum of the
+// magnitudes of the modal terms (LoopEvaluator::Noise): L is then known to fewer than 3
+// digits. Without a modal form, below kZeroFloor times the median |L| over the grid
+// (~500 eps of the loop's typical level).
+constexpr double kNoiseMultiple = 1000;
+constexpr double kZeroFloor = 1e-13;
+
+// Sign changes between values this small (relative) are rounding noise of a real-valued L.
+constexpr double kNoiseFloor = 64 * kEps;
+
+// Ties between margins (equal to this relative precision) go to the lowest frequency.
+constexpr double kTieTol = 1e-12;
+
+// How many of the smallest local minima of |1 + L| on the grid are refined.
+constexpr int kModulusCandidates = 8;
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// Brent's root finder ("zeroin", R. P. Brent, Algorithms for Minimization without Derivatives,
+// 1973, ch. 4) on [a, b] with f(a) f(b) < 0; absolute tolerance `tol` in x.
+template <typename F>
+double Zeroin(const F& f, double a, double b, double fa, double fb, double tol) {
+  double c = b, fc = fb, d = b - a, e = d;
+  for (int iter = 0; iter < 300; ++iter) {
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) {
+      c = a;
+      fc = fa;
+      d = e = b - a;
+    }
+    if (std::abs(fc) < std::abs(fb)) {
+      a = b;
+      b = c;
+      c = a;
+      fa = fb;
+      fb = fc;
+      fc = fa;
+    }
+    const double tol1 = 2 * kEps * std::abs(b) + 0.5 * tol;
+    const double xm = 0.5 * (c - b);
+    if (std::abs(xm) <= tol1 || fb == 0) return b;
+    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
+      const double s = fb / fa;
+      double p, q;
+      if (a == c) {
+        p = 2 * xm * s;
+        q = 1 - s;
+      } else {
+        const double qq = fa / fc, r = fb / fc;
+        p = s * (2 * xm * qq * (qq - r) - (b - a) * (r - 1));
+        q = (qq - 1) * (r - 1) * (s - 1);
+      }
+      if (p > 0) q = -q;
+      p = std::abs(p);
+      if (2 * p < std::min(3 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += std::abs(d) > tol1 ? d : std::copysign(tol1, xm);
+    fb = f(b);
+    if (!std::isfinite(fb)) return b;  // the caller rejects the root
+  }
+  return b;
+}
+
+// Brent's minimizer (golden section + parabolic interpolation, Brent 1973, ch. 5) on [lo, hi]
+// starting from x0 inside, to absolute tolerance ~xtol in x. Returns (x, f(x)).
+template <typename F>
+std::pair<double, double> BrentMin(const F& f, double lo, double hi, double x0, double f0,
+                                   double xtol) {
+  constexpr double kGold = 0.3819660112501051;
+  double a = lo, b = hi, x = x0, w = x0, v = x0, fx = f0, fw = f0, fv = f0, d = 0, e = 0;
+  for (int iter = 0; iter < 200; ++iter) {
+    const double xm = 0.5 * (a + b);
+    const double tol1 = xtol + 2 * kEps * std::abs(x), tol2 = 2 * tol1;
+    if (std::abs(x - xm) <= tol2 - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol1) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::abs(q);
+      const double etemp = e;
+      e = d;
+      if (!(std::abs(p) >= std::abs(0.5 * q * etemp) || p <= q * (a - x) || p >= q * (b - x))) {
+        d = p / q;
+        const double u = x + d;
+        if (u - a < tol2 || b - u < tol2) d = std::copysign(tol1, xm - x);
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x >= xm ? a : b) - x;
+      d = kGold * e;
+    }
+    const double u = std::abs(d) >= tol1 ? x + d : x + std::copysign(tol1, d);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u >= x ? a : b) = x;
+      v = w;
+      fv = fw;
+      w = x;
+      fw = fx;
+      x = u;
+      fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        v = w;
+        fv = fw;
+        w = u;
+        fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u;
+        fv = fu;
+      }
+    }
+  }
+  return {x, fx};
+}
+
+// Eigenvalues of A - B c (1 + c D)^{-1} C, the closed loop of c L in negative feedback.
+// Real arithmetic when c is real. Returns false when 1 + c D = 0 or the solver fails.
+bool ClosedLoopEigenvalues(const StateSpace& L, Complex c, Eigen::VectorXcd* eig) {
+  const Complex den = 1.0 + c * L.D;
+  if (std::abs(den) <= kIllPosedTol * std::max(1.0, std::abs(c * L.D))) return false;
+  const Complex g = c / den;
+  if (L.order() == 0) {
+    eig->resize(0);
+    return true;
+  }
+  if (g.imag() == 0.0) {
+    const Eigen::MatrixXd Acl = L.A - g.real() * (L.B * L.C);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Acl, false);
+    if (es.info() != Eigen::Success) return false;
+    *eig = es.eigenvalues();
+    return true;
+  }
+  const Eigen::MatrixXcd Acl = L.A.cast<Complex>() - g * (L.B * L.C).cast<Complex>();
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(Acl, false);
+  if (es.info() != Eigen::Success) return false;
+  *eig = es.eigenvalues();
+  return true;
+}
+
+double CertificateResidual(const StateSpace& L, Complex c, double w) {
+  if (L.order() == 0) {
+    // No states: the loop 1/(1 + c D) loses well-posedness exactly when 1 + c D = 0.
+    return std::abs(1.0 + c * L.D);
+  }
+  Eigen::VectorXcd eig;
+  if (!ClosedLoopEigenvalues(L, c, &eig)) return kInf;
+  const Complex z = std::polar(1.0, w);
+  return (eig.array() - z).abs().minCoeff();
+}
+
+// L(z) = D + sum_l r_l / (z - p_l), the modal form of FrequencyEvaluator (frequency_response.h),
+// built from the eigen-decomposition ComputeMargins needs anyway for the poles, with the
+// condition of V estimated by LU (O(n^2)) instead of an SVD, and the complex divisions written
+// out (std::complex division calls a slow, overflow-guarded library routine; here
+// 1e-11 < |z - p| < 3, far from overflow in |z - p|^2, so the plain formula is exact to
+// rounding). For 56 states it builds in ~1 ms instead of ~6 ms (FrequencyEvaluator's SVD) and
+// is about twice as fast per point (measured, bench/margins_bench.cc).
+// Falls back to FrequencyEvaluator (which then picks its Hessenberg form) when the eigenvectors
+// are ill conditioned.
+class LoopEvaluator {
+ public:
+  LoopEvaluator(const StateSpace& L, const Eigen::EigenSolver<Eigen::MatrixXd>* eig) : d_(L.D) {
+    const Eigen::Index n = L.order();
+    if (n == 0) return;
+    if (eig != nullptr && eig->info() == Eigen::Success) {
+      const Eigen::MatrixXcd V = eig->eigenvectors();
+      Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
+      // Same threshold as FrequencyEvaluator: residues lose ~log10(cond V) digits.
+      if (lu.rcond() >= 1.0 / kMaxModalCondition) {
+        const Eigen::VectorXcd vb = lu.solve(L.B.cast<Complex>());
+        const Eigen::RowVectorXcd cv = L.C.cast<Complex>() * V;
+        const Eigen::VectorXcd p = eig->eigenvalues();
+        bool finite = true;
+        for (Eigen::Index l = 0; l < n; ++l) {
+          const Complex r = cv(l) * vb(l);
+          finite = finite && std::isfinite(r.real()) && std::isfinite(r.imag());
+          pr_.push_back(p(l).real());
+          pi_.push_back(p(l).imag());
+          rr_.push_back(r.real());
+          ri_.push_back(r.imag());
+        }
+        if (finite) return;
+        pr_.clear();
+        pi_.clear();
+        rr_.clear();
+        ri_.clear();
+      }
+    }
+    fallback_ = std::make_unique<FrequencyEvaluator>(L);
+  }
+
+  Complex operator()(Complex z) const {
+    if (fallback_) return fallback_->AtZ(z);
+    const double zr = z.real(), zi = z.imag();
+    double sr = d_, si = 0;
+    const size_t n = pr_.size();
+    for (size_t l = 0; l < n; ++l) {
+      // r / (z - p) = r conj(z - p) / |z - p|^2
+      const double dr = zr - pr_[l], di = zi - pi_[l];
+      const double inv = 1.0 / (dr * dr + di * di);
+      sr += (rr_[l] * dr + ri_[l] * di) * inv;
+      si += (ri_[l] * dr - rr_[l] * di) * inv;
+    }
+    return {sr, si};
+  }
+
+  /// The rounding level of operator()(z): eps (|D| + sum |r_l| / |z - p_l|) in modal form, 0
+  /// for the fallback (no estimate).
+  double Noise(Complex z) const {
+    double s = std::abs(d_);
+    for (size_t l = 0; l < pr_.size(); ++l) {
+      s += std::hypot(rr_[l], ri_[l]) / std::hypot(z.real() - pr_[l], z.imag() - pi_[l]);
+    }
+    return kEps * s;
+  }
+
+ private:
+  static constexpr double kMaxModalCondition = 1e6;
+  double d_;
+  std::vector<double> pr_, pi_, rr_, ri_;
+  std::unique_ptr<FrequencyEvaluator> fallback_;
+};
+
+struct CriticalPoint {
+  double theta;  // angle in [0, pi]
+  double dist;   // ||p| - 1|
+  bool on_circle;
+};
+
+double DegreesOf(double rad) { return rad * 180.0 / kPi; }
+
+}  // namespace
+
+const char* ToString(MarginsStatus status) {
+  switch (status) {
+    case MarginsStatus::kSuccess:
+      return "success";
+    case MarginsStatus::kEigenvalueFailure:
+      return "eigenvalue failure";
+    case MarginsStatus::kCertificateFailed:
+      return "certificate failed";
+  }
+  return "unknown";
+}
+
+std::string MarginsOptions::Validate() const {
+  if (linear_points < 16 || linear_points > 100000000) {
+    return "linear_points is " + std::to_string(linear_points) + ": give 16 to 1e8";
+  }
+  if (log_points < 2 || log_points > 100000000) {
+    return "log_points is " + std::to_string(log_points) + ": give 2 to 1e8";
+  }
+  if (!(min_log_w > 0 && min_log_w <= 0.1)) {
+    return "min_log_w is " + Num(min_log_w) + " rad/sample: give a value in (0, 0.1]";
+  }
+  if (!(local_radius >= 0 && local_radius <= 1)) {
+    return "local_radius is " + Num(local_radius) + ": give a value in [0, 1]";
+  }
+  if (!(local_ratio > 1 && local_ratio <= 2)) {
+    return "local_ratio is " + Num(local_ratio) + ": give a value in (1, 2]";
+  }
+  if (!(min_offset > 0 && min_offset <= 1e-3)) {
+    return "min_offset is " + Num(min_offset) + " rad/sample: give a value in (0, 1e-3]";
+  }
+  if (!(unit_circle_tol >= 0 && unit_circle_tol <= 1e-3)) {
+    return "unit_circle_tol is " + Num(unit_circle_tol) + ": give a value in [0, 1e-3]";
+  }
+  if (!(root_tol > 0 && root_tol <= 1e-6)) {
+    return "root_tol is " + Num(root_tol) + " rad/sample: give a value in (0, 1e-6]";
+  }
+  if (!(certificate_tol > 0 && certificate_tol < 1)) {
+    return "certificate_tol is " + Num(certificate_tol) + ": give a value in (0, 1)";
+  }
+  return "";
+}
+
+double GainMarginCertificate(const StateSpace& L, double k, double w) {
+  L.Validate();
+  return CertificateResidual(L, Complex(k, 0.0), w);
+}
+
+double PhaseMarginCertificate(const StateSpace& L, double alpha_rad, double w) {
+  L.Validate();
+  return CertificateResidual(L, std::polar(1.0, alpha_rad), w);
+}
+
+Margins ComputeMargins(const StateSpace& L, const MarginsOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  L.Validate();
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("ComputeMargins: " + err);
+  }
+  if (std::abs(1.0 + L.D) <= kIllPosedTol * std::max(1.0, std::abs(L.D))) {
+    throw std::invalid_argument(
+        "ComputeMargins: D is " + Num(L.D) +
+        ": the loop is ill-posed (1 + D = 0, so 1/(1 + L) has no realization; a loop gain "
+        "needs |1 + D| > 0, usually D = 0)");
+  }
+
+  Margins m;
+  const int n = L.order();
+  const double fs = L.sample_rate_hz;
+  auto hz_of = [fs](double w) { return w * fs / (2 * kPi); };
+  auto fail = [&m](MarginsStatus status, const std::string& message) {
+    if (m.status == MarginsStatus::kSuccess) {
+      m.status = status;
+      m.message = message;
+    }
+  };
+
+  // 1. Critical points: poles and finite zeros near the unit circle.
+  std::vector<CriticalPoint> critical;
+  std::vector<double> on_circle;  // angles of poles on the circle
+  std::unique_ptr<Eigen::EigenSolver<Eigen::MatrixXd>> poles;
+  if (n > 0) {
+    poles = std::make_unique<Eigen::EigenSolver<Eigen::MatrixXd>>(L.A, true);
+    const Eigen::EigenSolver<Eigen::MatrixXd>& es = *poles;
+    if (es.info() != Eigen::Success) {
+      fail(MarginsStatus::kEigenvalueFailure,
+           "the eigenvalues of A (the poles of L) did not converge");
+    } else {
+      for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+        const Complex p = es.eigenvalues()(i);
+        if (p.imag() < 0) continue;  // its conjugate has the same |angle|
+        const double dist = std::abs(std::abs(p) - 1.0);
+        if (dist > options.local_radius) continue;
+        const bool oc = dist <= options.unit_circle_tol;
+        const double theta = std::abs(std::arg(p));
+        critical.push_back({theta, dist, oc});
+        if (oc) on_circle.push_back(theta);
+      }
+    }
+    // Zeros: finite generalized eigenvalues of ([A B; C D], diag(I, 0)).
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1), N = M;
+    M.topLeftCorner(n, n) = L.A;
+    M.topRightCorner(n, 1) = L.B;
+    M.bottomLeftCorner(1, n) = L.C;
+    M(n, n) = L.D;
+    N.topLeftCorner(n, n).setIdentity();
+    Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
+    ges.compute(M, N, false);
+    if (ges.info() != Eigen::Success) {
+      m.warnings.push_back(
+          "the zeros of L could not be computed (QZ did not converge); the frequency grid is "
+          "refined around the poles only");
+    } else {
+      for (Eigen::Index i = 0; i < ges.alphas().size(); ++i) {
+        const double beta = ges.betas()(i);
+        if (beta == 0.0) continue;
+        const Complex z = ges.alphas()(i) / beta;
+        if (!std::isfinite(z.real()) || !std::isfinite(z.imag()) || z.imag() < 0) continue;
+        const double dist = std::abs(std::abs(z) - 1.0);
+        if (dist > options.local_radius) continue;
+        critical.push_back({std::abs(std::arg(z)), dist, false});
+      }
+    }
+  }
+  std::sort(on_circle.begin(), on_circle.end());
+  m.unit_circle_pole_w = on_circle;
+
+  // 2. The grid.
+  std::vector<double> grid;
+  const double h = kPi / options.linear_points;
+  grid.reserve(static_cast<size_t>(options.linear_points + options.log_points) + 2 +
+               critical.size() * 400);
+  grid.push_back(0.0);
+  grid.push_back(kPi);  // exactly: pi k / k need not round back to pi
+  for (int k = 1; k < options.linear_points; ++k) grid.push_back(kPi * k / options.linear_points);
+  const double log_span = std::log(kPi / options.min_log_w);
+  for (int k = 0; k < options.log_points; ++k) {
+    grid.push_back(options.min_log_w * std::exp(log_span * k / (options.log_points - 1)));
+  }
+  // Beyond delta_max the local spacing (ratio - 1) delta exceeds the linear grid's h.
+  const double delta_max = h / (options.local_ratio - 1.0);
+  for (const CriticalPoint& c : critical) {
+    if (!c.on_circle) grid.push_back(c.theta);
+    const double delta_min =
+        c.on_circle ? options.min_offset : std::max(options.min_offset, kInnerFraction * c.dist);
+    for (double delta = delta_min; delta < delta_max; delta *= options.local_ratio) {
+      if (c.theta - delta > 0) grid.push_back(c.theta - delta);
+      if (c.theta + delta < kPi) grid.push_back(c.theta + delta);
+    }
+  }
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  grid.erase(
+      std::remove_if(grid.begin(), grid.end(), [](double w) { return !(w >= 0.0 && w <= kPi); }),
+      grid.end());
+  // Never evaluate at (or within half the smallest offset of) a pole on the circle.
+  if (!on_circle.empty()) {
+    const double keep_out = 0.5 * options.min_offset;
+    grid.erase(std::remove_if(grid.begin(), grid.end(),
+                              [&](double w) {
+                                auto it = std::lower_bound(on_circle.begin(), on_circle.end(),
+                                                           w - keep_out);
+                                return it != on_circle.end() && *it <= w + keep_out;
+                              }),
+               grid.end());
+  }
+  const size_t G = grid.size();
+  m.grid_points = static_cast<int>(G);
+
+  // Evaluate.
+  const LoopEvaluator eval(L, poles.get());
+  int evaluations = 0;
+  auto at = [&](double w) {
+    ++evaluations;
+    return eval(std::polar(1.0, w));
+  };
+  std::vector<Complex> Lw(G);
+  std::vector<char> valid(G);
+  for (size_t i = 0; i < G; ++i) {
+    Lw[i] = at(grid[i]);
+    valid[i] = std::isfinite(Lw[i].real()) && std::isfinite(Lw[i].imag()) && std::abs(Lw[i]) > 0;
+  }
+  // Brackets [grid[i], grid[i+1]] containing the angle of a pole on the circle.
+  std::vector<char> blocked(G, 0);
+  for (double theta : on_circle) {
+    auto it = std::upper_bound(grid.begin(), grid.end(), theta);
+    if (it != grid.begin() && it != grid.end())
+      blocked[static_cast<size_t>(it - grid.begin()) - 1] = 1;
+  }
+  auto usable = [&](size_t i) { return valid[i] && valid[i + 1] && !blocked[i]; };
+
+  // 3a. Gain crossings: sign changes of log|L|.
+  auto log_abs = [&](double w) { return std::log(std::abs(at(w))); };
+  std::vector<double> gain_roots;
+  {
+    std::vector<double> f(G);
+    for (size_t i = 0; i < G; ++i) f[i] = valid[i] ? std::log(std::abs(Lw[i])) : 0.0;
+    for (size_t i = 0; i < G; ++i) {
+      if (valid[i] && f[i] == 0.0) gain_roots.push_back(grid[i]);
+      if (i + 1 < G && usable(i) && ((f[i] < 0 && f[i + 1] > 0) || (f[i] > 0 && f[i + 1] < 0))) {
+        gain_roots.push_back(
+            Zeroin(log_abs, grid[i], grid[i + 1], f[i], f[i + 1], options.root_tol));
+      }
+    }
+  }
+  std::sort(gain_roots.begin(), gain_roots.end());
+  for (size_t r = 0; r < gain_roots.size(); ++r) {
+    const double w = gain_roots[r];
+    if (r > 0 && w - gain_roots[r - 1] <= 2 * options.root_tol) continue;
+    const Complex l = at(w);
+    if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
+    GainCrossing c;
+    c.w = w;
+    c.hz = hz_of(w);
+    double psi = std::arg(l);
+    if (psi <= -kPi) psi = kPi;
+    c.phase_deg = DegreesOf(psi);
+    const double pm = kPi - std::abs(psi);
+    c.phase_margin_deg = DegreesOf(pm);
+    const double lag = std::fmod(psi + kPi, 2 * kPi);  // delay's phase lag that reaches -1
+    c.delay_margin_samples = w > 0 ? pm / w : (pm == 0 ? 0.0 : kInf);
+    c.destabilizing_delay_samples = w > 0 ? lag / w : (lag == 0 ? 0.0 : kInf);
+    m.gain_crossings.push_back(c);
+  }
+
+  // 3b. Phase crossings: Im L = 0 with Re L < 0; w = 0 and w = pi where L is real.
+  double median_abs = 0;
+  bool dynamic = false;  // L - D not identically zero (otherwise Im L is zero everywhere)
+  {
+    std::vector<double> mags;
+    mags.reserve(G);
+    for (size_t i = 0; i < G; ++i) {
+      if (!valid[i]) continue;
+      mags.push_back(std::abs(Lw[i]));
+      if (std::abs(Lw[i] - L.D) > kNoiseFloor * std::max(1.0, std::abs(L.D))) dynamic = true;
+    }
+    if (!mags.empty()) {
+      std::nth_element(mags.begin(), mags.begin() + mags.size() / 2, mags.end());
+      median_abs = mags[mags.size() / 2];
+    }
+  }
+  const double zero_floor = kZeroFloor * median_abs;
+  auto sin_arg = [&](double w) {
+    const Complex l = at(w);
+    return l.imag() / std::abs(l);
+  };
+  std::vector<std::pair<double, double>> phase_roots;  // (w, Re L)
+  auto candidate = [&](double w, Complex l) {
+    const double zero_level = std::max(zero_floor, kNoiseMultiple * eval.Noise(std::polar(1.0, w)));
+    if (l.real() < 0 && std::abs(l) > zero_level) phase_roots.emplace_back(w, l.real());
+  };
+  if (G > 0) {
+    if (grid.front() == 0.0 && valid.front()) candidate(0.0, Lw.front().real());
+    if (grid.back() == kPi && valid.back()) candidate(kPi, Lw.back().real());
+  }
+  if (dynamic) {
+    std::vector<double> g(G);
+    for (size_t i = 0; i < G; ++i) g[i] = valid[i] ? Lw[i].imag() / std::abs(Lw[i]) : 0.0;
+    for (size_t i = 1; i + 1 < G; ++i) {
+      // An exact zero of Im L on the grid, with a sign change across it.
+      if (valid[i] && g[i] == 0.0 && usable(i - 1) && usable(i) &&
+          ((g[i - 1] < 0 && g[i + 1] > 0) || (g[i - 1] > 0 && g[i + 1] < 0))) {
+        candidate(grid[i], Lw[i]);
+      }
+    }
+    for (size_t i = 0; i + 1 < G; ++i) {
+      if (!usable(i) || !((g[i] < 0 && g[i + 1] > 0) || (g[i] > 0 && g[i + 1] < 0))) continue;
+      if (std::max(std::abs(g[i]), std::abs(g[i + 1])) <= kNoiseFloor) continue;
+      // w = 0 and pi are endpoints where Im L = 0 identically; their values are rounding.
+      if (grid[i] == 0.0 || grid[i + 1] == kPi) continue;
+      const double w = Zeroin(sin_arg, grid[i], grid[i + 1], g[i], g[i + 1], options.root_tol);
+      const Complex l = at(w);
+      if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
+      if (std::abs(l.imag()) > kPhaseRootTol * std::abs(l)) continue;  // a jump, not a root
+      candidate(w, l);
+    }
+  }
+  std::sort(phase_roots.begin(), phase_roots.end());
+  for (size_t r = 0; r < phase_roots.size(); ++r) {
+    if (r > 0 && phase_roots[r].first - phase_roots[r - 1].first <= 2 * options.root_tol) continue;
+    PhaseCrossing c;
+    c.w = phase_roots[r].first;
+    c.hz = hz_of(c.w);
+    c.loop_gain = phase_roots[r].second;
+    c.gain_margin_db = -20.0 * std::log10(std::abs(c.loop_gain));
+    m.phase_crossings.push_back(c);
+  }
+
+  // Gain margin: the smallest k = 1/|L| > 1.
+  for (const PhaseCrossing& c : m.phase_crossings) {
+    const double k = 1.0 / std::abs(c.loop_gain);
+    if (k > 1.0 && (!m.gain_margin || k < *m.gain_margin * (1 - kTieTol))) {
+      m.gain_margin = k;
+      m.gain_margin_db = c.gain_margin_db;
+      m.gain_margin_w = c.w;
+      m.gain_margin_hz = c.hz;
+    }
+  }
+  // Phase and delay margins.
+  for (const GainCrossing& c : m.gain_crossings) {
+    if (!m.phase_margin_deg || c.phase_margin_deg < *m.phase_margin_deg - 180 * kTieTol) {
+      m.phase_margin_deg = c.phase_margin_deg;
+      m.phase_margin_w = c.w;
+      m.phase_margin_hz = c.hz;
+      const double psi = c.phase_deg;  // rotate L onto -1: alpha = sign(psi) PM
+      m.phase_margin_rotation_deg = psi >= 0 ? c.phase_margin_deg : -c.phase_margin_deg;
+    }
+    if (!m.delay_margin_samples ||
+        c.delay_margin_samples < *m.delay_margin_samples * (1 - kTieTol)) {
+      m.delay_margin_samples = c.delay_margin_samples;
+      m.delay_margin_hz = c.hz;
+    }
+    if (!m.destabilizing_delay_samples ||
+        c.destabilizing_delay_samples < *m.destabilizing_delay_samples) {
+      m.destabilizing_delay_samples = c.destabilizing_delay_samples;
+    }
+  }
+
+  // 4. Modulus margin.
+  {
+    auto dist = [&](double w) { return std::abs(1.0 + at(w)); };
+    std::vector<std::pair<double, size_t>> minima;
+    std::vector<double> md(G, kInf);
+    for (size_t i = 0; i < G; ++i) {
+      if (valid[i]) md[i] = std::abs(1.0 + Lw[i]);
+    }
+    for (size_t i = 0; i < G; ++i) {
+      if (!valid[i]) continue;
+      const bool left = i == 0 || md[i] <= md[i - 1];
+      const bool right = i + 1 == G || md[i] <= md[i + 1];
+      if (left && right) minima.emplace_back(md[i], i);
+    }
+    std::sort(minima.begin(), minima.end());
+    m.modulus_margin = kInf;
+    for (size_t c = 0; c < minima.size() && c < static_cast<size_t>(kModulusCandidates); ++c) {
+      const size_t i = minima[c].second;
+      double best_w = grid[i], best = minima[c].first;
+      const double lo = i > 0 && valid[i - 1] && !blocked[i - 1] ? grid[i - 1] : grid[i];
+      const double hi = i + 1 < G && valid[i + 1] && !blocked[i] ? grid[i + 1] : grid[i];
+      if (hi > lo) {
+        // The bracket is two grid steps, and the grid step is at most a tenth of the scale on
+        // which L varies there; a location error of 1e-8 bracket widths then changes the
+        // (quadratic) minimum by ~1e-16 relative.
+        const auto [x, fx] = BrentMin(dist, lo, hi, grid[i], minima[c].first, 1e-8 * (hi - lo));
+        if (std::isfinite(fx) && fx < best) {
+          best = fx;
+          best_w = x;
+        }
+      }
+      if (best < m.modulus_margin) {
+        m.modulus_margin = best;
+        m.modulus_margin_w = best_w;
+      }
+    }
+    m.modulus_margin_hz = hz_of(m.modulus_margin_w);
+  }
+
+  // 5. Closed loop.
+  {
+    Eigen::VectorXcd cl;
+    if (!ClosedLoopEigenvalues(L, Complex(1.0, 0.0), &cl)) {
+      fail(MarginsStatus::kEigenvalueFailure,
+           "the eigenvalues of A - B (1 + D)^{-1} C (the closed-loop poles) did not converge");
+      m.closed_loop_stable = false;
+      m.max_pole_radius = kInf;
+    } else {
+      m.closed_loop_poles = cl;
+      m.max_pole_radius = n > 0 ? cl.cwiseAbs().maxCoeff() : 0.0;
+      m.closed_loop_stable = m.max_pole_radius < 1.0;
+    }
+  }
+
+  // 6. Certificates.
+  if (options.certify) {
+    if (m.gain_margin) {
+      const double r = CertificateResidual(L, Complex(*m.gain_margin, 0.0), *m.gain_margin_w);
+      m.gain_margin_certificate_residual = r;
+      if (!(r <= options.certificate_tol)) {
+        fail(MarginsStatus::kCertificateFailed,
+             "gain margin " + Num(*m.gain_margin_db) + " dB at " + Num(*m.gain_margin_hz) +
+                 " Hz: the nearest closed-loop pole of k L is " + Num(r) +
+                 " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
+      }
+    }
+    if (m.phase_margin_deg) {
+      const double alpha = *m.phase_margin_rotation_deg * kPi / 180.0;
+      const double r = CertificateResidual(L, std::polar(1.0, alpha), *m.phase_margin_w);
+      m.phase_margin_certificate_residual = r;
+      if (!(r <= options.certificate_tol)) {
+        fail(MarginsStatus::kCertificateFailed,
+             "phase margin " + Num(*m.phase_margin_deg) + " deg at " + Num(*m.phase_margin_hz) +
+                 " Hz: the nearest closed-loop pole of e^{j alpha} L is " + Num(r) +
+                 " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
+      }
+    }
+  }
+
+  m.evaluations = evaluations;
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return m;
+}
+
+}  // namespace sysid
