@@ -1,0 +1,272 @@
+// flapkit analyze --plant MODEL.json --afc CONFIG.json [--model MODEL_HAT.json] [--band-hz B]
+//                 [--csv-prefix PREFIX] [--loop-out L.json] [-o CONFIG_OUT.json] [--json]
+//
+// The LTI-equivalent analysis of an AFC/HRS design (Section IV-B of [PerezArancibia2011]):
+// Q(z), L(z) = -P Q, S_e = 1/(1 + L), margins, notch depths, time constants. docs/analysis.md.
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "afc/analyze.h"
+#include "afc/lti_equivalent.h"
+#include "flapkit/common.h"
+#include "flapkit/margins_report.h"
+#include "sysid/file_io.h"
+#include "sysid/frequency_response.h"
+
+namespace flapkit {
+namespace {
+
+struct AnalyzeFlags {
+  std::string plant, afc, model, csv_prefix, loop_out, output;
+  double band_hz = 0.5;
+  int points = 4000;
+  bool json = false;
+};
+
+std::string Shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// The CSV grid: logarithmic from f_s * 1e-4 to Nyquist, plus +-5 Hz around every harmonic with
+// 0.01 Hz spacing (so the notches show), never at a harmonic itself (Q and L are infinite
+// there).
+std::vector<double> CsvGrid(const afc::AfcConfig& c, int points) {
+  const double fs = c.sample_rate_hz;
+  std::vector<double> hz = sysid::LogGrid(fs * 1e-4, fs / 2, points);
+  for (const afc::Harmonic& h : c.harmonics) {
+    const double f = h.index * c.reference_hz();
+    for (int k = -500; k <= 500; ++k) {
+      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
+      if (x > 0 && x < fs / 2) hz.push_back(x);
+    }
+  }
+  std::sort(hz.begin(), hz.end());
+  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
+  std::vector<double> out;
+  for (double x : hz) {
+    bool at_pole = false;
+    for (const afc::Harmonic& h : c.harmonics) {
+      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
+    }
+    if (!at_pole) out.push_back(x);
+  }
+  return out;
+}
+
+// `hz,magnitude_db,phase_deg,re,im` (the bode columns), phase unwrapped along the grid.
+std::string ResponseCsv(const std::vector<double>& hz, const std::vector<std::complex<double>>& g) {
+  std::string s = "hz,magnitude_db,phase_deg,re,im\n";
+  double prev = 0.0;
+  for (size_t k = 0; k < hz.size(); ++k) {
+    double ph = std::arg(g[k]) * 180.0 / M_PI;
+    if (k > 0) ph += 360.0 * std::round((prev - ph) / 360.0);
+    prev = ph;
+    s += Shortest(hz[k]) + "," + Shortest(20.0 * std::log10(std::abs(g[k]))) + "," +
+         Shortest(ph) + "," + Shortest(g[k].real()) + "," + Shortest(g[k].imag()) + "\n";
+  }
+  return s;
+}
+
+std::string TauText(double tau) {
+  if (!std::isfinite(tau)) return "infinite";
+  if (tau < 0) return "grows, e-fold " + Fmt(-tau, 4) + " s";
+  return Fmt(tau, 4) + " s";
+}
+
+int RunAnalyze(const AnalyzeFlags& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(f.band_hz > 0) || !std::isfinite(f.band_hz)) {
+    throw UsageError("--band-hz is " + Shortest(f.band_hz) + ": give a positive half-width in Hz");
+  }
+  if (f.points < 16 || f.points > 1000000) {
+    throw UsageError("--points is " + std::to_string(f.points) + ": give 16 to 1000000");
+  }
+  const std::vector<std::string> csv_names =
+      f.csv_prefix.empty() ? std::vector<std::string>()
+                           : std::vector<std::string>{f.csv_prefix + "q.csv", f.csv_prefix + "se.csv",
+                                                      f.csv_prefix + "l.csv"};
+  for (const std::string& n : csv_names) CheckWritable(n, "--csv-prefix");
+  if (!f.loop_out.empty()) CheckWritable(f.loop_out, "--loop-out");
+  if (!f.output.empty()) CheckWritable(f.output, "-o");
+
+  const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
+  afc::AfcConfig config = afc::ReadAfcConfig(f.afc);
+  std::optional<sysid::StateSpace> model;
+  if (!f.model.empty()) model = sysid::ReadStateSpace(f.model);
+  if (model && config.scheme != afc::Scheme::kModelBased) {
+    throw UsageError("--model is for the model-based scheme (Fig. 6), but " + f.afc +
+                     " has \"scheme\": \"" + afc::ToString(config.scheme) + "\"");
+  }
+  auto check_rate = [&](const sysid::StateSpace& m, const std::string& path) {
+    if (std::abs(m.sample_rate_hz - config.sample_rate_hz) > 1e-9 * config.sample_rate_hz) {
+      throw UsageError(path + ": sampled at " + Shortest(m.sample_rate_hz) + " Hz, but " + f.afc +
+                       " runs at " + Shortest(config.sample_rate_hz) +
+                       " Hz (use a model identified at the controller's rate)");
+    }
+  };
+  check_rate(plant, f.plant);
+  if (model) check_rate(*model, f.model);
+
+  afc::AnalyzeOptions options;
+  options.band_hz = f.band_hz;
+  const afc::Analysis a = afc::Analyze(plant, config, options, model ? &*model : nullptr);
+  for (const std::string& w : a.warnings) Warn(w);
+  if (a.margins.status != sysid::MarginsStatus::kSuccess) {
+    throw NumericalError("margins not computed reliably (" +
+                         std::string(sysid::ToString(a.margins.status)) + "): " +
+                         a.margins.message);
+  }
+
+  // Outputs (each atomic; all computed before the first is written).
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!csv_names.empty()) {
+    const std::vector<double> hz = CsvGrid(config, f.points);
+    const sysid::FrequencyEvaluator p(plant);
+    std::optional<sysid::FrequencyEvaluator> pm;
+    if (model) pm.emplace(*model);
+    std::vector<std::complex<double>> q(hz.size()), se(hz.size()), l(hz.size());
+    for (size_t k = 0; k < hz.size(); ++k) {
+      const std::complex<double> z = std::polar(1.0, 2 * M_PI * hz[k] / config.sample_rate_hz);
+      q[k] = afc::EquivalentQAt(config, z);
+      const std::complex<double> pz = p.AtZ(z);
+      if (pm) {
+        const std::complex<double> mz = pm->AtZ(z);
+        l[k] = -mz * q[k];
+        se[k] = (1.0 - q[k] * (mz - pz)) / (1.0 - q[k] * mz);
+      } else {
+        l[k] = -pz * q[k];
+        se[k] = 1.0 / (1.0 + l[k]);
+      }
+    }
+    files.emplace_back(csv_names[0], ResponseCsv(hz, q));
+    files.emplace_back(csv_names[1], ResponseCsv(hz, se));
+    files.emplace_back(csv_names[2], ResponseCsv(hz, l));
+  }
+  if (!f.loop_out.empty()) {
+    sysid::StateSpace loop = a.loop;
+    loop.provenance["plant"] = model ? f.model : f.plant;
+    loop.provenance["afc"] = f.afc;
+    files.emplace_back(f.loop_out, sysid::DumpJson(sysid::ToJson(loop)));
+  }
+  if (!f.output.empty()) {
+    config.predicted = afc::PredictedJson(a);
+    files.emplace_back(f.output, sysid::DumpJson(afc::ToJson(config)));
+  }
+  for (const auto& [name, text] : files) {
+    try {
+      sysid::WriteFileAtomic(name, text);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (f.json) {
+    nlohmann::json j = MarginsJson(a.margins, a.loop);
+    nlohmann::json depth = nlohmann::json::array(), tau = nlohmann::json::array(),
+                   hs = nlohmann::json::array();
+    for (size_t i = 0; i < a.harmonics.size(); ++i) {
+      const afc::HarmonicAnalysis& h = a.harmonics[i];
+      const afc::Harmonic& c = config.harmonics[i];
+      const nlohmann::json t =
+          std::isfinite(h.time_constant_s) ? nlohmann::json(h.time_constant_s) : nullptr;
+      depth.push_back(h.notch_depth_db);
+      tau.push_back(t);
+      hs.push_back({{"index", h.index},
+                    {"hz", h.hz},
+                    {"gamma", c.gamma},
+                    {"phi_rad", c.phi_rad},
+                    {"plant_gain_db", 20 * std::log10(std::abs(h.plant))},
+                    {"plant_phase_deg", std::arg(h.plant) * 180 / M_PI},
+                    {"notch_depth_db", h.notch_depth_db},
+                    {"notch_worst_hz", h.notch_worst_hz},
+                    {"time_constant_s", t},
+                    {"pole_radius", h.pole_radius},
+                    {"pole_hz", std::arg(h.nearest_pole) * config.sample_rate_hz / (2 * M_PI)}});
+    }
+    j["notch_depth_db"] = depth;
+    j["time_constant_s"] = tau;
+    j["harmonics"] = hs;
+    j["band_hz"] = f.band_hz;
+    j["peak_sensitivity_db"] = a.peak_sensitivity_db;
+    j["peak_sensitivity_hz"] = a.peak_sensitivity_hz;
+    j["scheme"] = afc::ToString(config.scheme);
+    j["samples_per_cycle"] = config.samples_per_cycle;
+    j["reference_hz"] = config.reference_hz();
+    j["plant"] = f.plant;
+    j["plant_order"] = plant.order();
+    j["model"] = model ? nlohmann::json(f.model) : nullptr;
+    j["warnings"] = a.warnings;
+    nlohmann::json outs = nlohmann::json::array();
+    for (const auto& fl : files) outs.push_back(fl.first);
+    j["outputs"] = outs;
+    j["analysis_seconds"] = a.seconds;
+    j["seconds"] = seconds;
+    PrintJson(j);
+    return 0;
+  }
+  std::ostringstream o;
+  o << "design: " << f.afc << ", scheme " << afc::ToString(config.scheme) << ", N = "
+    << Fmt(config.samples_per_cycle, 10) << " (f_r = " << Fmt(config.reference_hz(), 10)
+    << " Hz), " << config.harmonics.size() << " harmonic(s)\n";
+  o << "plant:  " << f.plant << ", " << plant.order() << " states";
+  if (model) o << "; law driven by the model " << f.model << " (" << model->order() << " states)";
+  o << "\n";
+  o << MarginsText(a.margins, a.loop, "loop L = -P Q");
+  o << "peak |S_e|: " << Fmt(a.peak_sensitivity_db, 6) << " dB at " << Fmt(a.peak_sensitivity_hz, 8)
+    << " Hz\n";
+  o << "per harmonic (notch: largest |S_e| within +-" << Fmt(f.band_hz) << " Hz):\n";
+  char buf[256];
+  for (size_t i = 0; i < a.harmonics.size(); ++i) {
+    const afc::HarmonicAnalysis& h = a.harmonics[i];
+    const afc::Harmonic& c = config.harmonics[i];
+    std::snprintf(buf, sizeof buf,
+                  "  i=%-2d %9.4f Hz  gamma %-11.4g phi %7.4f rad  |P| %7.2f dB  notch %8.2f dB"
+                  "  pole radius %.8f  tau %s\n",
+                  h.index, h.hz, c.gamma, c.phi_rad, 20 * std::log10(std::abs(h.plant)),
+                  h.notch_depth_db, h.pole_radius, TauText(h.time_constant_s).c_str());
+    o << buf;
+  }
+  for (const auto& fl : files) o << "wrote " << fl.first << "\n";
+  std::cout << o.str();
+  return 0;
+}
+
+Command AddAnalyzeCommand(CLI::App& root) {
+  auto flags = std::make_shared<AnalyzeFlags>();
+  CLI::App* sub = root.add_subcommand(
+      "analyze",
+      "LTI-equivalent analysis of an AFC/HRS design on a plant: Q(z), S_e(z), L(z) "
+      "(eqs. 22-25), margins, notch depths and time constants");
+  sub->add_option("--plant", flags->plant, "Plant P (flapkit.statespace/1 JSON)")->required();
+  sub->add_option("--afc", flags->afc, "Controller (flapkit.afc/1 JSON)")->required();
+  sub->add_option("--model", flags->model,
+                  "Model P_hat that drives the law (scheme model-based, Fig. 6)");
+  sub->add_option("--band-hz", flags->band_hz,
+                  "Half-width of the notch band around each harmonic, Hz (default 0.5)");
+  sub->add_option("--csv-prefix", flags->csv_prefix,
+                  "Write PREFIXq.csv, PREFIXse.csv, PREFIXl.csv: Q, S_e, L on a grid "
+                  "(columns hz,magnitude_db,phase_deg,re,im)");
+  sub->add_option("--points", flags->points,
+                  "Points of the CSV's logarithmic grid (default 4000; +-5 Hz around each "
+                  "harmonic are added at 0.01 Hz)");
+  sub->add_option("--loop-out", flags->loop_out,
+                  "Write the loop gain L = -P Q as flapkit.statespace/1 (for flapkit margins)");
+  sub->add_option("-o,--out", flags->output,
+                  "Write the controller with \"predicted\" filled in (flapkit.afc/1)");
+  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  return {sub, [flags]() { return RunAnalyze(*flags); }};
+}
+
+static const bool kRegistered = RegisterCommand(50, &AddAnalyzeCommand);
+
+}  // namespace
+}  // namespace flapkit

@@ -1,0 +1,71 @@
+// The LTI-equivalent analysis of an AFC/HRS design on a plant (Section IV-B of
+// [PerezArancibia2011]): Q(z) (eqs. (22)/(25)), L(z) = -P Q (eq. (24)), S_e = 1/(1 + L)
+// (eq. (23)), the closed loop, its margins (sysid::ComputeMargins) and, per harmonic, the notch
+// depth and the time constant. Definitions (docs/cli.md):
+//  - notch depth at harmonic i: the largest |S_e(e^{jw})| in dB over |f - i f_s/N| <= band_hz;
+//  - time constant at harmonic i: -T_s / ln|p| for the closed-loop pole p nearest e^{j w_i}
+//    (negative when |p| > 1: the e-folding time of a growing mode; infinite when |p| = 1).
+// Method and the paper's cases: docs/analysis.md.
+#ifndef AFC_ANALYZE_H_
+#define AFC_ANALYZE_H_
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "afc/config.h"
+#include "sysid/margins.h"
+#include "sysid/state_space.h"
+
+namespace afc {
+
+struct AnalyzeOptions {
+  double band_hz = 0.5;  ///< half-width of the notch band, Hz, > 0
+  /// Grid points per notch band for the search of the largest |S_e| (then refined). >= 8.
+  int band_points = 64;
+  sysid::MarginsOptions margins;
+};
+
+struct HarmonicAnalysis {
+  int index = 1;
+  double hz = 0.0;                  ///< i f_s / N
+  std::complex<double> plant;       ///< P(e^{j w_i})
+  double notch_depth_db = 0.0;      ///< max |S_e| over the band, dB
+  double notch_worst_hz = 0.0;      ///< where that maximum is
+  std::complex<double> nearest_pole;  ///< closed-loop pole nearest e^{j w_i}
+  double pole_radius = 0.0;         ///< |nearest_pole|
+  double time_constant_s = 0.0;     ///< -T_s / ln|p| (may be negative or infinite)
+};
+
+struct Analysis {
+  sysid::StateSpace q;            ///< Q(z), 2 states per harmonic (afc/lti_equivalent.h)
+  sysid::StateSpace loop;         ///< L(z) = -P Q, states [plant; Q]
+  sysid::StateSpace sensitivity;  ///< S_e = 1 / (1 + L), r -> e_y, the closed loop
+  sysid::Margins margins;         ///< of L (closed-loop stability included)
+  std::vector<HarmonicAnalysis> harmonics;  ///< in the order of config.harmonics
+  double peak_sensitivity_db = 0.0;  ///< max over w of |S_e| = 1 / modulus margin, dB
+  double peak_sensitivity_hz = 0.0;
+  std::vector<std::string> warnings;
+  double seconds = 0.0;
+};
+
+/// Analyzes `config` on `plant`. Throws std::invalid_argument when the plant is invalid or its
+/// sample rate differs from the config's (to 1e-9 relative), or the options are invalid.
+///
+/// With `model` (the model-based scheme of Fig. 6, which feeds the law with y_hat = P_hat u
+/// instead of the measured y): the loop that closes in the controller is L = -P_hat Q, so
+/// `loop` and `margins` are those of P_hat; the map from r to e_y is
+/// (1 - Q (P_hat - P)) / (1 - Q P_hat) (afc::ModelBasedErrorMap), whose poles are those of the
+/// inner loop and of P: `sensitivity`, the notch depths, the time constants and closed-loop
+/// stability come from it, so model mismatch shows in the notches.
+Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
+                 const AnalyzeOptions& options = {}, const sysid::StateSpace* model = nullptr);
+
+/// The analysis as the contract's `predicted` object of a `flapkit.afc/1` file:
+/// closed_loop_stable, max_pole_radius, gain_margin_db, phase_margin_deg, modulus_margin,
+/// notch_depth_db [per harmonic], time_constant_s [per harmonic] (null where infinite).
+nlohmann::json PredictedJson(const Analysis& analysis);
+
+}  // namespace afc
+
+#endif  // AFC_ANALYZE_H_
