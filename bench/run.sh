@@ -29,6 +29,21 @@ done
   >/dev/null | tail -1
 rm -rf "$out"
 
+echo "== reduction (target: 48 -> 12 under 5 ms)"
+"${pin[@]}" "$build/bin/reduce_bench"
+
+echo "== frequency response (target: 10,000 points of a 48-state model under 5 ms)"
+"${pin[@]}" "$build/bin/frequency_response_bench"
+
+echo "== margins (target: a 56-state loop under 20 ms)"
+"${pin[@]}" "$build/bin/margins_bench"
+
+echo "== AFC analysis (target: 48-state plant, 4 harmonics, under 30 ms)"
+"${pin[@]}" "$build/bin/analyze_bench"
+
+echo "== AFC simulation (target: 10 s at 10 kHz, 4 harmonics, 48-state plant, under 50 ms)"
+"${pin[@]}" "$build/bin/simulate_bench"
+
 if [[ -z "$quick" ]]; then
   echo "== weighting and horizon study (docs/identification.md)"
   "$build/bin/identify_study" 8 2>/dev/null

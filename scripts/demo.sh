@@ -45,12 +45,14 @@ step_identify() {
 
 step_reduce() {
   # As the paper (Section III-A, Fig. 4): balance the 48th-order model, truncate to 12 and 4
-  # states, each normalised to 0 dB DC gain.
-  for r in 12 4; do
-    run "$FLAPKIT" reduce out/model48.json --order "$r" --normalize-dc -o "out/model$r.json" \
-      | tee "out/reduce$r.txt"
-    output "out/model$r.json" "out/reduce$r.txt"
-  done
+  # states, each normalised to 0 dB DC gain. The 4th-order model is weighted to 50-500 Hz, the
+  # band where the AFC works: plain truncation to 4 states keeps the synthetic plant's 1 kHz
+  # structural modes (large Hankel singular values) and misses the main resonance near 119 Hz.
+  run "$FLAPKIT" reduce out/model48.json --order 12 --normalize-dc -o out/model12.json \
+    | tee out/reduce12.txt
+  run "$FLAPKIT" reduce out/model48.json --order 4 --band 50:500 --normalize-dc \
+    -o out/model4.json | tee out/reduce4.txt
+  output out/model12.json out/reduce12.txt out/model4.json out/reduce4.txt
 }
 
 step_bode() {
@@ -60,7 +62,31 @@ step_bode() {
   done
 }
 
-STEPS=(deps build identify reduce bode)
+step_analyze() {
+  # The paper's Case 2 (AFC) and Case 3 (HRS, gains as printed) on the identified 4th-order
+  # model; the loop of Case 2 is written and its margins recomputed by `flapkit margins`.
+  run "$FLAPKIT" analyze --plant out/model4.json --afc data/afc/case2_afc.json \
+    --csv-prefix out/case2_ --loop-out out/case2_loop.json -o out/case2_predicted.json \
+    | tee out/analyze_case2.txt
+  run "$FLAPKIT" margins out/case2_loop.json | tee out/margins_case2.txt
+  run "$FLAPKIT" analyze --plant out/model4.json --afc data/afc/case3_hrs.json \
+    | tee out/analyze_case3.txt
+  output out/case2_q.csv out/case2_se.csv out/case2_l.csv out/case2_loop.json \
+    out/case2_predicted.json out/analyze_case2.txt out/margins_case2.txt out/analyze_case3.txt
+}
+
+step_simulate() {
+  # Case 2 on the identified model; Case 4 (Fig. 6): the identified 4th-order model drives the
+  # law while the loop runs on the SYNTHETIC truth plant, so model mismatch shows.
+  run "$FLAPKIT" simulate --plant out/model4.json --afc data/afc/case2_afc.json \
+    --csv out/simulate_case2.csv --psd out/simulate_case2_psd.csv | tee out/simulate_case2.txt
+  run "$FLAPKIT" simulate --plant data/truth_plant.json --model out/model4.json \
+    --afc data/afc/case4_model_based.json | tee out/simulate_case4.txt
+  output out/simulate_case2.csv out/simulate_case2_psd.csv out/simulate_case2.txt \
+    out/simulate_case4.txt
+}
+
+STEPS=(deps build identify reduce bode analyze simulate)
 
 for s in "${STEPS[@]}"; do
   echo "==> $s"

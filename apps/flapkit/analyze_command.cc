@@ -95,6 +95,17 @@ int RunAnalyze(const AnalyzeFlags& f) {
   for (const std::string& n : csv_names) CheckWritable(n, "--csv-prefix");
   if (!f.loop_out.empty()) CheckWritable(f.loop_out, "--loop-out");
   if (!f.output.empty()) CheckWritable(f.output, "-o");
+  {
+    std::vector<std::string> outs = csv_names;
+    if (!f.loop_out.empty()) outs.push_back(f.loop_out);
+    if (!f.output.empty()) outs.push_back(f.output);
+    for (size_t a = 0; a < outs.size(); ++a)
+      for (size_t b = a + 1; b < outs.size(); ++b)
+        if (outs[a] == outs[b]) {
+          throw UsageError(outs[a] + " is given for two outputs (--csv-prefix, --loop-out, -o): "
+                           "give each its own file");
+        }
+  }
 
   const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
   afc::AfcConfig config = afc::ReadAfcConfig(f.afc);
@@ -103,6 +114,10 @@ int RunAnalyze(const AnalyzeFlags& f) {
   if (model && config.scheme != afc::Scheme::kModelBased) {
     throw UsageError("--model is for the model-based scheme (Fig. 6), but " + f.afc +
                      " has \"scheme\": \"" + afc::ToString(config.scheme) + "\"");
+  }
+  if (!model && config.scheme == afc::Scheme::kModelBased) {
+    Warn(f.afc + " is model-based (Fig. 6) but no --model is given: analyzing the nominal case "
+         "P_hat = P, which equals the plain AFC loop");
   }
   auto check_rate = [&](const sysid::StateSpace& m, const std::string& path) {
     if (std::abs(m.sample_rate_hz - config.sample_rate_hz) > 1e-9 * config.sample_rate_hz) {

@@ -20,7 +20,7 @@ namespace {
 struct SimulateFlags {
   std::string plant, afc, model, csv, psd, params_csv, u_limit, steady_window;
   std::optional<double> amplitude, seconds, noise_std;
-  std::optional<std::uint64_t> seed;
+  std::optional<long long> seed;
   std::vector<std::string> amplitude_steps, frequency_steps, disturbance;
   int psd_segment = 8192;
   int params_stride = 10;
@@ -63,6 +63,17 @@ int RunSimulate(const SimulateFlags& f) {
                                    std::pair{f.params_csv, "--params-csv"}}) {
     if (!path.empty()) CheckWritable(path, flag);
   }
+  {
+    std::vector<std::string> outs;
+    for (const std::string* p : {&f.csv, &f.psd, &f.params_csv})
+      if (!p->empty()) outs.push_back(*p);
+    for (size_t a = 0; a < outs.size(); ++a)
+      for (size_t b = a + 1; b < outs.size(); ++b)
+        if (outs[a] == outs[b]) {
+          throw UsageError(outs[a] + " is given for two outputs (--csv, --psd, --params-csv): "
+                           "give each its own file");
+        }
+  }
   if (f.psd_segment < 16 || f.psd_segment > (1 << 24)) {
     throw UsageError("--psd-segment is " + std::to_string(f.psd_segment) + ": give 16 to 16777216");
   }
@@ -78,7 +89,10 @@ int RunSimulate(const SimulateFlags& f) {
   if (f.amplitude) sim.amplitude = *f.amplitude;
   if (f.seconds) sim.seconds = *f.seconds;
   if (f.noise_std) sim.noise_std = *f.noise_std;
-  if (f.seed) sim.seed = *f.seed;
+  if (f.seed) {
+    if (*f.seed < 0) throw UsageError("--seed must be a whole number >= 0");
+    sim.seed = static_cast<std::uint64_t>(*f.seed);
+  }
   if (!f.amplitude_steps.empty()) {
     sim.amplitude_steps.clear();
     for (const std::string& s : f.amplitude_steps) {

@@ -27,53 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-CommandResult RunFlapkit(const std::string& args) {
-  return flapkit_test::Run(Quote(FlapkitBinary()) + " " + args);
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> Entries(const std::string& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-std::string Show(const CommandResult& r) {
-  return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
-         r.err;
-}
-
-// Exit 2, exactly one line on stderr starting with "flapkit: error: " + prefix and containing
-// every one of `words`, nothing on stdout.
-void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
-                        const std::vector<std::string>& words) {
-  EXPECT_EQ(r.exit_code, 2) << Show(r);
-  EXPECT_EQ(r.out, "") << Show(r);
-  ASSERT_FALSE(r.err.empty()) << Show(r);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line:\n" << Show(r);
-  EXPECT_EQ(r.err.back(), '\n') << Show(r);
-  const std::string full_prefix = "flapkit: error: " + prefix;
-  EXPECT_EQ(r.err.compare(0, full_prefix.size(), full_prefix), 0)
-      << "expected the line to start with\n  " << full_prefix << "\n"
-      << Show(r);
-  for (const std::string& w : words) {
-    EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "'\n" << Show(r);
-  }
-}
-
 // Splits a CSV line at commas and parses each cell.
 std::vector<double> Cells(const std::string& line) {
   std::vector<double> v;
@@ -81,14 +34,6 @@ std::vector<double> Cells(const std::string& line) {
   std::string cell;
   while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
   return v;
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::stringstream ss(text);
-  std::string line;
-  while (std::getline(ss, line)) lines.push_back(line);
-  return lines;
 }
 
 class BodeCliTest : public ::testing::Test {
@@ -122,21 +67,21 @@ class BodeCliTest : public ::testing::Test {
       SCOPED_TRACE("fresh output: bode " + args);
       const CommandResult r = RunFlapkit("bode " + args + " --csv " + Quote(out_a + "/r.csv"));
       ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(Entries(out_a), std::vector<std::string>{}) << "output created on error";
+      EXPECT_EQ(ListFolder(out_a), std::vector<std::string>{}) << "output created on error";
     }
     {
       SCOPED_TRACE("existing output: bode " + args);
       const CommandResult r = RunFlapkit("bode " + args + " --csv " + Quote(out_b + "/r.csv"));
       ExpectOneLineError(r, prefix, words);
       EXPECT_EQ(ReadBytes(out_b + "/r.csv"), sentinel) << "existing output changed on error";
-      EXPECT_EQ(Entries(out_b), std::vector<std::string>{"r.csv"});
+      EXPECT_EQ(ListFolder(out_b), std::vector<std::string>{"r.csv"});
     }
     {
       SCOPED_TRACE("--json: bode " + args);
       const CommandResult r =
           RunFlapkit("bode " + args + " --json --csv " + Quote(out_c + "/r.csv"));
       ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(Entries(out_c), std::vector<std::string>{}) << "output created on error";
+      EXPECT_EQ(ListFolder(out_c), std::vector<std::string>{}) << "output created on error";
     }
   }
 
@@ -174,9 +119,9 @@ TEST_F(BodeCliTest, CsvHeaderAndRowsMatchTheModel) {
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   EXPECT_EQ(r.err, "") << Show(r);
   EXPECT_NE(r.out.find("wrote " + csv), std::string::npos) << Show(r);
-  EXPECT_EQ(Entries(dir_.path()), (std::vector<std::string>{"plant.json", "r.csv"}));
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"plant.json", "r.csv"}));
 
-  const std::vector<std::string> lines = Lines(ReadBytes(csv));
+  const std::vector<std::string> lines = SplitLines(ReadBytes(csv));
   ASSERT_EQ(lines.size(), 1001u);  // header + the default 1000 points
   EXPECT_EQ(lines[0], "hz,magnitude_db,phase_deg,re,im");
   // Default grid: fs/10000 = 1 Hz to Nyquist, log-spaced, numbers at round-trip precision.
@@ -208,7 +153,7 @@ TEST_F(BodeCliTest, CustomGrid) {
   const CommandResult r =
       RunFlapkit("bode " + Quote(model) + " --from 10 --to 1000 --points 7 --csv " + Quote(csv));
   ASSERT_EQ(r.exit_code, 0) << Show(r);
-  const std::vector<std::string> lines = Lines(ReadBytes(csv));
+  const std::vector<std::string> lines = SplitLines(ReadBytes(csv));
   ASSERT_EQ(lines.size(), 8u);
   const std::vector<double> grid = sysid::LogGrid(10.0, 1000.0, 7);
   for (size_t k = 0; k < grid.size(); ++k) EXPECT_EQ(Cells(lines[k + 1])[0], grid[k]);
@@ -216,7 +161,7 @@ TEST_F(BodeCliTest, CustomGrid) {
   const CommandResult nyq =
       RunFlapkit("bode " + Quote(model) + " --to 5000 --points 2 --csv " + Quote(csv));
   ASSERT_EQ(nyq.exit_code, 0) << Show(nyq);
-  EXPECT_EQ(Cells(Lines(ReadBytes(csv)).back())[0], 5000.0);
+  EXPECT_EQ(Cells(SplitLines(ReadBytes(csv)).back())[0], 5000.0);
 }
 
 TEST_F(BodeCliTest, JsonHasTheContractKeys) {
@@ -239,7 +184,7 @@ TEST_F(BodeCliTest, JsonHasTheContractKeys) {
   EXPECT_EQ(j.at("from_hz").get<double>(), 1.0);
   EXPECT_EQ(j.at("to_hz").get<double>(), 5000.0);
   EXPECT_EQ(j.at("points"), 1000);
-  EXPECT_EQ(Entries(dir_.path()), std::vector<std::string>{"plant.json"});
+  EXPECT_EQ(ListFolder(dir_.path()), std::vector<std::string>{"plant.json"});
   // A lower threshold drops the 747 Hz pair (zeta 0.088).
   const json k = BodeJson(Quote(File("plant.json")) + " --damping-threshold 0.05");
   EXPECT_EQ(k.at("natural_frequencies_hz").size(), 0u);
@@ -412,7 +357,7 @@ TEST_F(BodeCliTest, UnwritableCsv) {
     fs::create_directory(folder);
     const CommandResult r = RunFlapkit("bode " + m + " --csv " + Quote(folder));
     ExpectOneLineError(r, folder + ": ", {"folder"});
-    EXPECT_EQ(Entries(folder), std::vector<std::string>{});
+    EXPECT_EQ(ListFolder(folder), std::vector<std::string>{});
   }
   if (::geteuid() != 0) {
     const std::string ro = File("readonly");
@@ -421,7 +366,7 @@ TEST_F(BodeCliTest, UnwritableCsv) {
     const CommandResult r = RunFlapkit("bode " + m + " --csv " + Quote(ro + "/r.csv"));
     fs::permissions(ro, fs::perms::owner_all);
     ExpectOneLineError(r, ro + "/r.csv: ", {"not writable"});
-    EXPECT_EQ(Entries(ro), std::vector<std::string>{});
+    EXPECT_EQ(ListFolder(ro), std::vector<std::string>{});
   }
 }
 

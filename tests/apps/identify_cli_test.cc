@@ -91,54 +91,6 @@ std::string Csv(const Record& r) {
 // ---------------------------------------------------------------------------------------------
 // Files and commands.
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// `flapkit ARGS` through the shell. (A free function: inside a fixture, Run is testing::Test's.)
-CommandResult RunFlapkit(const std::string& args) {
-  return flapkit_test::Run(Quote(FlapkitBinary()) + " " + args);
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> Entries(const std::string& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-std::string Show(const CommandResult& r) {
-  return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
-         r.err;
-}
-
-// The contract's error form: exit 2 (not a crash), exactly one line on stderr starting with
-// "flapkit: error: " + `prefix`, containing every one of `words`, and nothing on stdout.
-void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
-                        const std::vector<std::string>& words) {
-  EXPECT_EQ(r.exit_code, 2) << Show(r);
-  EXPECT_EQ(r.out, "") << Show(r);
-  ASSERT_FALSE(r.err.empty()) << Show(r);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line:\n" << Show(r);
-  EXPECT_EQ(r.err.back(), '\n') << Show(r);
-  EXPECT_EQ(r.err.find('\r'), std::string::npos) << Show(r);
-  const std::string full_prefix = "flapkit: error: " + prefix;
-  EXPECT_EQ(r.err.compare(0, full_prefix.size(), full_prefix), 0)
-      << "expected the line to start with\n  " << full_prefix << "\n" << Show(r);
-  for (const std::string& w : words) {
-    EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "'\n" << Show(r);
-  }
-}
-
 class IdentifyCliTest : public ::testing::Test {
  protected:
   std::string File(const std::string& name) const { return dir_.File(name); }
@@ -168,7 +120,7 @@ class IdentifyCliTest : public ::testing::Test {
       SCOPED_TRACE("fresh output: identify " + args);
       const CommandResult r = RunFlapkit("identify " + args + " -o " + Quote(out_a + "/m.json"));
       ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(Entries(out_a), std::vector<std::string>{}) << "output created on error";
+      EXPECT_EQ(ListFolder(out_a), std::vector<std::string>{}) << "output created on error";
       first_err = r.err;
     }
     {
@@ -176,14 +128,14 @@ class IdentifyCliTest : public ::testing::Test {
       const CommandResult r = RunFlapkit("identify " + args + " -o " + Quote(out_b + "/m.json"));
       ExpectOneLineError(r, prefix, words);
       EXPECT_EQ(ReadBytes(out_b + "/m.json"), sentinel) << "existing output changed on error";
-      EXPECT_EQ(Entries(out_b), std::vector<std::string>{"m.json"});
+      EXPECT_EQ(ListFolder(out_b), std::vector<std::string>{"m.json"});
     }
     {
       SCOPED_TRACE("--json: identify " + args);
       const CommandResult r =
           RunFlapkit("identify " + args + " --json -o " + Quote(out_c + "/m.json"));
       ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(Entries(out_c), std::vector<std::string>{}) << "output created on error";
+      EXPECT_EQ(ListFolder(out_c), std::vector<std::string>{}) << "output created on error";
     }
     return first_err;
   }
@@ -403,7 +355,7 @@ TEST_F(IdentifyCliTest, OutputIsAFolder) {
   fs::create_directory(out);
   const CommandResult r = RunFlapkit("identify " + Quote(data) + " --order 4 -o " + Quote(out));
   ExpectOneLineError(r, out + ": ", {"folder"});
-  EXPECT_EQ(Entries(out), std::vector<std::string>{});
+  EXPECT_EQ(ListFolder(out), std::vector<std::string>{});
 }
 
 TEST_F(IdentifyCliTest, UnwritableOutputFolder) {
@@ -416,7 +368,7 @@ TEST_F(IdentifyCliTest, UnwritableOutputFolder) {
       RunFlapkit("identify " + Quote(data) + " --order 4 -o " + Quote(out + "/m.json"));
   fs::permissions(out, fs::perms::owner_all);
   ExpectOneLineError(r, out + "/m.json: ", {"not writable"});
-  EXPECT_EQ(Entries(out), std::vector<std::string>{});
+  EXPECT_EQ(ListFolder(out), std::vector<std::string>{});
 }
 
 TEST_F(IdentifyCliTest, UnknownFlag) {
@@ -442,7 +394,7 @@ TEST_F(IdentifyCliTest, WritesTheModelThatMatchesThePlant) {
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   EXPECT_EQ(r.err, "") << Show(r);
   EXPECT_NE(r.out.find("wrote " + model), std::string::npos) << Show(r);
-  EXPECT_EQ(Entries(dir_.path()), (std::vector<std::string>{"data.csv", "m.json"}));
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"data.csv", "m.json"}));
 
   const json j = json::parse(ReadBytes(model));
   EXPECT_EQ(j.at("format"), "flapkit.statespace/1");
@@ -503,7 +455,7 @@ TEST_F(IdentifyCliTest, JsonWithoutOutputFile) {
   const json j = IdentifyJson(Quote(data) + " --order 4 --method n4sid");
   EXPECT_EQ(j.at("order"), 4);
   EXPECT_EQ(j.at("method"), "n4sid");
-  EXPECT_EQ(Entries(dir_.path()), std::vector<std::string>{"data.csv"});
+  EXPECT_EQ(ListFolder(dir_.path()), std::vector<std::string>{"data.csv"});
 }
 
 TEST_F(IdentifyCliTest, Arx) {

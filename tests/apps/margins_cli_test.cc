@@ -22,39 +22,6 @@ namespace {
 using nlohmann::json;
 using sysid::StateSpace;
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-CommandResult RunFlapkit(const std::string& args) {
-  return flapkit_test::Run(Quote(FlapkitBinary()) + " " + args);
-}
-
-std::string Show(const CommandResult& r) {
-  return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
-         r.err;
-}
-
-// Exit 2, exactly one line on stderr starting with "flapkit: error: " + prefix and containing
-// every one of `words`, nothing on stdout.
-void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
-                        const std::vector<std::string>& words) {
-  EXPECT_EQ(r.exit_code, 2) << Show(r);
-  EXPECT_EQ(r.out, "") << Show(r);
-  ASSERT_FALSE(r.err.empty()) << Show(r);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line:\n" << Show(r);
-  EXPECT_EQ(r.err.back(), '\n') << Show(r);
-  const std::string full_prefix = "flapkit: error: " + prefix;
-  EXPECT_EQ(r.err.compare(0, full_prefix.size(), full_prefix), 0)
-      << "expected the line to start with\n  " << full_prefix << "\n"
-      << Show(r);
-  for (const std::string& w : words) {
-    EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "'\n" << Show(r);
-  }
-}
-
 // The seed paper's case-2 loop L = -P Q (eqs. (22), (24) of [PerezArancibia2011]): Q with
 // gamma = -0.001, phi = 0.4 rad, N = 95.238, then the Appendix plant, negated.
 StateSpace Case2Loop() {

@@ -110,4 +110,110 @@ std::vector<std::string> ListFolder(const std::string& path) {
   return names;
 }
 
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+CommandResult RunFlapkit(const std::string& args) {
+  return Run(Quote(FlapkitBinary()) + " " + args);
+}
+
+std::string Show(const CommandResult& r) {
+  return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
+         r.err;
+}
+
+void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
+                        const std::vector<std::string>& words) {
+  EXPECT_EQ(r.exit_code, 2) << Show(r);
+  EXPECT_EQ(r.out, "") << Show(r);
+  ASSERT_FALSE(r.err.empty()) << Show(r);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line:\n" << Show(r);
+  EXPECT_EQ(r.err.back(), '\n') << Show(r);
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << Show(r);
+  const std::string full_prefix = "flapkit: error: " + prefix;
+  EXPECT_EQ(r.err.compare(0, full_prefix.size(), full_prefix), 0)
+      << "expected the line to start with\n  " << full_prefix << "\n" << Show(r);
+  for (const std::string& w : words) {
+    EXPECT_NE(r.err.find(w), std::string::npos) << "missing '" << w << "'\n" << Show(r);
+  }
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> SplitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) lines.push_back(line);
+  return lines;
+}
+
+const std::vector<double>& CsvTable::Column(const std::string& name) const {
+  static const std::vector<double> kEmpty;
+  for (size_t c = 0; c < header.size() && c < columns.size(); ++c) {
+    if (header[c] == name) return columns[c];
+  }
+  ADD_FAILURE() << "no column '" << name << "'";
+  return kEmpty;
+}
+
+CsvTable ReadCsv(const std::string& path) {
+  CsvTable t;
+  const std::vector<std::string> lines = SplitLines(ReadBytes(path));
+  if (lines.empty()) {
+    ADD_FAILURE() << path << ": missing or empty";
+    return t;
+  }
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  t.header = split(lines[0]);
+  t.columns.assign(t.header.size(), {});
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> cells = split(lines[i]);
+    if (cells.size() != t.header.size()) {
+      ADD_FAILURE() << path << ":" << i + 1 << ": " << cells.size() << " cells, the header has "
+                    << t.header.size();
+      return t;
+    }
+    for (size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      if (cells[c].empty() || end != cells[c].c_str() + cells[c].size() || !std::isfinite(v)) {
+        ADD_FAILURE() << path << ":" << i + 1 << ":" << c + 1 << ": '" << cells[c]
+                      << "' is not a finite number";
+        return t;
+      }
+      t.columns[c].push_back(v);
+    }
+  }
+  t.ok = true;
+  return t;
+}
+
+nlohmann::json JsonOutput(const CommandResult& r) {
+  EXPECT_EQ(r.exit_code, 0) << Show(r);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(r.out);
+  } catch (const nlohmann::json::exception& e) {
+    ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << Show(r);
+  }
+  EXPECT_TRUE(j.is_object()) << Show(r);
+  return j;
+}
+
 }  // namespace flapkit_test

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sysid/state_space.h"
 
 namespace flapkit_test {
@@ -58,6 +60,48 @@ void ExpectOneLineError(const CommandResult& r, int code, const std::string& nee
 
 /// Names of the files in a folder (sorted).
 std::vector<std::string> ListFolder(const std::string& path);
+
+// ---------------------------------------------------------------------------------------------
+// End-to-end helpers shared by the CLI tests (tests/apps/*_cli_test.cc).
+
+/// `s` in single quotes for the shell.
+std::string Quote(const std::string& s);
+
+/// `flapkit ARGS` through the shell (the binary under test). A free function: inside a test
+/// fixture, plain `Run` names testing::Test::Run.
+CommandResult RunFlapkit(const std::string& args);
+
+/// Exit code, stdout and stderr of a run, for failure messages.
+std::string Show(const CommandResult& r);
+
+/// The contract's error form for bad input: exit 2 (not a crash), nothing on stdout, exactly one
+/// line on stderr (no CR) starting with "flapkit: error: " + `prefix` and containing every one of
+/// `words`.
+void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
+                        const std::vector<std::string>& words);
+
+/// The whole file as bytes ("" when it cannot be read).
+std::string ReadBytes(const std::string& path);
+
+/// Lines of a text (without their '\n'; a trailing '\r' is kept).
+std::vector<std::string> SplitLines(const std::string& text);
+
+/// A CSV file with a header line and numeric cells, by column. ReadCsv records a test failure
+/// (and leaves `ok` false) when the file is missing or empty, a row has a different number of
+/// cells than the header, or a cell is not a finite number.
+struct CsvTable {
+  bool ok = false;
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;  ///< columns[c][row]
+  size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+  /// The column named `name` (a test failure and an empty column when absent).
+  const std::vector<double>& Column(const std::string& name) const;
+};
+CsvTable ReadCsv(const std::string& path);
+
+/// stdout of a successful `--json` run as one JSON object: records a test failure (with Show)
+/// when the exit code is not 0 or stdout is not one JSON object.
+nlohmann::json JsonOutput(const CommandResult& r);
 
 }  // namespace flapkit_test
 
