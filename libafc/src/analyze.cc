@@ -173,15 +173,18 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
     for (size_t k = 1; k < vals.size(); ++k)
       if (vals[k] > vals[kmax]) kmax = k;
     double w_best = kept[kmax], v_best = vals[kmax];
-    if (kmax > 0 && kmax + 1 < kept.size()) {
-      const double a0 = kept[kmax - 1], b0 = kept[kmax + 1];
+    // Refine every local maximum of the grid, not only the best grid point: with several peaks
+    // in the band the best grid point may sit on a lower peak than one that falls between grid
+    // points (case 2 over +-20 Hz: 4.153 dB instead of 4.211 dB).
+    for (size_t k = 1; k + 1 < kept.size(); ++k) {
+      if (vals[k] < vals[k - 1] || vals[k] < vals[k + 1]) continue;
+      const double a0 = kept[k - 1], b0 = kept[k + 1];
       // Do not refine across the harmonic itself (S_e = 0 there, Q infinite).
-      if (!(a0 < wi && wi < b0)) {
-        const auto [w, v] = MaximizeOn(se, a0, b0);
-        if (v > v_best) {
-          w_best = w;
-          v_best = v;
-        }
+      if (a0 < wi && wi < b0) continue;
+      const auto [w, v] = MaximizeOn(se, a0, b0);
+      if (v > v_best) {
+        w_best = w;
+        v_best = v;
       }
     }
     ha.notch_depth_db = Db(v_best);

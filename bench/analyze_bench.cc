@@ -1,0 +1,141 @@
+// Speed of afc::Analyze (afc/analyze.h): Q(z) of eq. (25) of [PerezArancibia2011], L = -P Q,
+// S_e = 1 / (1 + L), the margins of L (sysid::ComputeMargins), and per harmonic the notch depth
+// (pole-aware band grid + golden section) and the time constant. Target: a 48-state plant with
+// 4 harmonics (56-state loop) in under 30 ms.
+//  - BM_AnalyzeSynthetic48: a synthetic stable 48-state plant (24 lightly damped modes, damping
+//    0.002-0.05, 80 Hz - 4.5 kHz, unit DC gain) in a dense random basis (fixed seed), as in
+//    margins_bench.cc and simulate_bench.cc; 4 harmonics of 105 Hz with a tenth of case 3's gains
+//    and phases phi_i = arg P(e^{j w_i}) - w_i (the design of simulate_bench.cc).
+//  - BM_AnalyzeSynthetic48Case3: the same plant with case 3's Q as printed.
+//  - BM_AnalyzeCase2: the paper's case 2 on the Appendix 4th-order plant (6-state loop).
+//  - BM_AnalyzeCase3: the paper's case 3 as printed on the Appendix plant (12-state loop).
+// Counters: loop states, grid points and evaluations of ComputeMargins, and analysis_ms, the
+// Analysis::seconds of the last call.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <complex>
+#include <random>
+#include <vector>
+
+#include "afc/analyze.h"
+#include "afc/config.h"
+#include "sysid/state_space.h"
+
+namespace {
+
+using sysid::StateSpace;
+
+constexpr double kFs = 10000.0;
+constexpr double kN = 95.238;  // f_r = 105 Hz, Section IV-A
+
+const StateSpace& SyntheticPlant() {
+  static const StateSpace P = [] {
+    const int modes = 24, n = 2 * modes;
+    std::mt19937_64 gen(48);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd B(n);
+    Eigen::RowVectorXd C(n);
+    for (int i = 0; i < modes; ++i) {
+      const double hz = 80.0 * std::pow(4500.0 / 80.0, i / double(modes - 1));
+      const double zeta = i % 3 == 0 ? 0.002 : (i % 3 == 1 ? 0.01 : 0.05);
+      const double wn = 2 * M_PI * hz / kFs, r = std::exp(-zeta * wn);
+      const double th = wn * std::sqrt(1 - zeta * zeta);
+      A.block(2 * i, 2 * i, 2, 2) << r * std::cos(th), -r * std::sin(th), r * std::sin(th),
+          r * std::cos(th);
+      B.segment(2 * i, 2) << nd(gen), nd(gen);
+      C.segment(2 * i, 2) << nd(gen) * 0.02 / (1 + i), nd(gen) * 0.02 / (1 + i);
+    }
+    // A dense basis: T = orthogonal factor of a Gaussian matrix.
+    Eigen::MatrixXd G(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) G(i, j) = nd(gen);
+    const Eigen::MatrixXd T = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+    StateSpace p;
+    p.A = T * A * T.transpose();
+    p.B = T * B;
+    p.C = C * T.transpose();
+    p.sample_rate_hz = kFs;
+    p.C /= p.DcGain();  // unit DC gain, like the paper's plants
+    return p;
+  }();
+  return P;
+}
+
+// The seed paper's Appendix 4th-order plant (data/reference/appendix_plant_4th_order.json).
+const StateSpace& AppendixPlant() {
+  static const StateSpace P = [] {
+    StateSpace p;
+    p.A.resize(4, 4);
+    p.A << 0.9920, -0.0684, 0.0148, 0.0346, 0.0684, 0.9602, 0.1562, 0.0089, 0.0148, -0.1562, 0.8619,
+        -0.4068, -0.0346, 0.0089, 0.4068, 0.8308;
+    p.B.resize(4);
+    p.B << -0.0327, 0.0591, 0.0632, -0.0562;
+    p.C.resize(4);
+    p.C << -0.4644, -0.8401, 0.8980, 0.7987;
+    p.sample_rate_hz = kFs;
+    return p;
+  }();
+  return P;
+}
+
+afc::AfcConfig Config(afc::Scheme scheme, const std::vector<double>& gamma,
+                      const std::vector<double>& phi) {
+  afc::AfcConfig c;
+  c.sample_rate_hz = kFs;
+  c.samples_per_cycle = kN;
+  c.scheme = scheme;
+  for (size_t i = 0; i < gamma.size(); ++i) {
+    c.harmonics.push_back({static_cast<int>(i) + 1, gamma[i], phi[i]});
+  }
+  return c;
+}
+
+afc::AfcConfig SyntheticDesign() {
+  std::vector<double> phi;
+  for (int i = 1; i <= 4; ++i) {
+    const double w = 2 * M_PI * i / kN;
+    phi.push_back(std::arg(SyntheticPlant().Evaluate(w * kFs / (2 * M_PI))) - w);
+  }
+  return Config(afc::Scheme::kHrs, {0.0001, 0.0001, 0.00005, 0.000001}, phi);
+}
+
+afc::AfcConfig Case2() { return Config(afc::Scheme::kAfc, {-0.001}, {0.4}); }
+afc::AfcConfig Case3() {
+  return Config(afc::Scheme::kHrs, {0.001, 0.001, 0.0005, 0.00001}, {0.4, 0.0, -0.1, -0.8});
+}
+
+void Run(benchmark::State& state, const StateSpace& P, const afc::AfcConfig& c) {
+  afc::Analysis a;
+  for (auto _ : state) {
+    a = afc::Analyze(P, c);
+    benchmark::DoNotOptimize(a.harmonics.data());
+  }
+  state.counters["states"] = a.loop.order();
+  state.counters["grid_points"] = a.margins.grid_points;
+  state.counters["evaluations"] = a.margins.evaluations;
+  state.counters["analysis_ms"] = a.seconds * 1e3;
+  state.counters["stable"] = a.margins.closed_loop_stable ? 1 : 0;
+  if (a.margins.status != sysid::MarginsStatus::kSuccess) {
+    state.SkipWithError(a.margins.message.c_str());
+  }
+}
+
+void BM_AnalyzeSynthetic48(benchmark::State& state) {
+  Run(state, SyntheticPlant(), SyntheticDesign());
+}
+BENCHMARK(BM_AnalyzeSynthetic48)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_AnalyzeSynthetic48Case3(benchmark::State& state) { Run(state, SyntheticPlant(), Case3()); }
+BENCHMARK(BM_AnalyzeSynthetic48Case3)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_AnalyzeCase2(benchmark::State& state) { Run(state, AppendixPlant(), Case2()); }
+BENCHMARK(BM_AnalyzeCase2)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+
+void BM_AnalyzeCase3(benchmark::State& state) { Run(state, AppendixPlant(), Case3()); }
+BENCHMARK(BM_AnalyzeCase3)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+
+}  // namespace
+
+BENCHMARK_MAIN();
