@@ -8,4 +8,14 @@ if(AFC_SOURCES)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
   target_link_libraries(afc PRIVATE PkgConfig::FFTW3)
+  # NLopt (its C API) for the tuner (src/tune.cc).
+  find_package(NLopt CONFIG REQUIRED)
+  target_link_libraries(afc PRIVATE NLopt::nlopt)
 endif()
+
+# afc_rt: the dependency-free C99 controller for real-time targets (rt/afc_rt.h).
+add_library(afc_rt STATIC ${CMAKE_CURRENT_SOURCE_DIR}/rt/afc_rt.c)
+set_target_properties(afc_rt PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(afc_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rt)
+target_compile_options(afc_rt PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${FLAPKIT_WERROR}>:-Werror>)
+target_link_libraries(afc_rt PRIVATE m)

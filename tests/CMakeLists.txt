@@ -16,7 +16,9 @@ foreach(dir sysid afc apps)
     add_executable(${dir}_tests ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
     if(TARGET afc)
-      target_link_libraries(${dir}_tests PRIVATE afc)
+      target_link_libraries(${dir}_tests PRIVATE afc afc_rt)
+      # tests/afc/afc_rt_test.cc compiles a generated C99 header with the project's C compiler.
+      target_compile_definitions(${dir}_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
     endif()
     add_dependencies(${dir}_tests flapkit)
     gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

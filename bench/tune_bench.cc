@@ -1,0 +1,127 @@
+// Speed of afc::Tune (afc/tune.h): gamma_i and phi_i of the AFC/HRS law of [PerezArancibia2011]
+// under margin constraints (NLopt COBYLA on a grid model of the loop, every design re-checked by
+// the analyzer). Issue 5's target: a 4-harmonic tune on a 48-state plant in under 2 s.
+//  - BM_TuneSynthetic48: a synthetic stable 48-state plant (24 lightly damped modes, damping
+//    0.002-0.05, 80 Hz - 4.5 kHz, unit DC gain) in a dense random basis (fixed seed), the plant
+//    of margins_bench.cc, analyze_bench.cc and simulate_bench.cc.
+//  - BM_TuneIdentified48: the plant identified (CVA, order 48) from data/ident.csv in the setup,
+//    as `flapkit identify data/ident.csv --order 48` does.
+//  - BM_TuneAppendix: the seed paper's Appendix 4th-order plant (the issue's acceptance run).
+// All: N = 95.238 (f_r = 105 Hz), harmonics 1..4, the defaults (GM >= 6 dB, PM >= 45 deg, band
+// +-0.5 Hz). Times in seconds per tune. Counters: feasible (1 when the analyzer's check met every
+// constraint), worst_notch_db, gm_db, pm_deg, evaluations (of the grid model), rounds, and
+// tune_seconds (TuneResult::seconds of the last call).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "afc/tune.h"
+#include "sysid/csv.h"
+#include "sysid/state_space.h"
+#include "sysid/subspace.h"
+
+namespace {
+
+using sysid::StateSpace;
+
+constexpr double kFs = 10000.0;
+constexpr double kN = 95.238;  // f_r = 105 Hz, Section IV-A
+
+const StateSpace& SyntheticPlant() {
+  static const StateSpace P = [] {
+    const int modes = 24, n = 2 * modes;
+    std::mt19937_64 gen(48);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd B(n);
+    Eigen::RowVectorXd C(n);
+    for (int i = 0; i < modes; ++i) {
+      const double hz = 80.0 * std::pow(4500.0 / 80.0, i / double(modes - 1));
+      const double zeta = i % 3 == 0 ? 0.002 : (i % 3 == 1 ? 0.01 : 0.05);
+      const double wn = 2 * M_PI * hz / kFs, r = std::exp(-zeta * wn);
+      const double th = wn * std::sqrt(1 - zeta * zeta);
+      A.block(2 * i, 2 * i, 2, 2) << r * std::cos(th), -r * std::sin(th), r * std::sin(th),
+          r * std::cos(th);
+      B.segment(2 * i, 2) << nd(gen), nd(gen);
+      C.segment(2 * i, 2) << nd(gen) * 0.02 / (1 + i), nd(gen) * 0.02 / (1 + i);
+    }
+    // A dense basis: T = orthogonal factor of a Gaussian matrix.
+    Eigen::MatrixXd G(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) G(i, j) = nd(gen);
+    const Eigen::MatrixXd T = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+    StateSpace p;
+    p.A = T * A * T.transpose();
+    p.B = T * B;
+    p.C = C * T.transpose();
+    p.sample_rate_hz = kFs;
+    p.C /= p.DcGain();  // unit DC gain, like the paper's plants
+    return p;
+  }();
+  return P;
+}
+
+const StateSpace& IdentifiedPlant() {
+  static const StateSpace P = [] {
+    const sysid::IoRecord rec = sysid::ReadIoCsv(FLAPKIT_SOURCE_DIR "/data/ident.csv");
+    sysid::SubspaceOptions opt;
+    opt.order = 48;
+    return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt).model;
+  }();
+  return P;
+}
+
+// The seed paper's Appendix 4th-order plant (data/reference/appendix_plant_4th_order.json).
+const StateSpace& AppendixPlant() {
+  static const StateSpace P = [] {
+    StateSpace p;
+    p.A.resize(4, 4);
+    p.A << 0.9920, -0.0684, 0.0148, 0.0346, 0.0684, 0.9602, 0.1562, 0.0089, 0.0148, -0.1562, 0.8619,
+        -0.4068, -0.0346, 0.0089, 0.4068, 0.8308;
+    p.B.resize(4);
+    p.B << -0.0327, 0.0591, 0.0632, -0.0562;
+    p.C.resize(4);
+    p.C << -0.4644, -0.8401, 0.8980, 0.7987;
+    p.sample_rate_hz = kFs;
+    return p;
+  }();
+  return P;
+}
+
+void Run(benchmark::State& state, const StateSpace& P) {
+  afc::TuneOptions o;  // the defaults: GM >= 6 dB, PM >= 45 deg, band +-0.5 Hz
+  o.sample_rate_hz = P.sample_rate_hz;
+  o.samples_per_cycle = kN;
+  o.harmonics = {1, 2, 3, 4};
+  const std::vector<StateSpace> plants = {P};
+  afc::TuneResult r;
+  for (auto _ : state) {
+    r = afc::Tune(plants, o);
+    benchmark::DoNotOptimize(r.config.harmonics.data());
+  }
+  const sysid::Margins& m = r.analyses.front().margins;
+  state.counters["states"] = P.order();
+  state.counters["feasible"] = r.feasible ? 1 : 0;
+  state.counters["worst_notch_db"] = r.worst_notch_db;
+  state.counters["gm_db"] = m.gain_margin_db ? *m.gain_margin_db : INFINITY;
+  state.counters["pm_deg"] = m.phase_margin_deg ? *m.phase_margin_deg : INFINITY;
+  state.counters["stable"] = m.closed_loop_stable ? 1 : 0;
+  state.counters["evaluations"] = r.evaluations;
+  state.counters["rounds"] = r.rounds;
+  state.counters["tune_seconds"] = r.seconds;
+}
+
+void BM_TuneSynthetic48(benchmark::State& state) { Run(state, SyntheticPlant()); }
+BENCHMARK(BM_TuneSynthetic48)->Unit(benchmark::kSecond)->Iterations(3);
+
+void BM_TuneIdentified48(benchmark::State& state) { Run(state, IdentifiedPlant()); }
+BENCHMARK(BM_TuneIdentified48)->Unit(benchmark::kSecond)->Iterations(2);
+
+void BM_TuneAppendix(benchmark::State& state) { Run(state, AppendixPlant()); }
+BENCHMARK(BM_TuneAppendix)->Unit(benchmark::kSecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
