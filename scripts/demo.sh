@@ -86,7 +86,35 @@ step_simulate() {
     out/simulate_case4.txt
 }
 
-STEPS=(deps build identify reduce bode analyze simulate)
+step_tune() {
+  # 4 harmonics (Case 3's task) tuned for the 48th-, 12th- and 4th-order models at once, beside
+  # the paper's printed Case 3; then the design on the SYNTHETIC truth plant it never saw.
+  run "$FLAPKIT" tune --plant out/model48.json --plant out/model12.json --plant out/model4.json \
+    --samples-per-cycle 95.238 --harmonics 4 --compare data/afc/case3_hrs.json \
+    -o out/tuned_hrs4.json --header out/tuned_hrs4.h | tee out/tune.txt
+  run "$FLAPKIT" analyze --plant data/truth_plant.json --afc out/tuned_hrs4.json \
+    | tee out/analyze_tuned_on_truth.txt
+  output out/tuned_hrs4.json out/tuned_hrs4.h out/tune.txt out/analyze_tuned_on_truth.txt
+}
+
+step_lift() {
+  # Table II on the SYNTHETIC lookup record (data/lift/PROVENANCE.md) with the Appendix plant;
+  # Table II's RMS values need |u| up to 1.33 (docs/lift_and_flight.md), hence --u-limit 1.4.
+  run "$FLAPKIT" lift data/lift/lift_lookup.csv --plant data/reference/appendix_plant_4th_order.json \
+    --target-mg 35 --u-limit 1.4 | tee out/lift.txt
+  output out/lift.txt
+}
+
+step_fly() {
+  # The paper's hover demonstration: a 56 mg robot at 2.5 cm, PID altitude loop with a noisy,
+  # delayed sensor (Fig. 18).
+  run "$FLAPKIT" fly --lift data/lift/lift_lookup.csv \
+    --plant data/reference/appendix_plant_4th_order.json --mass-mg 56 --hover-m 0.025 \
+    --seconds 6 --csv out/hover.csv | tee out/fly.txt
+  output out/hover.csv out/fly.txt
+}
+
+STEPS=(deps build identify reduce bode analyze simulate tune lift fly)
 
 for s in "${STEPS[@]}"; do
   echo "==> $s"

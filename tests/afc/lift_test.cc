@@ -1,0 +1,164 @@
+// Tests of afc/lift.h: the least-squares lines (hand-computed), Table II's definitions on a plant
+// whose gain is known exactly, the recommendation, eq. (2), and the parser's located errors.
+#include "afc/lift.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "sysid/error.h"
+#include "util/test_util.h"
+
+namespace {
+
+constexpr double kTol = 1e-12;
+
+std::vector<afc::LiftPoint> Points(double hz, std::vector<std::pair<double, double>> al) {
+  std::vector<afc::LiftPoint> out;
+  for (const auto& [a, l] : al) out.push_back({hz, a, l, 0});
+  return out;
+}
+
+// P(z) = k / z: |P(e^{jw})| = k at every frequency.
+sysid::StateSpace Gain(double k) {
+  sysid::StateSpace p;
+  p.A = Eigen::MatrixXd::Zero(1, 1);
+  p.B = Eigen::VectorXd::Ones(1);
+  p.C = Eigen::RowVectorXd::Constant(1, k);
+  p.D = 0;
+  p.sample_rate_hz = 10000;
+  return p;
+}
+
+// Hand derivation: A = (0,1,2,3), F = (1,3,5,8). mean A = 1.5, mean F = 4.25, S_xx = 5,
+// S_xy = 11.5, S_yy = 26.75: slope = 2.3, intercept = 4.25 - 2.3 * 1.5 = 0.8; residuals
+// (0.2, -0.1, -0.4, 0.3), SSE = 0.3, R^2 = 1 - 0.3 / 26.75; s^2 = 0.3 / 2 = 0.15,
+// se(slope) = sqrt(0.15 / 5) = sqrt(0.03), se(intercept) = sqrt(0.15 (1/4 + 1.5^2 / 5)) = sqrt(0.105).
+TEST(LiftLineTest, MatchesHandComputedFit) {
+  const afc::LiftLines l = afc::FitLiftLines(Points(150, {{0, 1}, {1, 3}, {2, 5}, {3, 8}}));
+  ASSERT_EQ(l.lines.size(), 1u);
+  const afc::LiftLine& x = l.lines[0];
+  EXPECT_NEAR(x.slope, 2.3, kTol);
+  EXPECT_NEAR(x.intercept, 0.8, kTol);
+  EXPECT_NEAR(x.r_squared, 1.0 - 0.3 / 26.75, kTol);
+  EXPECT_NEAR(x.slope_std_error, std::sqrt(0.03), kTol);
+  EXPECT_NEAR(x.intercept_std_error, std::sqrt(0.105), kTol);
+  EXPECT_EQ(x.points, 4);
+  EXPECT_TRUE(l.warnings.empty());
+}
+
+TEST(LiftLineTest, WarnsForTwoPointsAndLowRSquared) {
+  auto pts = Points(120, {{1, 10}, {2, 20}});
+  for (const auto& p : Points(135, {{0, 0}, {1, 5}, {2, 0}, {3, 5}})) pts.push_back(p);
+  const afc::LiftLines l = afc::FitLiftLines(pts);
+  ASSERT_EQ(l.lines.size(), 2u);
+  EXPECT_EQ(l.lines[0].frequency_hz, 120);  // sorted
+  EXPECT_NEAR(l.lines[0].slope, 10, kTol);
+  EXPECT_TRUE(std::isnan(l.lines[0].slope_std_error));
+  ASSERT_EQ(l.warnings.size(), 2u);
+  EXPECT_NE(l.warnings[0].find("fewer than 3"), std::string::npos);
+  EXPECT_NE(l.warnings[1].find("R^2"), std::string::npos);
+}
+
+// Hand derivation with |P| = 2, line F = 10 A - 5: A_max = 2 u_limit; target 15 needs A = 2,
+// feasible at u_limit 1 (A_max = 2, the boundary is included), RMS of u = 2 / (2 sqrt 2);
+// target 15.5 needs 2.05 > 2: infeasible; the largest lift is 10 * 2 - 5 = 15.
+TEST(LiftPlanTest, TableTwoDefinitions) {
+  const afc::LiftLines l = afc::FitLiftLines(Points(150, {{1, 5}, {2, 15}, {3, 25}}));
+  afc::LiftPlan p = afc::PlanLift(l, Gain(2.0), 15.0, 1.0);
+  ASSERT_EQ(p.feasibility.size(), 1u);
+  EXPECT_NEAR(p.feasibility[0].plant_gain, 2.0, kTol);
+  EXPECT_NEAR(p.feasibility[0].max_amplitude, 2.0, kTol);
+  EXPECT_NEAR(p.feasibility[0].max_lift_mg, 15.0, 1e-11);
+  EXPECT_NEAR(p.feasibility[0].amplitude_for_target, 2.0, kTol);
+  EXPECT_TRUE(p.feasibility[0].feasible);
+  EXPECT_NEAR(*p.feasibility[0].rms_u, 1.0 / std::sqrt(2.0), kTol);
+  EXPECT_EQ(*p.recommended_hz, 150);
+  p = afc::PlanLift(l, Gain(2.0), 15.5, 1.0);
+  EXPECT_FALSE(p.feasibility[0].feasible);
+  EXPECT_FALSE(p.feasibility[0].rms_u);
+  EXPECT_FALSE(p.recommended_hz);
+  EXPECT_EQ(p.best_hz, 150);
+  EXPECT_NEAR(p.best_max_lift_mg, 15.0, 1e-11);
+  EXPECT_THROW(afc::PlanLift(l, Gain(2.0), 0.0), std::invalid_argument);
+}
+
+// Two feasible lines on |P| = 2, target 10: at 100 Hz F = 10 A (A = 1, RMS 1/(2 sqrt 2));
+// at 200 Hz F = 20 A (A = 0.5, RMS 0.5/(2 sqrt 2)): 200 Hz is recommended, 100 Hz runner-up.
+TEST(LiftPlanTest, RecommendsSmallestRmsOfU) {
+  auto pts = Points(100, {{0, 0}, {1, 10}, {2, 20}});
+  for (const auto& q : Points(200, {{0, 0}, {1, 20}, {2, 40}})) pts.push_back(q);
+  const afc::LiftPlan p = afc::PlanLift(afc::FitLiftLines(pts), Gain(2.0), 10.0);
+  EXPECT_NEAR(*p.feasibility[1].rms_u, 0.5 / (2 * std::sqrt(2.0)), kTol);
+  EXPECT_EQ(*p.recommended_hz, 200);
+  EXPECT_EQ(*p.runner_up_hz, 100);
+}
+
+// The shipped synthetic record on the Appendix plant reproduces Table II's pattern with
+// u_limit = 1.4 (data/lift/PROVENANCE.md): 105 Hz infeasible, RMS of u within 0.01 of
+// 0.9340, 0.8606, 0.7521, 0.9408 (the lines were designed for this; the rest is fit noise).
+TEST(LiftPlanTest, SyntheticRecordGivesTableTwoPattern) {
+  const afc::LiftRecord rec =
+      afc::ReadLiftCsv(flapkit_test::SourcePath("data/lift/lift_lookup.csv"));
+  const afc::LiftPlan p =
+      afc::PlanLift(afc::FitLiftLines(rec.points), flapkit_test::AppendixPlant(), 35.0, 1.4);
+  ASSERT_EQ(p.feasibility.size(), 5u);
+  EXPECT_FALSE(p.feasibility[0].feasible);
+  const double paper[4] = {0.9340, 0.8606, 0.7521, 0.9408};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(p.feasibility[i + 1].rms_u);
+    EXPECT_NEAR(*p.feasibility[i + 1].rms_u, paper[i], 0.01) << p.feasibility[i + 1].frequency_hz;
+  }
+  EXPECT_EQ(*p.recommended_hz, 150);
+  EXPECT_EQ(*p.runner_up_hz, 135);
+  EXPECT_GT(p.feasibility[3].max_lift_mg, 50.0);  // the paper's "maneuverability"
+}
+
+// Eq. (2) by hand: f = (1, 2, 3, 4, 5), N_L = 2: (-, 1.5, 2.5, 3.5, 4.5).
+TEST(MovingAverageLiftTest, EquationTwo) {
+  Eigen::VectorXd f(5);
+  f << 1, 2, 3, 4, 5;
+  const Eigen::VectorXd a = afc::MovingAverageLift(f, 2);
+  EXPECT_TRUE(std::isnan(a(0)));
+  for (int k = 1; k < 5; ++k) EXPECT_NEAR(a(k), k + 0.5, kTol);
+  // A sinusoid of period 100 samples around 30 mg: every full window of 1000 averages to 30.
+  Eigen::VectorXd s(5000);
+  for (long k = 0; k < s.size(); ++k) s(k) = 30 + 80 * std::sin(2 * M_PI * k / 100.0);
+  const Eigen::VectorXd b = afc::MovingAverageLift(s, 1000);
+  for (long k = 999; k < s.size(); ++k) ASSERT_NEAR(b(k), 30.0, 1e-9);
+  EXPECT_THROW(afc::MovingAverageLift(s, 0), std::invalid_argument);
+}
+
+void ExpectInputError(const std::string& text, long line, long column, const std::string& needle) {
+  try {
+    afc::ParseLiftCsv(text, "lift.csv");
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const sysid::InputError& e) {
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(e.column(), column) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(ParseLiftCsvTest, LocatedErrors) {
+  ExpectInputError("frequency_hz,amplitude\n150,1\n150,2\n", 1, 1, "no column named 'lift_mg'");
+  ExpectInputError("frequency_hz,amplitude,lift_mg\n150,1,5\n150,-2,6\n", 3, 5, "amplitude");
+  ExpectInputError("# c\nfrequency_hz,amplitude,lift_mg\n150,1,5\n150,2,6\n120,1,3\n", 5, 1,
+                   "single point");
+  ExpectInputError("150,1,5\n150,1,6\n", 1, 5, "same amplitude");
+  ExpectInputError("frequency_hz,amplitude,lift_mg\n150,1,nan\n150,2,6\n", 2, 7, "");
+  ExpectInputError("150,1\n150,2\n", 1, 1, "3 columns");
+}
+
+TEST(ParseLiftCsvTest, ColumnsByNameInAnyOrder) {
+  const afc::LiftRecord r =
+      afc::ParseLiftCsv("lift_mg;frequency_hz;amplitude\r\n5;150;1\r\n7;150;2\r\n", "x.csv");
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_EQ(r.points[1].frequency_hz, 150);
+  EXPECT_EQ(r.points[1].amplitude, 2);
+  EXPECT_EQ(r.points[1].lift_mg, 7);
+  EXPECT_EQ(r.points[1].line, 3);
+}
+
+}  // namespace
