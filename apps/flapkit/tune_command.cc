@@ -30,7 +30,8 @@ struct TuneFlags {
   std::string indices, weights, output, header, compare, scheme;
   std::string header_prefix = "flapkit_afc";
   double min_gm_db = 6, min_pm_deg = 45, band_hz = 0.5;
-  std::optional<double> min_modulus_margin, max_pole_radius, gamma_min, gamma_max, max_notch_db;
+  std::optional<double> min_modulus_margin, max_pole_radius, gamma_min, gamma_max;
+  std::string max_notch_db = "-3";
   std::string u_limit = "1";
   int max_evaluations = 400;
   bool json = false;
@@ -179,7 +180,13 @@ int RunTune(const TuneFlags& f) {
   o.min_gm_db = f.min_gm_db;
   o.min_pm_deg = f.min_pm_deg;
   o.min_modulus_margin = f.min_modulus_margin;
-  o.max_notch_db = f.max_notch_db;
+  if (f.max_notch_db == "none") {
+    o.max_notch_db.reset();
+  } else {
+    const auto v = NumberList(f.max_notch_db, "--max-notch-db");
+    if (v.size() != 1) throw UsageError("--max-notch-db: give one number (dB) or none");
+    o.max_notch_db = v[0];
+  }
   o.band_hz = f.band_hz;
   if (f.max_pole_radius) o.max_pole_radius = *f.max_pole_radius;
   if (f.gamma_min) o.gamma_min = *f.gamma_min;
@@ -313,7 +320,8 @@ Command AddTuneCommand(CLI::App& root) {
   sub->add_option("--min-modulus-margin", flags->min_modulus_margin,
                   "Smallest modulus margin min |1 + L| (optional)");
   sub->add_option("--max-notch-db", flags->max_notch_db,
-                  "Require every notch depth at or below this, dB (optional)");
+                  "Require every notch depth at or below this, dB (default -3; none: no "
+                  "requirement, margins only)");
   sub->add_option("--band-hz", flags->band_hz,
                   "Half-width of each notch band, Hz (default 0.5)");
   sub->add_option("--weights", flags->weights, "Per-harmonic weights of the notch depths, w1,w2,...");

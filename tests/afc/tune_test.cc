@@ -227,6 +227,7 @@ TEST(Tune, NearNinetyDegreesIsMetOnlyByShallowNotchesAndSaysSo) {
   const sysid::StateSpace p = AppendixPlant();
   afc::TuneOptions o = Options(8);
   o.min_pm_deg = 89;
+  o.max_notch_db.reset();  // margins only
   o.max_evaluations = 100;
   const afc::TuneResult r = afc::Tune({p}, o);
   ASSERT_TRUE(r.feasible);
@@ -236,21 +237,24 @@ TEST(Tune, NearNinetyDegreesIsMetOnlyByShallowNotchesAndSaysSo) {
   EXPECT_NE(r.warnings.front().find("barely rejects"), std::string::npos) << r.warnings.front();
 }
 
-// Adding a depth requirement makes the same request impossible: reported, not hidden.
+// With the default depth requirement (-3 dB) or a stricter one the same request is impossible:
+// reported, not hidden.
 TEST(Tune, ImpossibleConstraintsAreReportedNotHidden) {
   const sysid::StateSpace p = AppendixPlant();
-  afc::TuneOptions o = Options(8);
-  o.min_pm_deg = 89;
-  o.max_notch_db = -20;
-  o.max_evaluations = 100;
-  const afc::TuneResult r = afc::Tune({p}, o);
-  EXPECT_FALSE(r.feasible);
-  ASSERT_FALSE(r.violations.empty());
-  bool named = false;
-  for (const std::string& v : r.violations)
-    named = named || v.find("phase margin") != std::string::npos ||
-            v.find("notch at harmonic") != std::string::npos;
-  EXPECT_TRUE(named) << r.violations.front();
+  for (double depth : {-3.0, -20.0}) {
+    afc::TuneOptions o = Options(8);
+    o.min_pm_deg = 89;
+    o.max_notch_db = depth;
+    o.max_evaluations = 100;
+    const afc::TuneResult r = afc::Tune({p}, o);
+    EXPECT_FALSE(r.feasible) << depth;
+    ASSERT_FALSE(r.violations.empty());
+    bool named = false;
+    for (const std::string& v : r.violations)
+      named = named || v.find("phase margin") != std::string::npos ||
+              v.find("notch at harmonic") != std::string::npos;
+    EXPECT_TRUE(named) << r.violations.front();
+  }
 }
 
 TEST(Tune, IsDeterministic) {

@@ -314,8 +314,8 @@ TEST_F(TuneCliTest, IndicesTuneOnlyTheHarmonicsGiven) {
 
 // ---------------------------------------------------------------------------------------------
 // Constraints that cannot be met: exit 1, one line with what is infeasible, nothing written.
-// PM >= 89 deg alone is feasible with negligible gains (each isolated harmonic gives ~90 deg,
-// docs/tuning.md), so the run also requires every notch at -20 dB or deeper.
+// PM >= 89 deg is met only by negligible gains with notches above -3 dB (docs/tuning.md), which
+// the default depth requirement rejects; the run below also asks for -20 dB.
 
 TEST_F(TuneCliTest, InfeasibleConstraintsExitOneAndWriteNothing) {
   const std::string args = "--plant " + Quote(PlantPath()) +
@@ -448,6 +448,23 @@ TEST_F(TuneCliTest, OutputFolderMustExist) {
                  "-o " + Quote(missing + "/c.json") + " --header " + Quote(File("out") + "/c.h"));
   ExpectRejected(AcceptanceArgs(), {missing},
                  "-o " + Quote(File("out") + "/c.json") + " --header " + Quote(missing + "/c.h"));
+}
+
+// The example of constraints that cannot be met, as given: PM >= 89 deg with 8
+// harmonics. The margins alone are reachable with negligible gains, but not with the default
+// notch requirement (-3 dB): exit 1 naming it. With --max-notch-db none the margins-only design
+// is accepted, with a warning that it barely rejects anything.
+TEST_F(TuneCliTest, PhaseMarginEightyNineWithEightHarmonics) {
+  const std::string args = "--plant " + Quote(PlantPath()) +
+                           " --samples-per-cycle 95.238 --harmonics 8 --min-pm-deg 89"
+                           " --max-evaluations 60";
+  const CommandResult r = Tune(args);
+  ExpectOneLineError(r, 1, "notches <= -3 dB");
+  const CommandResult none = Tune(args + " --max-notch-db none --json");
+  ASSERT_EQ(none.exit_code, 0) << Show(none);
+  EXPECT_NE(none.err.find("barely rejects"), std::string::npos) << Show(none);
+  const nlohmann::json j = JsonOutput(none);
+  EXPECT_GE(j.at("phase_margin_deg").get<double>(), 89.0);
 }
 
 }  // namespace

@@ -34,10 +34,12 @@ struct TuneOptions {
   double min_gm_db = 6.0;
   double min_pm_deg = 45.0;
   std::optional<double> min_modulus_margin;
-  /// Optional performance requirement: every notch depth at or below this (dB). Without it a
-  /// design with shallow notches that meets the margins counts as feasible (tiny gains always
-  /// give PM near 90 degrees); Tune then warns when the worst notch is above -3 dB.
-  std::optional<double> max_notch_db;
+  /// Performance requirement: every notch depth at or below this (dB). Margins alone are always
+  /// met by tiny gains (each well-phased harmonic gives PM near 90 degrees) with notches that
+  /// reject nothing; the default -3 dB (the error amplitude at least 1/sqrt 2 smaller over the
+  /// whole band) makes such a "design" infeasible. Unset: no requirement (Tune then warns when
+  /// the worst notch is above -3 dB).
+  std::optional<double> max_notch_db = -3.0;
   double band_hz = 0.5;
   /// Closed-loop poles must satisfy |p| <= max_pole_radius (a stability margin).
   double max_pole_radius = 1.0 - 1e-6;
