@@ -17,6 +17,10 @@ PACKAGES=(
   libgtest-dev
   libgmock-dev
   libbenchmark-dev
+  libplplot-dev         # plots (apps/flapkit/plot.h): PLplot with its SVG driver
+  plplot-driver-cairo   # PLplot's PNG driver (pngcairo)
+  chromium              # tests/apps/report_cli_test.cc renders the HTML report headless
+  libpng-dev            # the report test decodes Chromium's screenshot
   python3           # scripts/gen_sample_data.py
   time              # /usr/bin/time: peak memory in bench/run.sh
   util-linux        # taskset: bench/run.sh pins to one core

@@ -102,6 +102,8 @@ asan_test() {
 
 # Test discovery at build time runs the instrumented test programs, so set these for both.
 export ASAN_OPTIONS=detect_leaks=1
+# PLplot's driver loader and fontconfig keep caches they never free (tests/lsan.supp).
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 stage "install deps" ./scripts/install_deps.sh

@@ -21,6 +21,12 @@ foreach(dir sysid afc apps)
       target_compile_definitions(${dir}_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
     endif()
     add_dependencies(${dir}_tests flapkit)
+    if(dir STREQUAL "apps")
+      # tests/apps/report_cli_test.cc decodes Chromium's screenshot of the report.
+      find_package(PkgConfig REQUIRED)
+      pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+      target_link_libraries(apps_tests PRIVATE PkgConfig::LIBPNG)
+    endif()
     gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endif()

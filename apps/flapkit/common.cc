@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -53,6 +54,37 @@ void CheckWritable(const std::string& path, const std::string& flag) {
   if (::access(dir.c_str(), W_OK) != 0) {
     throw UsageError(path + ": folder " + dir.string() + " is not writable");
   }
+}
+
+void CheckPlotPath(const std::string& path, const std::string& flag) {
+  try {
+    plot::FormatOf(path);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag + ": " + e.what() + "; give e.g. " + flag + " FILE.svg or " + flag +
+                     " FILE.png");
+  }
+  CheckWritable(path, flag);
+}
+
+std::string PlotExtension(const std::string& format, const std::string& flag) {
+  if (format == "svg") return ".svg";
+  if (format == "png") return ".png";
+  throw UsageError(flag + " is '" + format + "': choose svg or png");
+}
+
+void RenderPlot(const plot::Figure& figure, const std::string& path) {
+  try {
+    plot::Render(figure, path);
+  } catch (const std::invalid_argument& e) {
+    throw NumericalError(std::string("plot: ") + e.what());
+  } catch (const std::runtime_error& e) {
+    throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+  }
+}
+
+std::string Shortest(double v) {
+  char buf[64];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
 std::string Fmt(double v, int digits) {

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flapkit/plot.h"
+
 namespace flapkit {
 
 inline constexpr const char* kVersion = "0.1.0";
@@ -57,6 +59,21 @@ void PrintJson(const nlohmann::json& j);
 /// Throws UsageError unless the folder of `path` exists and is writable, so that commands fail
 /// before doing their work, not after.
 void CheckWritable(const std::string& path, const std::string& flag);
+
+/// The check of a --plot FILE before any work: UsageError unless the name ends in .svg or .png
+/// (the format follows the extension) and its folder exists and is writable.
+void CheckPlotPath(const std::string& path, const std::string& flag);
+
+/// --plot-format: "svg" or "png" -> ".svg" or ".png"; UsageError naming `flag` otherwise.
+std::string PlotExtension(const std::string& format, const std::string& flag);
+
+/// Draws a figure (plot.h) to `path`: std::runtime_error from the plotting library or the file
+/// system becomes UsageError (the usual cause is the output folder), a bad figure NumericalError.
+void RenderPlot(const plot::Figure& figure, const std::string& path);
+
+/// The shortest decimal that reads back to v (round trip; for numbers in messages: 0.1, not
+/// 0.10000000000000001).
+std::string Shortest(double v);
 
 /// Formats with %.*g.
 std::string Fmt(double v, int digits = 6);

@@ -216,4 +216,64 @@ nlohmann::json JsonOutput(const CommandResult& r) {
   return j;
 }
 
+std::vector<std::string> SvgStrings(const std::string& svg) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  while ((pos = svg.find("<text", pos)) != std::string::npos) {
+    const size_t open_end = svg.find('>', pos);
+    const size_t close = svg.find("</text>", pos);
+    if (open_end == std::string::npos || close == std::string::npos) break;
+    std::string raw = svg.substr(open_end + 1, close - open_end - 1), text;
+    bool in_tag = false;
+    for (size_t k = 0; k < raw.size(); ++k) {
+      const char c = raw[k];
+      if (c == '<') in_tag = true;
+      if (!in_tag) {
+        if (c == '&') {
+          const size_t semi = raw.find(';', k);
+          if (semi == std::string::npos) break;
+          const std::string ent = raw.substr(k + 1, semi - k - 1);
+          if (ent.size() > 2 && ent[0] == '#' && (ent[1] == 'x' || ent[1] == 'X')) {
+            const long code = std::strtol(ent.c_str() + 2, nullptr, 16);
+            if (code < 0x80) {
+              text += static_cast<char>(code);
+            } else if (code < 0x800) {
+              text += static_cast<char>(0xC0 | (code >> 6));
+              text += static_cast<char>(0x80 | (code & 0x3F));
+            } else {
+              text += static_cast<char>(0xE0 | (code >> 12));
+              text += static_cast<char>(0x80 | ((code >> 6) & 0x3F));
+              text += static_cast<char>(0x80 | (code & 0x3F));
+            }
+          } else if (ent.size() > 1 && ent[0] == '#') {
+            text += static_cast<char>(std::strtol(ent.c_str() + 1, nullptr, 10));
+          } else if (ent == "amp") {
+            text += '&';
+          } else if (ent == "lt") {
+            text += '<';
+          } else if (ent == "gt") {
+            text += '>';
+          } else if (ent == "quot") {
+            text += '"';
+          }
+          k = semi;
+        } else {
+          text += c;
+        }
+      }
+      if (c == '>') in_tag = false;
+    }
+    out.push_back(text);
+    pos = close + 7;
+  }
+  return out;
+}
+
+bool SvgHasText(const std::string& svg, const std::string& text) {
+  for (const std::string& s : SvgStrings(svg)) {
+    if (s.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
 }  // namespace flapkit_test

@@ -103,6 +103,13 @@ CsvTable ReadCsv(const std::string& path);
 /// when the exit code is not 0 or stdout is not one JSON object.
 nlohmann::json JsonOutput(const CommandResult& r);
 
+/// The strings of an SVG written by PLplot's svg driver: the content of each <text> element,
+/// inner tags (tspan for sub/superscripts) removed and character references (&#x31;) decoded.
+std::vector<std::string> SvgStrings(const std::string& svg);
+
+/// True when one of SvgStrings(svg) contains `text`.
+bool SvgHasText(const std::string& svg, const std::string& text);
+
 }  // namespace flapkit_test
 
 #endif  // FLAPKIT_TESTS_UTIL_TEST_UTIL_H_

@@ -1,0 +1,234 @@
+#include "flapkit/figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "flapkit/common.h"
+#include "sysid/frequency_response.h"
+
+namespace flapkit {
+namespace {
+
+plot::Series Curve(const std::string& label, const std::vector<double>& x,
+                   const std::vector<double>& y, int color = -1,
+                   plot::Style style = plot::Style::kLine) {
+  plot::Series s;
+  s.label = label;
+  s.x = x;
+  s.y = y;
+  s.color = color;
+  s.style = style;
+  return s;
+}
+
+// A log grid from `lo` to Nyquist plus 0.01 Hz steps within +-5 Hz of every harmonic (so the
+// notches show), never exactly at a harmonic (Q and L are infinite there).
+std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
+  const double fs = c.sample_rate_hz;
+  std::vector<double> hz = sysid::LogGrid(lo, fs / 2, points);
+  for (const afc::Harmonic& h : c.harmonics) {
+    const double f = h.index * c.reference_hz();
+    for (int k = -500; k <= 500; ++k) {
+      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
+      if (x > 0 && x < fs / 2) hz.push_back(x);
+    }
+  }
+  std::sort(hz.begin(), hz.end());
+  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
+  std::vector<double> out;
+  for (double x : hz) {
+    bool at_pole = false;
+    for (const afc::Harmonic& h : c.harmonics) {
+      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
+    }
+    if (!at_pole) out.push_back(x);
+  }
+  return out;
+}
+
+void HarmonicLines(const afc::AfcConfig& c, plot::Panel* p) {
+  for (const afc::Harmonic& h : c.harmonics) {
+    p->vlines.push_back({h.index * c.reference_hz(),
+                         h.index == 1 ? Fmt(c.reference_hz(), 5) + " Hz" : std::to_string(h.index) + "f", 9});
+  }
+}
+
+// The y range of a magnitude plot: the data, but resonances of Q and L (infinite at the
+// harmonics) cut at `top` dB so the rest stays readable.
+void ClampY(plot::Panel* p, double bottom, double top) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const plot::Series& s : p->series) {
+    for (double v : s.y) {
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  if (!(lo <= hi)) return;
+  lo = std::max(lo, bottom);
+  hi = std::min(hi, top);
+  const double pad = 0.05 * std::max(hi - lo, 1.0);
+  p->y_min = lo - pad;
+  p->y_max = hi + pad;
+}
+
+}  // namespace
+
+std::string ModelLabel(const std::string& path, int order) {
+  return std::filesystem::path(path).filename().string() + " (" + std::to_string(order) +
+         " states)";
+}
+
+plot::Figure BodeFigure(const std::vector<LabelledResponse>& curves, const std::string& title) {
+  plot::Panel mag, phase;
+  mag.title = title;
+  mag.x_label = "frequency (Hz)";
+  mag.y_label = "magnitude (dB)";
+  mag.x_scale = phase.x_scale = plot::Scale::kLog;
+  phase.x_label = "frequency (Hz)";
+  phase.y_label = "phase (degrees)";
+  phase.legend = false;
+  int color = 1;
+  for (const LabelledResponse& c : curves) {
+    const plot::Style style = color > 2 ? plot::Style::kDashed : plot::Style::kLine;
+    mag.series.push_back(Curve(c.label, c.response.hz, c.response.magnitude_db, color, style));
+    phase.series.push_back(Curve(c.label, c.response.hz, c.response.phase_deg, color, style));
+    ++color;
+  }
+  ClampY(&mag, -200.0, 200.0);
+  plot::Figure f;
+  f.panels = {mag, phase};
+  return f;
+}
+
+plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::string& title) {
+  plot::Panel p;
+  p.title = title;
+  p.x_label = "index i";
+  p.y_label = "Hankel singular value sigma_i";
+  p.y_scale = plot::Scale::kLog;
+  plot::Series kept, dropped;
+  kept.label = "kept (" + std::to_string(std::min<Eigen::Index>(keep, hsv.size())) + ")";
+  dropped.label = "discarded (" + std::to_string(std::max<Eigen::Index>(hsv.size() - keep, 0)) +
+                  ")";
+  kept.style = dropped.style = plot::Style::kPoints;
+  kept.color = 1;
+  dropped.color = 2;
+  for (Eigen::Index i = 0; i < hsv.size(); ++i) {
+    plot::Series& s = i < keep ? kept : dropped;
+    if (hsv(i) > 0) {
+      s.x.push_back(static_cast<double>(i + 1));
+      s.y.push_back(hsv(i));
+    }
+  }
+  p.series = {kept, dropped};
+  p.vlines.push_back({keep + 0.5, "cut: order " + std::to_string(keep), 9});
+  p.x_min = 0.0;
+  p.x_max = static_cast<double>(hsv.size()) + 1.0;
+  plot::Figure f;
+  f.panels = {p};
+  return f;
+}
+
+plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
+                               const std::string& title) {
+  const std::vector<double> hz = HarmonicGrid(c, 10.0, 2000);
+  const sysid::FrequencyResponseTable q = sysid::BodeResponse(a.q, hz);
+  const sysid::FrequencyResponseTable se = sysid::BodeResponse(a.sensitivity, hz);
+  plot::Panel wide;
+  wide.title = title;
+  wide.x_label = "frequency (Hz)";
+  wide.y_label = "magnitude (dB)";
+  wide.x_scale = plot::Scale::kLog;
+  wide.series = {Curve("|S_e|", hz, se.magnitude_db, 1), Curve("|Q|", hz, q.magnitude_db, 2)};
+  HarmonicLines(c, &wide);
+  wide.hlines.push_back({0.0, "0 dB", 9});
+  ClampY(&wide, -80.0, 40.0);
+
+  // The notch of the fundamental, +-3 Hz on a linear axis (Figs. 12 and 14 zoomed).
+  const double f1 = c.harmonics.front().index * c.reference_hz();
+  std::vector<double> zx, zy;
+  for (size_t k = 0; k < hz.size(); ++k) {
+    if (std::abs(hz[k] - f1) <= 3.0) {
+      zx.push_back(hz[k]);
+      zy.push_back(se.magnitude_db[k]);
+    }
+  }
+  plot::Panel zoom;
+  zoom.title = "notch of |S_e| at " + Fmt(f1, 6) + " Hz (the band of the notch depth shaded by lines)";
+  zoom.x_label = "frequency (Hz)";
+  zoom.y_label = "|S_e| (dB)";
+  zoom.series = {Curve("|S_e|", zx, zy, 1)};
+  zoom.hlines.push_back({0.0, "0 dB", 9});
+  if (!a.harmonics.empty()) {
+    zoom.hlines.push_back({a.harmonics.front().notch_depth_db,
+                           "notch depth " + Fmt(a.harmonics.front().notch_depth_db, 4) + " dB", 2});
+  }
+  ClampY(&zoom, -120.0, 40.0);
+  plot::Figure f;
+  f.panels = {wide, zoom};
+  return f;
+}
+
+plot::Figure LoopFigure(const afc::Analysis& a, const afc::AfcConfig& c, const std::string& title) {
+  const std::vector<double> hz = HarmonicGrid(c, 10.0, 3000);
+  const sysid::FrequencyResponseTable l = sysid::BodeResponse(a.loop, hz);
+  plot::Panel mag, phase;
+  mag.title = title;
+  mag.x_label = phase.x_label = "frequency (Hz)";
+  mag.y_label = "|L| (dB)";
+  phase.y_label = "arg L (degrees)";
+  mag.x_scale = phase.x_scale = plot::Scale::kLog;
+  mag.series = {Curve("L = -P Q", hz, l.magnitude_db, 1)};
+  // Phase wrapped to (-360, 0], the line broken at each wrap, so the phase margin reads off
+  // against the -180 degree line.
+  std::vector<double> wrapped(hz.size());
+  for (size_t k = 0; k < hz.size(); ++k) {
+    wrapped[k] = l.phase_deg[k] - 360.0 * std::ceil(l.phase_deg[k] / 360.0);
+    if (wrapped[k] <= -360.0) wrapped[k] += 360.0;
+  }
+  std::vector<double> px, py;
+  for (size_t k = 0; k < hz.size(); ++k) {
+    if (k > 0 && std::abs(wrapped[k] - wrapped[k - 1]) > 180.0) {
+      px.push_back(hz[k]);
+      py.push_back(NAN);
+    }
+    px.push_back(hz[k]);
+    py.push_back(wrapped[k]);
+  }
+  phase.series = {Curve("L = -P Q", px, py, 1)};
+  phase.hlines.push_back({-180.0, "-180 deg", 9});
+  phase.y_min = -360.0;
+  phase.y_max = 0.0;
+  phase.legend = false;
+  mag.hlines.push_back({0.0, "0 dB", 9});
+  HarmonicLines(c, &mag);
+  ClampY(&mag, -100.0, 40.0);
+  const sysid::Margins& m = a.margins;
+  const sysid::FrequencyEvaluator eval(a.loop);
+  if (m.gain_margin_hz && m.gain_margin_db) {
+    const double at = 20.0 * std::log10(std::abs(eval.AtHz(*m.gain_margin_hz)));
+    mag.markers.push_back({*m.gain_margin_hz, at,
+                           "GM " + Fmt(*m.gain_margin_db, 4) + " dB at " +
+                               Fmt(*m.gain_margin_hz, 5) + " Hz",
+                           2});
+  }
+  if (m.phase_margin_hz && m.phase_margin_deg) {
+    // The phase at the crossing, from the unwrapped curve (nearest grid point), so the marker
+    // sits on the plotted line.
+    const auto it = std::lower_bound(hz.begin(), hz.end(), *m.phase_margin_hz);
+    const size_t k = std::min<size_t>(it - hz.begin(), hz.size() - 1);
+    phase.markers.push_back({*m.phase_margin_hz, wrapped[k],
+                             "PM " + Fmt(*m.phase_margin_deg, 4) + " deg at " +
+                                 Fmt(*m.phase_margin_hz, 5) + " Hz",
+                             3});
+    mag.markers.push_back({*m.phase_margin_hz, 0.0, "", 3});  // the gain crossing
+  }
+  plot::Figure f;
+  f.panels = {mag, phase};
+  return f;
+}
+
+}  // namespace flapkit

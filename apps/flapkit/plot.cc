@@ -1,0 +1,354 @@
+#include "flapkit/plot.h"
+
+#include <plplot.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <unistd.h>
+
+namespace flapkit::plot {
+namespace {
+
+struct Rgb {
+  int r, g, b;
+};
+
+// A colour-blind-safe palette (Okabe-Ito, with black first) plus grey for reference lines.
+constexpr Rgb kPalette[10] = {{0, 0, 0},       {0, 114, 178},  {213, 94, 0},  {0, 158, 115},
+                              {204, 121, 167}, {230, 159, 0},  {86, 180, 233}, {240, 228, 66},
+                              {120, 60, 20},   {140, 140, 140}};
+// cmap0 slots: 0 background (white), 1 axes (black), 2.. the palette.
+constexpr int kBackground = 0;
+constexpr int kAxes = 1;
+int Slot(int palette_index) { return 2 + std::clamp(palette_index, 0, 9); }
+
+// PLplot reports a failure through plexit, which calls exit() unless a handler returns 0; the
+// handler records the message so that Render can throw instead.
+std::string g_plplot_error;
+int OnPlplotExit(PLCHAR_VECTOR message) {
+  g_plplot_error = message ? message : "unknown PLplot error";
+  return 0;
+}
+void OnPlplotAbort(PLCHAR_VECTOR message) {
+  if (g_plplot_error.empty()) g_plplot_error = message ? message : "unknown PLplot error";
+}
+
+// Text height factor of the current figure (see Render: the svg driver needs its own).
+double g_char_scale = 1.0;
+void CharHeight(double scale) { plschr(0.0, scale * g_char_scale); }
+double g_legend_scale = 0.8;
+
+double Transform(double v, Scale s) {
+  if (s == Scale::kLinear) return v;
+  return v > 0.0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN();
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void Add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool Empty() const { return !(lo <= hi); }
+};
+
+// Limits in plotting coordinates (log10 for log axes), padded so lines do not touch the frame.
+void Limits(const Panel& p, bool x_axis, double* lo, double* hi) {
+  const Scale s = x_axis ? p.x_scale : p.y_scale;
+  const double given_lo = x_axis ? p.x_min : p.y_min, given_hi = x_axis ? p.x_max : p.y_max;
+  if (given_lo != given_hi) {
+    *lo = Transform(given_lo, s);
+    *hi = Transform(given_hi, s);
+    if (std::isfinite(*lo) && std::isfinite(*hi) && *lo < *hi) return;
+  }
+  Range r;
+  for (const Series& ser : p.series) {
+    for (double v : x_axis ? ser.x : ser.y) r.Add(Transform(v, s));
+  }
+  for (const Marker& m : p.markers) r.Add(Transform(x_axis ? m.x : m.y, s));
+  for (const RefLine& l : x_axis ? p.vlines : p.hlines) r.Add(Transform(l.value, s));
+  if (r.Empty()) {
+    r.lo = 0.0;
+    r.hi = 1.0;
+  }
+  double span = r.hi - r.lo;
+  if (!(span > 0.0)) span = std::max(1.0, std::abs(r.lo));
+  const double pad = x_axis && !p.series.empty() && given_lo == given_hi ? 0.0 : 0.05 * span;
+  *lo = r.lo - pad - (r.hi == r.lo ? 0.5 * span : 0.0);
+  *hi = r.hi + pad + (r.hi == r.lo ? 0.5 * span : 0.0);
+}
+
+// Keeps, of each run of points that fall into one of `columns` equal slices of [x0, x1], the
+// first, the smallest, the largest and the last (in their order), so a line of 10^5 points
+// draws the same picture from at most 4 * columns points (files stay small).
+void Decimate(std::vector<PLFLT>* px, std::vector<PLFLT>* py, double x0, double x1, int columns) {
+  if (px->size() <= static_cast<size_t>(4 * columns) || !(x1 > x0)) return;
+  std::vector<PLFLT> ox, oy;
+  size_t begin = 0;
+  auto column = [&](double x) { return static_cast<long>(std::floor((x - x0) / (x1 - x0) * columns)); };
+  while (begin < px->size()) {
+    size_t end = begin + 1;
+    const long c = column((*px)[begin]);
+    while (end < px->size() && column((*px)[end]) == c) ++end;
+    size_t lo = begin, hi = begin;
+    for (size_t k = begin; k < end; ++k) {
+      if ((*py)[k] < (*py)[lo]) lo = k;
+      if ((*py)[k] > (*py)[hi]) hi = k;
+    }
+    size_t keep[4] = {begin, std::min(lo, hi), std::max(lo, hi), end - 1};
+    for (int i = 0; i < 4; ++i) {
+      if (i > 0 && keep[i] == keep[i - 1]) continue;
+      ox.push_back((*px)[keep[i]]);
+      oy.push_back((*py)[keep[i]]);
+    }
+    begin = end;
+  }
+  px->swap(ox);
+  py->swap(oy);
+}
+
+// Draws the finite runs of a polyline (NaN or a non-positive value on a log axis breaks it).
+void DrawLine(const std::vector<double>& x, const std::vector<double>& y, double x0, double x1,
+              int columns) {
+  std::vector<PLFLT> px, py;
+  auto flush = [&]() {
+    Decimate(&px, &py, x0, x1, columns);
+    if (px.size() >= 2) plline(static_cast<PLINT>(px.size()), px.data(), py.data());
+    if (px.size() == 1) plstring(1, px.data(), py.data(), "#(850)");
+    px.clear();
+    py.clear();
+  };
+  for (size_t k = 0; k < x.size() && k < y.size(); ++k) {
+    if (std::isfinite(x[k]) && std::isfinite(y[k])) {
+      px.push_back(x[k]);
+      py.push_back(y[k]);
+    } else {
+      flush();
+    }
+  }
+  flush();
+}
+
+void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
+  double x0, x1, y0, y1;
+  Limits(p, true, &x0, &x1);
+  Limits(p, false, &y0, &y1);
+  plvpor(0.09, 0.97, vp_bottom, vp_top);
+  plwind(x0, x1, y0, y1);
+
+  // Grid first, in light grey, then the frame and labels in black.
+  plcol0(Slot(9));
+  plwidth(0.5);
+  // Log axes: a grid line per decade, and per minor tick as well when the axis spans few
+  // decades; a label every decade up to 8 decades, every 2 or more beyond (no crowding).
+  auto log_opts = [](double span, double* step) {
+    *step = span > 8.0 ? std::ceil(span / 8.0) : 0.0;
+    return std::string(span <= 4.0 ? "lh" : "l");
+  };
+  double xstep = 0.0, ystep = 0.0;
+  const std::string xl = p.x_scale == Scale::kLog ? log_opts(x1 - x0, &xstep) : "";
+  const std::string yl = p.y_scale == Scale::kLog ? log_opts(y1 - y0, &ystep) : "";
+  const std::string xg = "g" + xl, yg = "g" + yl;
+  plbox(xg.c_str(), xstep, 0, yg.c_str(), ystep, 0);
+  plcol0(kAxes);
+  plwidth(1.0);
+  const std::string xo = std::string("bcnst") + (p.x_scale == Scale::kLog ? "l" : "");
+  const std::string yo = std::string("bcnstv") + (p.y_scale == Scale::kLog ? "l" : "");
+  plbox(xo.c_str(), xstep, 0, yo.c_str(), ystep, 0);
+  plmtex("b", 2.6, 0.5, 0.5, p.x_label.c_str());
+  plmtex("l", 4.2, 0.5, 0.5, p.y_label.c_str());
+  plmtex("t", 0.8, 0.5, 0.5, p.title.c_str());
+
+  // Reference lines: dashed, grey, labelled at the top (vertical) or the right (horizontal).
+  pllsty(2);
+  for (const RefLine& l : p.vlines) {
+    const double v = Transform(l.value, p.x_scale);
+    if (!std::isfinite(v) || v < x0 || v > x1) continue;
+    plcol0(Slot(l.color));
+    PLFLT lx[2] = {v, v}, ly[2] = {y0, y1};
+    plline(2, lx, ly);
+    if (!l.label.empty()) {
+      CharHeight(0.65);
+      plptex(v + 0.006 * (x1 - x0), y1 - 0.07 * (y1 - y0), 1.0, 0.0, 0.0, l.label.c_str());
+      CharHeight(0.85);
+    }
+  }
+  for (const RefLine& l : p.hlines) {
+    const double v = Transform(l.value, p.y_scale);
+    if (!std::isfinite(v) || v < y0 || v > y1) continue;
+    plcol0(Slot(l.color));
+    PLFLT lx[2] = {x0, x1}, ly[2] = {v, v};
+    plline(2, lx, ly);
+    if (!l.label.empty()) {
+      CharHeight(0.65);
+      plptex(x1 - 0.01 * (x1 - x0), v + 0.015 * (y1 - y0), 1.0, 0.0, 1.0, l.label.c_str());
+      CharHeight(0.85);
+    }
+  }
+  pllsty(1);
+
+  // Series, clipped to the window.
+  std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
+  std::vector<PLFLT> line_widths, symbol_scales;
+  std::vector<std::string> texts;
+  std::vector<const char*> text_ptrs, symbols;
+  int next_color = 1;
+  for (const Series& s : p.series) {
+    const int color = s.color >= 0 ? s.color : next_color++ % 9;
+    std::vector<double> x(s.x.size()), y(s.y.size());
+    for (size_t k = 0; k < x.size(); ++k) x[k] = Transform(s.x[k], p.x_scale);
+    for (size_t k = 0; k < y.size(); ++k) y[k] = Transform(s.y[k], p.y_scale);
+    plcol0(Slot(color));
+    const bool line = s.style != Style::kPoints;
+    const bool points = s.style == Style::kPoints || s.style == Style::kLinePoints;
+    if (line) {
+      plwidth(1.6);
+      pllsty(s.style == Style::kDashed ? 2 : 1);
+      DrawLine(x, y, x0, x1, width_px);
+      pllsty(1);
+    }
+    if (points) {
+      std::vector<PLFLT> px, py;
+      for (size_t k = 0; k < x.size() && k < y.size(); ++k) {
+        if (std::isfinite(x[k]) && std::isfinite(y[k])) {
+          px.push_back(x[k]);
+          py.push_back(y[k]);
+        }
+      }
+      CharHeight(0.9);
+      if (!px.empty()) plstring(static_cast<PLINT>(px.size()), px.data(), py.data(), "#(840)");
+      CharHeight(0.85);
+    }
+    if (s.label.empty()) continue;
+    opt.push_back((line ? PL_LEGEND_LINE : 0) | (points ? PL_LEGEND_SYMBOL : 0));
+    text_colors.push_back(kAxes);
+    line_colors.push_back(Slot(color));
+    line_styles.push_back(s.style == Style::kDashed ? 2 : 1);
+    line_widths.push_back(1.6);
+    symbol_colors.push_back(Slot(color));
+    symbol_scales.push_back(0.9);
+    symbol_numbers.push_back(1);
+    symbols.push_back("#(840)");
+    texts.push_back(s.label);
+  }
+  plwidth(1.0);
+
+  for (const Marker& m : p.markers) {
+    const PLFLT mx = Transform(m.x, p.x_scale), my = Transform(m.y, p.y_scale);
+    if (!std::isfinite(mx) || !std::isfinite(my)) continue;
+    plcol0(Slot(m.color));
+    CharHeight(1.3);
+    plstring(1, &mx, &my, "#(841)");
+    CharHeight(0.7);
+    if (!m.label.empty()) {
+      plptex(mx + 0.012 * (x1 - x0), my + 0.035 * (y1 - y0), 1.0, 0.0, 0.0, m.label.c_str());
+    }
+    CharHeight(0.85);
+  }
+
+  if (p.legend && !texts.empty()) {
+    for (const std::string& t : texts) text_ptrs.push_back(t.c_str());
+    PLFLT width = 0.0, height = 0.0;
+    CharHeight(0.75);
+    pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.01, 0.02, 0.06,
+             kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(texts.size()), opt.data(), 0.8,
+             g_legend_scale, 1.7, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr, nullptr,
+             nullptr, line_colors.data(), line_styles.data(), line_widths.data(),
+             symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbols.data());
+    CharHeight(0.85);
+  }
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+Format FormatOf(const std::string& path) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  if (ext == ".svg") return Format::kSvg;
+  if (ext == ".png") return Format::kPng;
+  throw std::invalid_argument("plot file '" + path + "' must end in .svg or .png (" +
+                              (ext.empty() ? std::string("no extension") : "not " + ext) + ")");
+}
+
+std::string PaletteColor(int index) {
+  const Rgb c = kPalette[std::clamp(index, 0, 9)];
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c.r, c.g, c.b);
+  return buf;
+}
+
+void Render(const Figure& figure, const std::string& path) {
+  const Format format = FormatOf(path);
+  if (figure.panels.empty()) throw std::invalid_argument("plot '" + path + "' has no panels");
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const fs::path tmp =
+      folder / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) +
+                target.extension().string());
+
+  g_plplot_error.clear();
+  plsexit(&OnPlplotExit);
+  plsabort(&OnPlplotAbort);
+  const int height = figure.panel_height_px * static_cast<int>(figure.panels.size());
+  plsdev(format == Format::kSvg ? "svg" : "pngcairo");
+  // The svg driver sizes text differently from Cairo and differently with the page height, and
+  // legend text differently again: factors chosen by viewing 1- and 2-panel figures in Chromium
+  // next to the PNGs.
+  g_char_scale = format == Format::kSvg ? 0.9 * std::sqrt(760.0 / height) : 1.0;
+  // Legend text (drawn at character height 0.75) wants 0.76 * 380 / height in SVG.
+  g_legend_scale =
+      format == Format::kSvg ? 0.76 * (380.0 / height) / (0.75 * g_char_scale) : 0.8;
+  plsfnam(tmp.c_str());
+  plspage(0.0, 0.0, figure.width_px, height, 0, 0);
+  plscolbg(255, 255, 255);
+  plscmap0n(12);
+  plscol0(kAxes, 0, 0, 0);
+  for (int k = 0; k < 10; ++k) plscol0(Slot(k), kPalette[k].r, kPalette[k].g, kPalette[k].b);
+  plsfont(PL_FCI_SANS, PL_FCI_UPRIGHT, PL_FCI_MEDIUM);
+  plinit();
+  if (g_plplot_error.empty()) {
+    pladv(0);
+    CharHeight(0.85);
+    const int n = static_cast<int>(figure.panels.size());
+    // Each panel gets an equal share of the page; inside it, room for the title above and the
+    // axis label below.
+    for (int k = 0; k < n; ++k) {
+      const double top = 1.0 - static_cast<double>(k) / n;
+      const double bottom = 1.0 - static_cast<double>(k + 1) / n;
+      const double share = top - bottom;
+      DrawPanel(figure.panels[k], bottom + 0.17 * share, top - 0.09 * share, figure.width_px);
+    }
+  }
+  plend();
+  std::error_code ec;
+  if (!g_plplot_error.empty()) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot draw '" + path + "': PLplot: " + g_plplot_error);
+  }
+  if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write '" + path + "': PLplot produced no output");
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
+  }
+}
+
+}  // namespace flapkit::plot
