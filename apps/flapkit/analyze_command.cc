@@ -7,6 +7,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "afc/analyze.h"
 #include "afc/lti_equivalent.h"
 #include "flapkit/common.h"
+#include "flapkit/figures.h"
 #include "flapkit/margins_report.h"
 #include "sysid/file_io.h"
 #include "sysid/frequency_response.h"
@@ -23,16 +25,11 @@ namespace {
 
 struct AnalyzeFlags {
   std::string plant, afc, model, csv_prefix, loop_out, output;
+  std::string plot_prefix, plot_format = "svg";  // --plot-prefix P: P + "sensitivity.svg", "loop.svg"
   double band_hz = 0.5;
   int points = 4000;
   bool json = false;
 };
-
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 // The CSV grid: logarithmic from f_s * 1e-4 to Nyquist, plus +-5 Hz around every harmonic with
 // 0.01 Hz spacing (so the notches show), never at a harmonic itself (Q and L are infinite
@@ -94,9 +91,16 @@ int RunAnalyze(const AnalyzeFlags& f) {
                                                       f.csv_prefix + "l.csv"};
   for (const std::string& n : csv_names) CheckWritable(n, "--csv-prefix");
   if (!f.loop_out.empty()) CheckWritable(f.loop_out, "--loop-out");
+  std::vector<std::string> plot_names;
+  if (!f.plot_prefix.empty()) {
+    const std::string ext = PlotExtension(f.plot_format, "--plot-format");
+    plot_names = {f.plot_prefix + "sensitivity" + ext, f.plot_prefix + "loop" + ext};
+    for (const std::string& n : plot_names) CheckPlotPath(n, "--plot-prefix");
+  }
   if (!f.output.empty()) CheckWritable(f.output, "-o");
   {
     std::vector<std::string> outs = csv_names;
+    outs.insert(outs.end(), plot_names.begin(), plot_names.end());
     if (!f.loop_out.empty()) outs.push_back(f.loop_out);
     if (!f.output.empty()) outs.push_back(f.output);
     for (size_t a = 0; a < outs.size(); ++a)
@@ -174,6 +178,14 @@ int RunAnalyze(const AnalyzeFlags& f) {
     config.predicted = afc::PredictedJson(a);
     files.emplace_back(f.output, sysid::DumpJson(afc::ToJson(config)));
   }
+  // The figures are built before anything is written (building evaluates the models).
+  std::vector<plot::Figure> figures;
+  if (!plot_names.empty()) {
+    const std::string what = afc::ToString(config.scheme) + std::string(" ") +
+                             std::filesystem::path(f.afc).filename().string();
+    figures.push_back(SensitivityFigure(a, config, "|S_e| and |Q| of " + what));
+    figures.push_back(LoopFigure(a, config, "loop gain L = -P Q of " + what));
+  }
   for (const auto& [name, text] : files) {
     try {
       sysid::WriteFileAtomic(name, text);
@@ -181,6 +193,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
       throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
     }
   }
+  for (size_t k = 0; k < figures.size(); ++k) RenderPlot(figures[k], plot_names[k]);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -223,6 +236,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
     nlohmann::json outs = nlohmann::json::array();
     for (const auto& fl : files) outs.push_back(fl.first);
     j["outputs"] = outs;
+    j["plots"] = plot_names;
     j["analysis_seconds"] = a.seconds;
     j["seconds"] = seconds;
     PrintJson(j);
@@ -251,6 +265,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
     o << buf;
   }
   for (const auto& fl : files) o << "wrote " << fl.first << "\n";
+  for (const std::string& n : plot_names) o << "wrote " << n << "\n";
   std::cout << o.str();
   return 0;
 }
@@ -277,6 +292,10 @@ Command AddAnalyzeCommand(CLI::App& root) {
                   "Write the loop gain L = -P Q as flapkit.statespace/1 (for flapkit margins)");
   sub->add_option("-o,--out", flags->output,
                   "Write the controller with \"predicted\" filled in (flapkit.afc/1)");
+  sub->add_option("--plot-prefix", flags->plot_prefix,
+                  "Draw PREFIXsensitivity.svg (|S_e| and |Q|, Figs. 12 and 14) and PREFIXloop.svg "
+                  "(L with the margins marked, Figs. 13 and 15)");
+  sub->add_option("--plot-format", flags->plot_format, "svg (default) or png");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunAnalyze(*flags); }};
 }

@@ -1,20 +1,25 @@
 // flapkit bode MODEL.json [--from HZ] [--to HZ] [--points K] [--csv FILE] [--normalize-dc]
 //              [--damping-threshold Z] [--json]
+// flapkit bode --mtx PREFIX --fs HZ [grid flags] [--csv FILE] [--peak-points K] [--json]
+//   (a large sparse descriptor model, issue 8: DC gain and peak by sparse solves, no poles)
 // Summary (DC gain, peak, natural frequencies and damping) and, with --csv, the frequency response
 // on a log grid: columns hz,magnitude_db,phase_deg,re,im (contract: shared/design/cli.md).
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "flapkit/common.h"
+#include "flapkit/figures.h"
 #include "sysid/bode.h"
 #include "sysid/file_io.h"
 #include "sysid/frequency_response.h"
+#include "sysid/sparse_model.h"
 
 namespace flapkit {
 namespace {
@@ -30,9 +35,14 @@ struct BodeFlags {
   std::string model;
   std::string from, to, points;
   std::string csv;
+  std::string plot;                  // --plot FILE.svg|.png
+  std::vector<std::string> overlay;  // --overlay MODEL.json (repeatable): more curves in the plot
   bool normalize_dc = false;
   double damping_threshold = sysid::BodeSummaryOptions{}.damping_threshold;
   bool json = false;
+  // Sparse descriptor models (--mtx PREFIX, issue 8).
+  std::string mtx, fs, peak_points;
+  bool damping_given = false;
 };
 
 // A finite decimal number, or UsageError naming the flag.
@@ -58,15 +68,35 @@ long ParsePoints(const std::string& text) {
                    ")");
 }
 
-// The shortest decimal that reads back to v (for frequencies in messages: 0.1, not
-// 0.10000000000000001).
-std::string Shortest(double v) {
-  char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
-
 nlohmann::json NumberOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+// --plot: the model and every --overlay model on the same grid (Fig. 4 of [PerezArancibia2011]
+// overlays the 48th-, 12th- and 4th-order models). The overlays are read and checked first, and
+// normalized too with --normalize-dc, so the curves compare like with like.
+std::vector<LabelledResponse> BodeCurves(const BodeFlags& f, const sysid::StateSpace& model,
+                                         double from, double to, long points) {
+  const std::vector<double> grid = sysid::LogGrid(from, to, static_cast<int>(points));
+  std::vector<LabelledResponse> curves;
+  curves.push_back({ModelLabel(f.model, model.order()), sysid::BodeResponse(model, grid)});
+  for (const std::string& path : f.overlay) {
+    sysid::StateSpace m = sysid::ReadStateSpace(path);
+    if (std::abs(m.sample_rate_hz - model.sample_rate_hz) > 1e-9 * model.sample_rate_hz) {
+      throw UsageError("--overlay " + path + ": sampled at " + Shortest(m.sample_rate_hz) +
+                       " Hz, but " + f.model + " at " + Shortest(model.sample_rate_hz) +
+                       " Hz: overlay models of the same sample rate");
+    }
+    if (f.normalize_dc) {
+      try {
+        m = sysid::NormalizeDcGain(m);
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(path + ": --normalize-dc: " + e.what());
+      }
+    }
+    curves.push_back({ModelLabel(path, m.order()), sysid::BodeResponse(m, grid)});
+  }
+  return curves;
 }
 
 int RunBode(const BodeFlags& f) {
@@ -89,6 +119,10 @@ int RunBode(const BodeFlags& f) {
     throw UsageError("--damping-threshold: " + err);
   }
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
+  if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  if (!f.overlay.empty() && f.plot.empty()) {
+    throw UsageError("--overlay draws more models in the --plot figure: give --plot FILE.svg too");
+  }
 
   sysid::StateSpace model = sysid::ReadStateSpace(f.model);
   const double fs = model.sample_rate_hz;
@@ -119,6 +153,9 @@ int RunBode(const BodeFlags& f) {
 
   const sysid::BodeSummary s = sysid::SummarizeResponse(model, options);
   for (const std::string& w : s.warnings) Warn(w);
+  // The plot's curves before any file is written, so a bad --overlay writes nothing.
+  const std::vector<LabelledResponse> curves =
+      f.plot.empty() ? std::vector<LabelledResponse>() : BodeCurves(f, model, from, to, points);
 
   if (!f.csv.empty()) {
     const sysid::FrequencyResponseTable table =
@@ -128,6 +165,11 @@ int RunBode(const BodeFlags& f) {
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
     }
+  }
+  if (!f.plot.empty()) {
+    RenderPlot(BodeFigure(curves, f.normalize_dc ? "Bode plot (normalized to 0 dB DC gain)"
+                                                 : "Bode plot"),
+               f.plot);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -177,6 +219,7 @@ int RunBode(const BodeFlags& f) {
          {"to_hz", to},
          {"points", points},
          {"csv", f.csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.csv)},
+         {"plot", f.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.plot)},
          {"warnings", s.warnings},
          {"seconds", seconds}});
     return 0;
@@ -219,27 +262,345 @@ int RunBode(const BodeFlags& f) {
     o << "wrote " << f.csv << " (" << points << " points, " << Fmt(from, 8) << " to " << Fmt(to, 8)
       << " Hz, log grid; " << (s.modal ? "modal" : "Hessenberg") << " evaluation)\n";
   }
+  if (!f.plot.empty()) {
+    o << "wrote " << f.plot << " (" << curves.size() << " model" << (curves.size() > 1 ? "s" : "")
+      << ")\n";
+  }
   std::cout << o.str();
   return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// --mtx PREFIX: large sparse descriptor models (issue 8), G(z) = D + C (zE - A)^{-1} B by sparse
+// LU solves (sysid::SparseFrequencyEvaluator). The DC gain and the peak cost one solve per
+// frequency; natural frequencies and damping need the eigenvalues of the pencil (zE - A), which
+// are not cheap for large n, so they are not reported (reduce the model first).
+
+// The peak of |G| is searched on this many log-spaced frequencies from f_s/2 * 1e-6 to f_s/2
+// (plus 0 and f_s/2), then refined by golden-section search between the neighbours of the
+// largest: adjacent points are 0.7 % apart, so a resonance with damping ratio above ~0.004
+// (half-power width 2 zeta f) spans at least one grid step and is not missed. --peak-points.
+constexpr long kSparsePeakPoints = 2000;
+constexpr double kSparsePeakLowFraction = 1e-6;
+// Golden-section steps: each shrinks the bracket by 0.618; 80 steps take the two-grid-step
+// bracket below 1e-16 relative, beyond which |G| values no longer order.
+constexpr int kGoldenSteps = 80;
+
+struct SparsePeak {
+  double hz = 0, gain = 0;
+  bool at_band_edge = false;
+  long evaluations = 0;
+};
+
+// Largest |G| over [0, f_s/2]: the grid, then golden-section refinement of the best interior
+// point between its neighbours.
+SparsePeak FindSparsePeak(const sysid::SparseFrequencyEvaluator& ev, double fs, long points) {
+  const double nyquist = 0.5 * fs;
+  std::vector<double> grid = {0.0};
+  const std::vector<double> log = sysid::LogGrid(kSparsePeakLowFraction * nyquist, nyquist,
+                                                 static_cast<int>(points));
+  grid.insert(grid.end(), log.begin(), log.end());
+  const Eigen::VectorXcd g = ev.AtHz(grid);
+  SparsePeak p;
+  p.evaluations = static_cast<long>(grid.size());
+  Eigen::Index best = 0;
+  for (Eigen::Index k = 1; k < g.size(); ++k) {
+    if (std::abs(g(k)) > std::abs(g(best))) best = k;
+  }
+  p.hz = grid[best];
+  p.gain = std::abs(g(best));
+  if (best == 0 || best == g.size() - 1) {
+    p.at_band_edge = true;
+    return p;
+  }
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = grid[best - 1], b = grid[best + 1];
+  double x1 = b - golden * (b - a), x2 = a + golden * (b - a);
+  double g1 = std::abs(ev.AtHz(x1)), g2 = std::abs(ev.AtHz(x2));
+  p.evaluations += 2;
+  for (int i = 0; i < kGoldenSteps && b - a > 4 * std::numeric_limits<double>::epsilon() * b;
+       ++i) {
+    if (g1 > g2) {
+      b = x2;
+      x2 = x1;
+      g2 = g1;
+      x1 = b - golden * (b - a);
+      g1 = std::abs(ev.AtHz(x1));
+    } else {
+      a = x1;
+      x1 = x2;
+      g1 = g2;
+      x2 = a + golden * (b - a);
+      g2 = std::abs(ev.AtHz(x2));
+    }
+    ++p.evaluations;
+  }
+  const double x = g1 > g2 ? x1 : x2, gx = std::max(g1, g2);
+  if (gx > p.gain) {
+    p.hz = x;
+    p.gain = gx;
+  }
+  return p;
+}
+
+// The columns of sysid::BodeResponse from evaluated values (same unwrapping rule: the first
+// phase the principal value in (-180, 180], each next the principal value plus the multiple of
+// 360 nearest its predecessor).
+sysid::FrequencyResponseTable SparseTable(const std::vector<double>& hz,
+                                          const Eigen::VectorXcd& g) {
+  sysid::FrequencyResponseTable t;
+  const size_t n = hz.size();
+  t.hz = hz;
+  t.magnitude_db.resize(n);
+  t.phase_deg.resize(n);
+  t.re.resize(n);
+  t.im.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const std::complex<double> v = g(static_cast<Eigen::Index>(k));
+    t.re[k] = v.real();
+    t.im[k] = v.imag();
+    t.magnitude_db[k] = 20.0 * std::log10(std::abs(v));
+    double p = std::arg(v) * (180.0 / M_PI);
+    if (p <= -180.0) p = 180.0;
+    t.phase_deg[k] = k == 0 ? p : p + 360.0 * std::round((t.phase_deg[k - 1] - p) / 360.0);
+  }
+  return t;
+}
+
+int RunSparseBode(const BodeFlags& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const long points = f.points.empty() ? kDefaultPoints : ParsePoints(f.points);
+  const bool has_from = !f.from.empty(), has_to = !f.to.empty();
+  double from = has_from ? ParseHz("--from", f.from) : 0.0;
+  double to = has_to ? ParseHz("--to", f.to) : 0.0;
+  if (has_from && !(from > 0.0)) {
+    throw UsageError("--from is " + f.from +
+                     " Hz: give a positive frequency (the grid is logarithmic)");
+  }
+  if (has_to && !(to > 0.0)) {
+    throw UsageError("--to is " + f.to + " Hz: give a positive frequency");
+  }
+  if (f.damping_given) {
+    throw UsageError("--damping-threshold needs the poles, which bode --mtx does not compute "
+                     "(reduce the model with flapkit reduce --mtx, then run bode on the result)");
+  }
+  if (!f.overlay.empty()) {
+    throw UsageError("--overlay is not available with --mtx (lay models side by side with "
+                     "flapkit compare)");
+  }
+  long peak_points = kSparsePeakPoints;
+  if (!f.peak_points.empty()) {
+    try {
+      size_t pos = 0;
+      const long long v = std::stoll(f.peak_points, &pos);
+      if (pos != f.peak_points.size() || v < 16 || v > kMaxPoints) throw std::out_of_range("");
+      peak_points = static_cast<long>(v);
+    } catch (const std::exception&) {
+      throw UsageError("--peak-points is '" + f.peak_points + "': give an integer from 16 to " +
+                       std::to_string(kMaxPoints) + " (default " +
+                       std::to_string(kSparsePeakPoints) + ")");
+    }
+  }
+  if (f.fs.empty()) {
+    throw UsageError("--mtx needs --fs HZ (Matrix Market files carry no sample rate)");
+  }
+  double fs = 0;
+  try {
+    size_t pos = 0;
+    fs = std::stod(f.fs, &pos);
+    if (pos != f.fs.size()) fs = 0;
+  } catch (const std::exception&) {
+  }
+  if (!(std::isfinite(fs) && fs > 0.0)) {
+    throw UsageError("--fs is '" + f.fs + "': give the sample rate in Hz (e.g. --fs 10000)");
+  }
+  if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
+  if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+
+  const sysid::SparseDescriptor sys = sysid::ReadSparseDescriptor(f.mtx, fs);
+  const double nyquist = 0.5 * fs;
+  if (!has_from) from = kDefaultFromFraction * fs;
+  if (!has_to) to = nyquist;
+  if (to > nyquist) {
+    throw UsageError("--to is " + f.to + " Hz, above the Nyquist frequency " + Shortest(nyquist) +
+                     " Hz of " + f.mtx + " (--fs " + f.fs + "): give --to " + Shortest(nyquist) +
+                     " or less");
+  }
+  if (!(from < to)) {
+    throw UsageError("--from (" + (has_from ? f.from : Shortest(from)) + " Hz" +
+                     (has_from ? "" : ", the default") + ") must be below --to (" +
+                     (has_to ? f.to : Shortest(to)) + " Hz" +
+                     (has_to ? "" : ", the Nyquist frequency") + ")");
+  }
+  const sysid::SparseFrequencyEvaluator ev(sys);
+
+  // DC gain G(1): one solve with E - A, singular when there is a pole at z = 1.
+  double dc = std::numeric_limits<double>::quiet_NaN();
+  std::string dc_message;
+  try {
+    dc = ev.AtZ(1.0).real();
+  } catch (const std::exception& e) {
+    dc_message = std::string("E - A is singular (a pole at z = 1: the DC gain is infinite): ") +
+                 e.what();
+  }
+  if (dc_message.empty() && !std::isfinite(dc)) {
+    dc_message = "G(1) is not finite (a pole at z = 1: the DC gain is infinite)";
+  } else if (dc_message.empty() && dc == 0.0) {
+    dc_message = "G(1) is 0 (a zero at z = 1: -inf dB)";
+  }
+  const bool dc_defined = dc_message.empty();
+  double factor = 1.0;
+  if (f.normalize_dc) {
+    if (!dc_defined) {
+      throw UsageError(f.mtx + ": --normalize-dc: DC gain undefined: " + dc_message);
+    }
+    factor = 1.0 / dc;
+  }
+  const double dc_before = dc;
+  if (f.normalize_dc) dc *= factor;
+
+  SparsePeak peak = FindSparsePeak(ev, fs, peak_points);
+  peak.gain *= std::abs(factor);
+  const double peak_db = 20.0 * std::log10(peak.gain);
+
+  sysid::FrequencyResponseTable table;
+  if (!f.csv.empty() || !f.plot.empty()) {
+    const std::vector<double> grid = sysid::LogGrid(from, to, static_cast<int>(points));
+    table = SparseTable(grid, factor * ev.AtHz(grid));
+  }
+  if (!f.csv.empty()) {
+    try {
+      sysid::WriteFileAtomic(f.csv, sysid::FrequencyResponseCsv(table));
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+    }
+  }
+  if (!f.plot.empty()) {
+    RenderPlot(BodeFigure({{ModelLabel(f.mtx, sys.order()), table}},
+                          f.normalize_dc ? "Bode plot (normalized to 0 dB DC gain)" : "Bode plot"),
+               f.plot);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string poles_note =
+      "not computed for sparse models (eigenvalues of the " + std::to_string(sys.order()) +
+      "-state pencil): reduce with flapkit reduce --mtx and run flapkit bode on the result";
+
+  if (f.json) {
+    PrintJson({{"model", f.mtx},
+               {"kind", "sparse"},
+               {"order", sys.order()},
+               {"identity_E", sys.identity_E()},
+               {"sample_rate_hz", fs},
+               {"nyquist_hz", nyquist},
+               {"dc_gain", NumberOrNull(dc)},
+               {"dc_gain_db", dc_defined ? nlohmann::json(20.0 * std::log10(std::abs(dc)))
+                                         : nlohmann::json(nullptr)},
+               {"dc_gain_note", dc_defined ? nlohmann::json(nullptr) : nlohmann::json(dc_message)},
+               {"peak_hz", peak.hz},
+               {"peak_db", NumberOrNull(peak_db)},
+               {"peak_gain", NumberOrNull(peak.gain)},
+               {"peak_at_band_edge", peak.at_band_edge},
+               {"peak_grid_points", peak_points},
+               {"peak_evaluations", peak.evaluations},
+               {"natural_frequencies_hz", nullptr},
+               {"damping_ratios", nullptr},
+               {"modes", nullptr},
+               {"stable", nullptr},
+               {"max_pole_radius", nullptr},
+               {"poles_note", poles_note},
+               {"normalized_dc", f.normalize_dc},
+               {"dc_normalization_factor",
+                f.normalize_dc ? nlohmann::json(factor) : nlohmann::json(nullptr)},
+               {"evaluation", "sparse-lu"},
+               {"from_hz", from},
+               {"to_hz", to},
+               {"points", points},
+               {"csv", f.csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.csv)},
+               {"plot", f.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.plot)},
+               {"warnings", nlohmann::json::array()},
+               {"seconds", seconds}});
+    return 0;
+  }
+
+  std::ostringstream o;
+  o << "model: " << f.mtx << "_*.mtx, " << sys.order() << " states (sparse descriptor"
+    << (sys.identity_E() ? ", E = I" : "") << "), sample rate " << Fmt(fs) << " Hz (Nyquist " << Fmt(nyquist) << " Hz)\n";
+  if (f.normalize_dc) {
+    o << "normalized to 0 dB DC gain: G scaled by " << Fmt(factor, 10) << " (DC gain was "
+      << Fmt(dc_before, 10) << ")\n";
+  }
+  if (dc_defined) {
+    o << "DC gain: " << Fmt(20.0 * std::log10(std::abs(dc)), 8) << " dB (G(1) = " << Fmt(dc, 10)
+      << ")\n";
+  } else {
+    o << "DC gain: undefined: " << dc_message << "\n";
+  }
+  o << "peak: " << (std::isfinite(peak_db) ? Fmt(peak_db, 8) + " dB" : std::string("infinite"))
+    << " at " << Fmt(peak.hz, 12) << " Hz";
+  if (peak.at_band_edge) {
+    o << (peak.hz == 0.0 ? " (|G| is largest at DC: no resonance peak)"
+                         : " (|G| is largest at the Nyquist frequency)");
+  }
+  o << " (" << peak_points << "-point log grid, refined; " << peak.evaluations
+    << " sparse solves)\n";
+  o << "poles, natural frequencies, damping: " << poles_note << "\n";
+  if (!f.csv.empty()) {
+    o << "wrote " << f.csv << " (" << points << " points, " << Fmt(from, 8) << " to " << Fmt(to, 8)
+      << " Hz, log grid; sparse LU evaluation)\n";
+  }
+  if (!f.plot.empty()) o << "wrote " << f.plot << " (1 model)\n";
+  std::cout << o.str();
+  return 0;
+}
+
+// MODEL.json or --mtx PREFIX, exactly one; --fs and --peak-points only with --mtx.
+int RunBodeCommand(const BodeFlags& f) {
+  if (!f.mtx.empty() && !f.model.empty()) {
+    throw UsageError("give a model file " + f.model + " or --mtx " + f.mtx + ", not both");
+  }
+  if (!f.mtx.empty()) return RunSparseBode(f);
+  if (f.model.empty()) {
+    throw UsageError("bode needs a model: MODEL.json, or --mtx PREFIX --fs HZ for a sparse "
+                     "descriptor model (see 'flapkit help bode')");
+  }
+  if (!f.fs.empty()) {
+    throw UsageError("--fs applies only with --mtx PREFIX (a flapkit.statespace/1 model carries "
+                     "its sample rate)");
+  }
+  if (!f.peak_points.empty()) throw UsageError("--peak-points applies only with --mtx PREFIX");
+  return RunBode(f);
 }
 
 Command AddBodeCommand(CLI::App& root) {
   auto flags = std::make_shared<BodeFlags>();
   CLI::App* sub = root.add_subcommand(
       "bode", "Frequency response: DC gain, peak, natural frequencies; the response as CSV");
-  sub->add_option("model", flags->model, "Model (flapkit.statespace/1 JSON)")->required();
+  sub->add_option("model", flags->model, "Model (flapkit.statespace/1 JSON); or give --mtx PREFIX");
   sub->add_option("--from", flags->from,
                   "Lowest frequency of the --csv grid, Hz (default fs/10000)");
   sub->add_option("--to", flags->to, "Highest frequency of the --csv grid, Hz (default fs/2)");
   sub->add_option("--points", flags->points, "Points of the --csv log grid (default 1000)");
   sub->add_option("--csv", flags->csv,
                   "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
+  sub->add_option("--plot", flags->plot,
+                  "Draw magnitude and phase here (.svg or .png, by the extension)");
+  sub->add_option("--overlay", flags->overlay,
+                  "More models drawn in the --plot figure (repeat the flag: 12th and 4th order "
+                  "over the 48th, as in Fig. 4)");
   sub->add_flag("--normalize-dc", flags->normalize_dc,
                 "Scale the model to 0 dB DC gain first (as the paper does)");
   sub->add_option("--damping-threshold", flags->damping_threshold,
-                  "Pole pairs with damping ratio below this are lightly damped (default 0.3)");
+                  "Pole pairs with damping ratio below this are lightly damped (default 0.3)")
+      ->each([flags](const std::string&) { flags->damping_given = true; });
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() { return RunBode(*flags); }};
+  sub->add_option("--mtx", flags->mtx,
+                  "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
+                  "PREFIX_{E,A,B,C,D}.mtx (E, D optional), evaluated by sparse LU solves");
+  sub->add_option("--fs", flags->fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
+  sub->add_option("--peak-points", flags->peak_points,
+                  "--mtx: log grid points of the peak search (default 2000)");
+  return {sub, [flags]() { return RunBodeCommand(*flags); }};
 }
 
 static const bool kRegistered = RegisterCommand(30, &AddBodeCommand);

@@ -1,6 +1,7 @@
 // `flapkit fly`: vertical flight (eq. (1)) with the lift lookup and the AFC amplitude loop,
 // open loop (a piecewise-constant amplitude profile or a planned path, Fig. 21) or hovering with
 // an upper-level PID (Fig. 18) of [PerezArancibia2011]: afc/flight.h, docs/lift_and_flight.md.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -18,7 +19,7 @@ namespace flapkit {
 namespace {
 
 struct FlyFlags {
-  std::string lift, plant, afc, csv, path;
+  std::string lift, plant, afc, csv, path, plot;
   std::optional<double> mass_mg, frequency_hz, amplitude, hover_m;
   std::vector<std::string> amplitude_steps;
   afc::FlightOptions o;
@@ -53,6 +54,104 @@ nlohmann::json Opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json();
 }
 
+// Envelope decimation for the plot: the first, smallest, largest and last sample of each of
+// kPlotBuckets slices of time, so that the noisy F_L* of a hover keeps its band.
+constexpr long kPlotBuckets = 2000;
+
+plot::Series Line(const std::string& label, const Eigen::VectorXd& t, const Eigen::VectorXd& y,
+                  double scale, int color, plot::Style style = plot::Style::kLine) {
+  plot::Series s;
+  s.label = label;
+  s.color = color;
+  s.style = style;
+  const long n = std::min(t.size(), y.size());
+  auto keep = [&](long k) {
+    s.x.push_back(t(k));
+    s.y.push_back(scale * y(k));
+  };
+  if (n <= 4 * kPlotBuckets) {
+    for (long k = 0; k < n; ++k) keep(k);
+    return s;
+  }
+  for (long b = 0; b < kPlotBuckets; ++b) {
+    const long lo = b * n / kPlotBuckets, hi = (b + 1) * n / kPlotBuckets;
+    long kmin = lo, kmax = lo;
+    for (long k = lo; k < hi; ++k) {
+      if (y(k) < y(kmin)) kmin = k;
+      if (y(k) > y(kmax)) kmax = k;
+    }
+    const long ks[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
+    for (int i = 0; i < 4; ++i)
+      if (i == 0 || ks[i] != ks[i - 1]) keep(ks[i]);
+  }
+  return s;
+}
+
+// The y range from the data and the reference lines, with `top` of the height left free above
+// them for the legend and the reference lines' labels (the legend sits at the top right).
+void LeaveRoomAtTop(plot::Panel* p, double top) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const plot::Series& s : p->series) {
+    for (double v : s.y) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  for (const plot::RefLine& l : p->hlines) {
+    lo = std::min(lo, l.value);
+    hi = std::max(hi, l.value);
+  }
+  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
+  const double span = hi - lo;
+  p->y_min = lo - 0.04 * span;
+  p->y_max = hi + span * top / (1.0 - top);
+}
+
+// Figs. 21-22 of [PerezArancibia2011]: altitude in mm with the a-priori trajectory (planned
+// path or open-loop profile) or the hover setpoint; the actuator amplitude A with its limit; the
+// lift per wing F_L and its command F_L* with the hover lift m g / n_wings.
+plot::Figure FlightFigure(const afc::FlightResult& r, const afc::FlightOptions& o,
+                          const std::string& mode) {
+  plot::Panel alt, amp, lift;
+  alt.title = "Altitude (" + mode + ", " + Fmt(o.mass_mg) + " mg at " +
+              Fmt(o.line.frequency_hz) + " Hz)";
+  alt.x_label = amp.x_label = lift.x_label = "time (s)";
+  alt.y_label = "altitude x (mm)";
+  alt.series.push_back(Line("x (simulated)", r.t, r.x, 1e3, 1));
+  if (o.mode == afc::FlightMode::kHover) {
+    plot::Series ref;
+    ref.label = "setpoint " + Fmt(o.hover_m * 1e3) + " mm";
+    ref.x = {r.t.size() ? r.t(0) : 0.0, r.t.size() ? r.t(r.t.size() - 1) : o.seconds};
+    ref.y = {o.hover_m * 1e3, o.hover_m * 1e3};
+    ref.color = 2;
+    ref.style = plot::Style::kDashed;
+    alt.series.push_back(ref);
+  } else {
+    alt.series.push_back(Line(o.mode == afc::FlightMode::kPlannedPath ? "x_d (planned path)"
+                                                                      : "x_d (a-priori trajectory)",
+                              r.t, r.x_d, 1e3, 2, plot::Style::kDashed));
+  }
+  amp.title = "Drive amplitude A (the AFC loop's lag, time constant " +
+              Fmt(o.amplitude_time_constant_s * 1e3, 3) + " ms)";
+  amp.y_label = "amplitude A of y";
+  amp.series.push_back(Line("A", r.t, r.amplitude, 1.0, 3));
+  amp.hlines.push_back({o.max_amplitude, "A#dmax#u = " + Fmt(o.max_amplitude, 4), 9});
+  amp.legend = false;
+  lift.title = "Average lift per wing";
+  lift.y_label = "lift per wing (mg)";
+  lift.series.push_back(Line("F_L* (command)", r.t, r.lift_star_mg, 1.0, 9));
+  lift.series.push_back(Line("F_L (lookup line at A)", r.t, r.lift_mg, 1.0, 2));
+  lift.hlines.push_back({r.hover_lift_mg, "hover " + Fmt(r.hover_lift_mg, 4) + " mg", 0});
+  LeaveRoomAtTop(&alt, 0.32);
+  LeaveRoomAtTop(&amp, 0.12);
+  LeaveRoomAtTop(&lift, 0.25);
+  plot::Figure fig;
+  fig.panels = {alt, amp, lift};
+  fig.panel_height_px = 320;
+  return fig;
+}
+
 int RunFly(FlyFlags& f) {
   if (!f.mass_mg) throw UsageError("--mass-mg M is required (the robot's mass, mg)");
   if (!std::isfinite(*f.mass_mg) || !(*f.mass_mg > 0)) {
@@ -70,7 +169,11 @@ int RunFly(FlyFlags& f) {
     throw UsageError("give one of --amplitude/--amplitude-step (open loop), --path H:T (planned) "
                      "or --hover-m X (feedback)");
   }
+  if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
+  if (!f.plot.empty() && f.plot == f.csv) {
+    throw UsageError(f.plot + " is given for --csv and --plot: give each its own file");
+  }
   afc::FlightOptions& o = f.o;
   o.mass_mg = *f.mass_mg;
   o.seed = static_cast<std::uint64_t>(f.seed);
@@ -170,6 +273,7 @@ int RunFly(FlyFlags& f) {
   const char* mode = o.mode == afc::FlightMode::kHover              ? "hover"
                      : o.mode == afc::FlightMode::kPlannedPath      ? "planned-path"
                                                                     : "amplitude-profile";
+  if (!f.plot.empty()) RenderPlot(FlightFigure(r, o, mode), f.plot);
   if (f.json) {
     PrintJson({{"mode", mode},
                {"frequency_hz", o.line.frequency_hz},
@@ -191,6 +295,8 @@ int RunFly(FlyFlags& f) {
                {"warnings", r.warnings},
                {"outputs", f.csv.empty() ? nlohmann::json::array()
                                          : nlohmann::json::array({f.csv})},
+               {"plots", f.plot.empty() ? nlohmann::json::array()
+                                        : nlohmann::json::array({f.plot})},
                {"simulation_seconds", r.seconds}});
     return 0;
   }
@@ -212,6 +318,7 @@ int RunFly(FlyFlags& f) {
       << " m\n";
   }
   if (!f.csv.empty()) s << "wrote " << f.csv << "\n";
+  if (!f.plot.empty()) s << "wrote " << f.plot << "\n";
   std::cout << s.str();
   return 0;
 }
@@ -251,6 +358,9 @@ Command AddFlyCommand(CLI::App& root) {
   sub->add_option("--csv", f->csv,
                   "Write t,x,x_dot,F_L_star,F_L,amplitude,x_d,x_measured");
   sub->add_option("--csv-stride", f->csv_stride, "Keep every STRIDE-th step (default 10)");
+  sub->add_option("--plot", f->plot,
+                  "Draw FILE.svg or FILE.png: altitude (mm) with the planned path or setpoint, "
+                  "drive amplitude and lift against time (Figs. 21-22)");
   sub->add_flag("--json", f->json, "Print the results as one JSON object");
   return {sub, [f]() { return RunFly(*f); }};
 }

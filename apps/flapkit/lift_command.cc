@@ -1,5 +1,6 @@
 // `flapkit lift`: the lift lookup lines of Fig. 17 and the feasibility of Table II of
 // [PerezArancibia2011], or eq. (2) on a raw force record: afc/lift.h, docs/lift_and_flight.md.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -15,7 +16,7 @@ namespace flapkit {
 namespace {
 
 struct LiftFlags {
-  std::string lift, plant, force, csv;
+  std::string lift, plant, force, csv, plot;
   std::optional<double> target_mg;
   double u_limit = 1.0;
   int wings = 2;
@@ -23,13 +24,114 @@ struct LiftFlags {
   bool json = false;
 };
 
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json Plots(const std::string& plot) {
+  return plot.empty() ? nlohmann::json::array() : nlohmann::json::array({plot});
 }
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+// Fig. 17 of [PerezArancibia2011]: per frequency the measured points and the fitted line over
+// the amplitudes measured, in the same colour, and the target lift as a horizontal line.
+plot::Figure LiftFigure(const afc::LiftRecord& rec, const afc::LiftLines& lines,
+                        double target_mg, double wings) {
+  plot::Panel p;
+  p.title = "Lift lookup (Fig. 17): measured points and fitted lines";
+  p.x_label = "amplitude of y";
+  p.y_label = "average lift per wing (mg)";
+  for (size_t i = 0; i < lines.lines.size(); ++i) {
+    const afc::LiftLine& l = lines.lines[i];
+    const int color = 1 + static_cast<int>(i % 8);
+    // The points and the line unlabelled, and an empty series in the legend that shows both
+    // the symbol and the line in their colour.
+    plot::Series pts, fit, key;
+    key.label = Fmt(l.frequency_hz) + " Hz";
+    key.style = plot::Style::kLinePoints;
+    pts.style = plot::Style::kPoints;
+    pts.color = fit.color = key.color = color;
+    for (const afc::LiftPoint& q : rec.points) {
+      if (std::abs(q.frequency_hz - l.frequency_hz) <= 1e-9 * l.frequency_hz) {
+        pts.x.push_back(q.amplitude);
+        pts.y.push_back(q.lift_mg);
+      }
+    }
+    fit.x = {l.min_amplitude, l.max_amplitude};
+    fit.y = {l.Lift(l.min_amplitude), l.Lift(l.max_amplitude)};
+    p.series.push_back(pts);
+    p.series.push_back(fit);
+    p.series.push_back(key);
+  }
+  p.hlines.push_back({target_mg, "target " + Fmt(target_mg) + " mg per wing (" +
+                                     Fmt(target_mg * wings) + " mg robot)", 9});
+  // Ranges: 5 % beyond the amplitudes measured, lift from 0 (or below, for a negative point)
+  // with the top ~30 % free, where the legend sits (the lines rise to the right).
+  double a_lo = INFINITY, a_hi = -INFINITY, f_lo = 0.0, f_hi = target_mg;
+  for (const afc::LiftPoint& q : rec.points) {
+    a_lo = std::min(a_lo, q.amplitude);
+    a_hi = std::max(a_hi, q.amplitude);
+    f_lo = std::min(f_lo, q.lift_mg);
+    f_hi = std::max(f_hi, q.lift_mg);
+  }
+  for (const afc::LiftLine& l : lines.lines) {
+    f_lo = std::min({f_lo, l.Lift(l.min_amplitude), l.Lift(l.max_amplitude)});
+    f_hi = std::max({f_hi, l.Lift(l.min_amplitude), l.Lift(l.max_amplitude)});
+  }
+  if (a_lo < a_hi) {
+    p.x_min = std::max(0.0, a_lo - 0.05 * (a_hi - a_lo));
+    p.x_max = a_hi + 0.05 * (a_hi - a_lo);
+  }
+  if (f_lo < f_hi) {
+    p.y_min = f_lo;
+    p.y_max = f_hi + 0.45 * (f_hi - f_lo);
+  }
+  plot::Figure fig;
+  fig.panels = {p};
+  fig.panel_height_px = 560;
+  return fig;
+}
+
+// Eq. (2) on a force record: the raw force and its moving average over N_L samples.
+plot::Figure ForceFigure(const Eigen::VectorXd& force, const Eigen::VectorXd& avg, long nl) {
+  plot::Panel p;
+  p.title = "Lift force and its moving average, eq. (2), N#dL#u = " + std::to_string(nl);
+  p.x_label = "sample k";
+  p.y_label = "lift force (mg)";
+  plot::Series raw, mean;
+  raw.label = "force record";
+  raw.color = 9;
+  mean.label = "moving average over N#dL#u samples, eq. (2)";
+  mean.color = 2;
+  // A long record is drawn from the first, smallest, largest and last sample of each of 2,000
+  // slices, which keeps the envelope of the raw force in at most 8,000 points per line.
+  const long n = force.size(), buckets = n > 8000 ? 2000 : n;
+  auto add = [](plot::Series* s, const Eigen::VectorXd& v, long lo, long hi) {
+    long kmin = lo, kmax = lo;
+    for (long k = lo; k < hi; ++k) {
+      if (v(k) < v(kmin)) kmin = k;
+      if (v(k) > v(kmax)) kmax = k;
+    }
+    const long ks[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
+    for (int i = 0; i < 4; ++i) {
+      if (i > 0 && ks[i] == ks[i - 1]) continue;
+      s->x.push_back(static_cast<double>(ks[i]));
+      s->y.push_back(v(ks[i]));
+    }
+  };
+  for (long b = 0; b < buckets; ++b) {
+    const long lo = b * n / buckets, hi = (b + 1) * n / buckets;
+    add(&raw, force, lo, hi);
+    if (hi > nl - 1) add(&mean, avg, std::max(lo, nl - 1), hi);
+  }
+  p.series = {raw, mean};
+  // The top ~25 % left free for the legend.
+  const double lo = force.minCoeff(), hi = force.maxCoeff();
+  if (lo < hi) {
+    p.y_min = lo - 0.04 * (hi - lo);
+    p.y_max = hi + 0.35 * (hi - lo);
+  }
+  plot::Figure fig;
+  fig.panels = {p};
+  return fig;
+}
 
 int RunForce(const LiftFlags& f) {
   if (!f.lift.empty() || !f.plant.empty() || f.target_mg) {
@@ -37,7 +139,11 @@ int RunForce(const LiftFlags& f) {
                      "--target-mg in a separate run");
   }
   if (f.nl < 1) throw UsageError("--nl is " + std::to_string(f.nl) + ": give a window >= 1");
+  if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
+  if (!f.plot.empty() && f.plot == f.csv) {
+    throw UsageError(f.plot + " is given for --csv and --plot: give each its own file");
+  }
   sysid::CsvOptions o;
   o.input_column = "1";
   o.output_column = "2";
@@ -63,6 +169,7 @@ int RunForce(const LiftFlags& f) {
       throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
     }
   }
+  if (!f.plot.empty()) RenderPlot(ForceFigure(rec.y, avg, f.nl), f.plot);
   const double mean = full.mean(), last = full(full.size() - 1);
   if (f.json) {
     PrintJson({{"nl", f.nl},
@@ -73,13 +180,15 @@ int RunForce(const LiftFlags& f) {
                {"min_average_mg", full.minCoeff()},
                {"max_average_mg", full.maxCoeff()},
                {"outputs", f.csv.empty() ? nlohmann::json::array()
-                                         : nlohmann::json::array({f.csv})}});
+                                         : nlohmann::json::array({f.csv})},
+               {"plots", Plots(f.plot)}});
     return 0;
   }
   std::cout << "eq. (2) with N_L = " << f.nl << " on " << n << " samples: average lift "
             << Fmt(mean) << " mg (last window " << Fmt(last) << " mg, range " << Fmt(full.minCoeff())
             << " to " << Fmt(full.maxCoeff()) << " mg)\n";
   if (!f.csv.empty()) std::cout << "wrote " << f.csv << "\n";
+  if (!f.plot.empty()) std::cout << "wrote " << f.plot << "\n";
   return 0;
 }
 
@@ -95,6 +204,7 @@ int RunLift(const LiftFlags& f) {
     throw UsageError("--u-limit is " + Fmt(f.u_limit) + ": give a limit > 0");
   }
   if (f.wings < 1) throw UsageError("--wings is " + std::to_string(f.wings) + ": give 1 or more");
+  if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
   const afc::LiftRecord rec = afc::ReadLiftCsv(f.lift);
   const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
   const afc::LiftLines lines = afc::FitLiftLines(rec.points);
@@ -111,6 +221,8 @@ int RunLift(const LiftFlags& f) {
                          " mg (lower --target-mg or raise --u-limit)");
   }
   for (const std::string& w : lines.warnings) Warn(w);
+  // Drawn only once the plan succeeded (an infeasible target exits 1 and writes nothing).
+  if (!f.plot.empty()) RenderPlot(LiftFigure(rec, lines, *f.target_mg, f.wings), f.plot);
   if (f.json) {
     nlohmann::json jl = nlohmann::json::array(), jf = nlohmann::json::array();
     for (const afc::LiftLine& l : lines.lines) {
@@ -132,7 +244,7 @@ int RunLift(const LiftFlags& f) {
                {"runner_up_hz", plan.runner_up_hz ? nlohmann::json(*plan.runner_up_hz)
                                                   : nlohmann::json()},
                {"target_mg", *f.target_mg}, {"u_limit", f.u_limit}, {"wings", f.wings},
-               {"warnings", lines.warnings}});
+               {"warnings", lines.warnings}, {"plots", Plots(f.plot)}});
     return 0;
   }
   std::ostringstream o;
@@ -158,6 +270,7 @@ int RunLift(const LiftFlags& f) {
   o << "recommended: " << Fmt(*plan.recommended_hz) << " Hz";
   if (plan.runner_up_hz) o << " (runner-up " << Fmt(*plan.runner_up_hz) << " Hz)";
   o << "\n";
+  if (!f.plot.empty()) o << "wrote " << f.plot << "\n";
   std::cout << o.str();
   return 0;
 }
@@ -177,6 +290,9 @@ Command AddLiftCommand(CLI::App& root) {
                   "Raw force record (columns t,force_mg: force in column 2): eq. (2)");
   sub->add_option("--nl", flags->nl, "N_L of eq. (2), samples (default 1000)");
   sub->add_option("--csv", flags->csv, "With --force: write k,force_mg,average_mg");
+  sub->add_option("--plot", flags->plot,
+                  "Draw FILE.svg or FILE.png: the points and fitted lines per frequency with the "
+                  "target (Fig. 17); with --force the record and its moving average");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunLift(*flags); }};
 }

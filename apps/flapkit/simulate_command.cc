@@ -1,8 +1,10 @@
 // flapkit simulate --plant MODEL.json --afc CONFIG.json [--model MODEL_HAT.json] [--amplitude A]
-//                  [--seconds T] [--csv OUT.csv] [--psd PSD.csv] [--params-csv P.csv] [--json] ...
+//                  [--seconds T] [--csv OUT.csv] [--psd PSD.csv] [--params-csv P.csv]
+//                  [--plot-prefix P [--plot-format svg|png]] [--json] ...
 //
 // The time-domain loops of Fig. 5 (AFC), eqs. (16)-(18) (HRS) and Fig. 6 (model-based) of
 // [PerezArancibia2011]: afc/simulate.h, docs/simulation.md.
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -13,12 +15,14 @@
 #include "afc/simulate.h"
 #include "flapkit/common.h"
 #include "sysid/file_io.h"
+#include "sysid/state_space.h"
 
 namespace flapkit {
 namespace {
 
 struct SimulateFlags {
   std::string plant, afc, model, csv, psd, params_csv, u_limit, steady_window;
+  std::string plot_prefix, plot_format = "svg";
   std::optional<double> amplitude, seconds, noise_std;
   std::optional<long long> seed;
   std::vector<std::string> amplitude_steps, frequency_steps, disturbance;
@@ -27,12 +31,6 @@ struct SimulateFlags {
   bool lti = false;
   bool json = false;
 };
-
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 // "a:b[:c]" -> numbers; `what` names the flag and the expected form.
 std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
@@ -57,21 +55,244 @@ std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Figures of --plot-prefix (plot.h).
+
+// Points per polyline: a run of K samples is drawn as the first, smallest, largest and last
+// sample of each of kPlotBuckets equal slices of time (in time order), so a 10 s run at 10 kHz
+// keeps its envelope (the band that a 105 Hz sine fills at that width) in ~8,000 points instead
+// of 100,000 per line.
+constexpr long kPlotBuckets = 2000;
+
+void Decimate(const Eigen::VectorXd& t, const Eigen::VectorXd& y, std::vector<double>* xs,
+              std::vector<double>* ys) {
+  const long n = std::min(t.size(), y.size());
+  xs->clear();
+  ys->clear();
+  if (n <= 4 * kPlotBuckets) {
+    xs->assign(t.data(), t.data() + n);
+    ys->assign(y.data(), y.data() + n);
+    return;
+  }
+  for (long b = 0; b < kPlotBuckets; ++b) {
+    const long lo = b * n / kPlotBuckets, hi = (b + 1) * n / kPlotBuckets;  // [lo, hi)
+    long kmin = lo, kmax = lo;
+    for (long k = lo; k < hi; ++k) {
+      if (y(k) < y(kmin)) kmin = k;
+      if (y(k) > y(kmax)) kmax = k;
+    }
+    long keep[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
+    for (int i = 0; i < 4; ++i) {
+      if (i > 0 && keep[i] == keep[i - 1]) continue;
+      xs->push_back(t(keep[i]));
+      ys->push_back(y(keep[i]));
+    }
+  }
+}
+
+plot::Series TimeSeries(const std::string& label, const Eigen::VectorXd& t,
+                        const Eigen::VectorXd& y, int color,
+                        plot::Style style = plot::Style::kLine) {
+  plot::Series s;
+  s.label = label;
+  s.color = color;
+  s.style = style;
+  Decimate(t, y, &s.x, &s.y);
+  return s;
+}
+
+// The y range from the data, with the fraction `top` of the height left free above it for the
+// legend (which sits at the top right, over the end of the run).
+void LeaveRoomAtTop(plot::Panel* p, double top) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const plot::Series& s : p->series) {
+    for (double v : s.y) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
+  const double span = hi - lo;
+  p->y_min = lo - 0.04 * span;
+  p->y_max = hi + span * top / (1.0 - top);
+}
+
+// The reference frequencies of the run: f_r at t = 0 and after each frequency step.
+std::vector<double> ReferenceFrequencies(const afc::AfcConfig& c) {
+  std::vector<double> out = {c.reference_hz()};
+  for (const afc::FrequencyStep& s : c.simulation.frequency_steps)
+    if (s.t_s < c.simulation.seconds) out.push_back(s.reference_hz);
+  return out;
+}
+
+std::string HarmonicName(const afc::AfcConfig& c, size_t i) {
+  const int index = c.harmonics[i].index;
+  std::string name = "harmonic " + std::to_string(index) + " (" +
+                     Fmt(index * c.reference_hz(), 4) + " Hz";
+  if (!c.simulation.frequency_steps.empty()) {
+    name += " -> " + Fmt(index * ReferenceFrequencies(c).back(), 4) + " Hz";
+  }
+  return name + ")";
+}
+
+// y_d and y (top), e (bottom) over the whole run (Figs. 7-10, 19 and 23 of [PerezArancibia2011]).
+plot::Figure TimeFigure(const afc::SimulationResult& res, const std::string& loop) {
+  plot::Panel top, bottom;
+  top.title = "Reference y#dd#u and output y (" + loop + ")";
+  top.x_label = bottom.x_label = "time (s)";
+  top.y_label = "displacement (y units)";
+  // y first, y_d over it in black: where the output departs from the reference (the transient,
+  // a clipped input) the blue shows. Both solid: PLplot dashes a line of thousands of points
+  // into one SVG element per dash.
+  top.series.push_back(TimeSeries("y (output)", res.t, res.y, 1));
+  top.series.push_back(TimeSeries("y_d (reference)", res.t, res.y_d, 9));
+  LeaveRoomAtTop(&top, 0.22);
+  bottom.title = "Tracking error e = y - y#dd#u";
+  bottom.y_label = "e (y units)";
+  bottom.series.push_back(TimeSeries("e", res.t, res.e, 2));
+  bottom.legend = false;
+  plot::Figure fig;
+  fig.panels = {top, bottom};
+  return fig;
+}
+
+// alpha_i (top) and beta_i (bottom) of eqs. (17)-(18) over time, one line per harmonic (Fig. 20).
+plot::Figure ParamsFigure(const afc::SimulationResult& res, const afc::AfcConfig& c) {
+  plot::Panel a, b;
+  a.title = "Adaptive parameters #ga#di#u (eq. 17)";
+  b.title = "Adaptive parameters #gb#di#u (eq. 18)";
+  a.x_label = b.x_label = "time (s)";
+  a.y_label = "#ga#di#u (u units)";
+  b.y_label = "#gb#di#u (u units)";
+  for (size_t i = 0; i < c.harmonics.size() && static_cast<long>(i) < res.alpha.cols(); ++i) {
+    const int color = 1 + static_cast<int>(i % 8);
+    const long col = static_cast<long>(i);
+    a.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.alpha.col(col), color));
+    b.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.beta.col(col), color));
+  }
+  const double room = std::min(0.4, 0.06 + 0.07 * static_cast<double>(a.series.size()));
+  LeaveRoomAtTop(&a, room);
+  LeaveRoomAtTop(&b, room);
+  plot::Figure fig;
+  fig.panels = {a, b};
+  return fig;
+}
+
+// 10 log10 of a density; a floor keeps an exact zero (a noiseless run) finite.
+std::vector<double> Decibels(const std::vector<double>& density) {
+  std::vector<double> out(density.size());
+  for (size_t k = 0; k < density.size(); ++k) {
+    out[k] = 10.0 * std::log10(std::max(density[k], 1e-300));
+  }
+  return out;
+}
+
+// Welch PSD of y with the controller and without it (Figs. 7-10), dB against Hz on a log axis,
+// with the harmonics of the law marked.
+plot::Figure PsdFigure(const afc::Psd& with, const afc::Psd& without, const afc::AfcConfig& c,
+                       const std::string& loop) {
+  plot::Panel p;
+  p.title = "PSD of y, " + loop + "; without controller = Case 1, u = y#dd#u (Welch, " +
+            Fmt(with.hz.size() > 1 ? with.hz[1] : 0.0, 3) + " Hz resolution)";
+  p.x_label = "frequency (Hz)";
+  p.y_label = "PSD of y (dB re 1 unit#u2#d/Hz)";
+  p.x_scale = plot::Scale::kLog;
+  plot::Series open, closed;
+  open.label = "without controller";
+  open.x = without.hz;
+  open.y = Decibels(without.density);
+  open.color = 2;
+  closed.label = "with controller";
+  closed.x = with.hz;
+  closed.y = Decibels(with.density);
+  closed.color = 1;
+  p.series = {open, closed};
+  // The y range: the data, but no deeper than 160 dB below the highest peak, so that the
+  // rounding floor of a noiseless run (~1e-30) does not squash the spectrum into a line.
+  double hi = -INFINITY, lo = INFINITY;
+  for (const plot::Series& s : p.series) {
+    for (size_t k = 1; k < s.y.size(); ++k) {
+      hi = std::max(hi, s.y[k]);
+      lo = std::min(lo, s.y[k]);
+    }
+  }
+  if (std::isfinite(hi) && std::isfinite(lo)) {
+    lo = std::max(lo, hi - 160.0);
+    const double pad = 0.05 * std::max(hi - lo, 10.0);
+    p.y_min = lo - pad;
+    p.y_max = hi + 4.0 * pad;  // room for the legend and the labels above the peaks
+  }
+  if (with.hz.size() > 1) {
+    p.x_min = with.hz[1];
+    p.x_max = with.hz.back();
+  }
+  const double nyquist = c.sample_rate_hz / 2;
+  std::vector<double> marks;
+  for (double fr : ReferenceFrequencies(c)) {
+    for (const afc::Harmonic& h : c.harmonics) {
+      if (h.index * fr < nyquist) marks.push_back(h.index * fr);
+    }
+  }
+  std::sort(marks.begin(), marks.end());
+  marks.erase(std::unique(marks.begin(), marks.end()), marks.end());
+  // A label character is ~8 px, 0.035 decade of the ~840 px frame over ~3.6 decades: a line
+  // whose label would start inside the previous label joins it ("105, 135 Hz") instead of
+  // overprinting it.
+  const double kDecadesPerChar = 0.035;
+  size_t labelled = 0;
+  std::vector<std::string> names;
+  auto label_end = [&](size_t k) {
+    return std::log10(marks[k]) + kDecadesPerChar * static_cast<double>(names[k].size() + 4);
+  };
+  for (size_t k = 0; k < marks.size(); ++k) {
+    if (k > 0 && std::log10(marks[k]) < label_end(labelled)) {
+      names[labelled] += ", " + Fmt(marks[k], 4);
+      names.push_back("");
+    } else {
+      labelled = k;
+      names.push_back(Fmt(marks[k], 4));
+    }
+  }
+  for (size_t k = 0; k < marks.size(); ++k) {
+    p.vlines.push_back({marks[k], names[k].empty() ? "" : names[k] + " Hz", 9});
+  }
+  plot::Figure fig;
+  fig.panels = {p};
+  fig.panel_height_px = 480;
+  return fig;
+}
+
 int RunSimulate(const SimulateFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
+  // --plot-prefix P: P + "time", "params" (not with --lti: no alpha, beta), "psd", each with the
+  // extension of --plot-format; checked before any work like the CSV outputs.
+  const std::string plot_ext = PlotExtension(f.plot_format, "--plot-format");
+  std::string plot_time, plot_params, plot_psd;
+  std::vector<std::string> plots;
+  if (!f.plot_prefix.empty()) {
+    plot_time = f.plot_prefix + "time" + plot_ext;
+    plot_params = f.lti ? std::string() : f.plot_prefix + "params" + plot_ext;
+    plot_psd = f.plot_prefix + "psd" + plot_ext;
+    for (const std::string* p : {&plot_time, &plot_params, &plot_psd}) {
+      if (p->empty()) continue;
+      CheckPlotPath(*p, "--plot-prefix");
+      plots.push_back(*p);
+    }
+  }
   for (const auto& [path, flag] : {std::pair{f.csv, "--csv"}, std::pair{f.psd, "--psd"},
                                    std::pair{f.params_csv, "--params-csv"}}) {
     if (!path.empty()) CheckWritable(path, flag);
   }
   {
-    std::vector<std::string> outs;
+    std::vector<std::string> outs = plots;
     for (const std::string* p : {&f.csv, &f.psd, &f.params_csv})
       if (!p->empty()) outs.push_back(*p);
     for (size_t a = 0; a < outs.size(); ++a)
       for (size_t b = a + 1; b < outs.size(); ++b)
         if (outs[a] == outs[b]) {
-          throw UsageError(outs[a] + " is given for two outputs (--csv, --psd, --params-csv): "
-                           "give each its own file");
+          throw UsageError(outs[a] + " is given for two outputs (--csv, --psd, --params-csv, "
+                           "--plot-prefix): give each its own file");
         }
   }
   if (f.psd_segment < 16 || f.psd_segment > (1 << 24)) {
@@ -167,6 +388,13 @@ int RunSimulate(const SimulateFlags& f) {
                      "steps");
   }
 
+  const long requested = static_cast<long>(std::llround(sim.seconds * config.sample_rate_hz));
+  if (!plots.empty() && requested < f.psd_segment) {
+    throw UsageError("--plot-prefix: the PSD plot needs one Welch segment (" +
+                     std::to_string(f.psd_segment) + " samples) but the run has " +
+                     std::to_string(requested) + "; lengthen --seconds or lower --psd-segment");
+  }
+
   afc::Scenario scenario;
   try {
     scenario = afc::MakeScenario(config);
@@ -195,6 +423,31 @@ int RunSimulate(const SimulateFlags& f) {
     if (f.lti) throw UsageError("--params-csv: the LTI loop has no alpha, beta (drop --lti)");
     files.emplace_back(f.params_csv, afc::ParametersCsv(res, config, f.params_stride));
   }
+  // The figures are built before anything is written, and drawn after the CSV files, so that
+  // a failure leaves no plot behind.
+  std::vector<std::pair<std::string, plot::Figure>> figures;
+  if (!plots.empty()) {
+    const std::string loop = f.lti ? std::string("LTI loop with Q(z)")
+                                   : std::string("scheme ") + afc::ToString(config.scheme);
+    figures.emplace_back(plot_time, TimeFigure(res, loop));
+    if (!plot_params.empty()) figures.emplace_back(plot_params, ParamsFigure(res, config));
+    // "Without the controller" is the paper's Case 1 (Fig. 7): the same scenario in open loop
+    // with u = y_d, i.e. y = P y_d + v from zero state (no clipping, as in the experiment).
+    // It is not the loop with the gains zeroed: that has u = 0 and y = v, without the
+    // fundamental, which is what rms_error_without_control measures.
+    const Eigen::VectorXd y_open = sysid::Simulate(plant, scenario.y_d) + scenario.v;
+    // A diverged run is shorter than requested: the segment shrinks to fit (K >= 1 always).
+    const int segment = static_cast<int>(std::min<long>(f.psd_segment, std::max<long>(K, 16)));
+    if (K >= 16) {
+      const afc::Psd with = afc::WelchPsd(res.y, config.sample_rate_hz, segment);
+      const afc::Psd without = afc::WelchPsd(y_open, config.sample_rate_hz, segment);
+      figures.emplace_back(plot_psd, PsdFigure(with, without, config, loop));
+    } else {
+      plots.erase(std::remove(plots.begin(), plots.end(), plot_psd), plots.end());
+      Warn("--plot-prefix: the loop diverged after " + std::to_string(K) +
+           " samples, too few for a PSD: " + plot_psd + " is not drawn");
+    }
+  }
   for (const auto& [name, text] : files) {
     try {
       sysid::WriteFileAtomic(name, text);
@@ -202,6 +455,7 @@ int RunSimulate(const SimulateFlags& f) {
       throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
     }
   }
+  for (const auto& [name, figure] : figures) RenderPlot(figure, name);
   const double fs = config.sample_rate_hz;
   // The error without control over the same window (u = 0: e = r + v), for comparison.
   double rms_open = 0;
@@ -243,6 +497,7 @@ int RunSimulate(const SimulateFlags& f) {
         {"u_limit", config.u_limit ? nlohmann::json(*config.u_limit) : nullptr},
         {"warnings", res.warnings},
         {"outputs", outs},
+        {"plots", plots},
         {"simulation_seconds", res.seconds},
         {"seconds", seconds}};
     if (psd) {
@@ -279,6 +534,7 @@ int RunSimulate(const SimulateFlags& f) {
     }
   }
   for (const auto& fl : files) o << "wrote " << fl.first << "\n";
+  for (const std::string& p : plots) o << "wrote " << p << "\n";
   std::cout << o.str();
   return 0;
 }
@@ -317,6 +573,13 @@ Command AddSimulateCommand(CLI::App& root) {
                   "Write alpha_i, beta_i (columns t,alpha_1,beta_1,...)");
   sub->add_option("--params-stride", flags->params_stride,
                   "Keep every STRIDE-th sample in --params-csv (default 10)");
+  CLI::Option* prefix = sub->add_option(
+      "--plot-prefix", flags->plot_prefix,
+      "Draw Ptime.svg (y_d, y and e over time), Pparams.svg (alpha_i, beta_i; not with --lti) "
+      "and Ppsd.svg (PSD of y with and without the controller); P is prepended as given");
+  sub->add_option("--plot-format", flags->plot_format,
+                  "Format of the --plot-prefix files: svg (default) or png")
+      ->needs(prefix);
   sub->add_flag("--lti", flags->lti,
                 "Simulate the LTI equivalent loop with Q(z) instead of the adaptive law");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");

@@ -133,9 +133,7 @@ int RunTune(const TuneFlags& f) {
   {
     // The header prefix must be a C identifier: checked before the search, not after it.
     const std::string& p = f.header_prefix;
-    bool ident = !p.empty() && !std::isdigit(static_cast<unsigned char>(p[0]));
-    for (char ch : p) ident = ident && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
-    if (!ident) {
+    if (!afc::IsCIdentifier(p)) {
       throw UsageError("--header-prefix: \"" + p + "\" is not a C identifier (letters, digits and "
                        "_, not starting with a digit)");
     }

@@ -25,11 +25,15 @@ std::string List(const std::vector<double>& v) {
 
 }  // namespace
 
+bool IsCIdentifier(const std::string& s) {
+  bool ident = !s.empty() && !std::isdigit(static_cast<unsigned char>(s[0]));
+  for (char ch : s) ident = ident && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+  return ident;
+}
+
 std::string ControllerHeader(const AfcConfig& c, const std::string& prefix,
                              const std::string& comment) {
-  bool ident = !prefix.empty() && !std::isdigit(static_cast<unsigned char>(prefix[0]));
-  for (char ch : prefix) ident = ident && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
-  if (!ident) throw std::invalid_argument("\"" + prefix + "\" is not a C identifier");
+  if (!IsCIdentifier(prefix)) throw std::invalid_argument("\"" + prefix + "\" is not a C identifier");
   if (c.harmonics.size() > 32) {
     throw std::invalid_argument("afc_rt takes at most 32 harmonics (AFC_RT_MAX_HARMONICS)");
   }

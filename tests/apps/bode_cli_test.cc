@@ -370,10 +370,11 @@ TEST_F(BodeCliTest, UnwritableCsv) {
   }
 }
 
-TEST_F(BodeCliTest, UnknownFlagAndNoPlot) {
-  // --plot is a later issue's: not accepted yet.
+TEST_F(BodeCliTest, UnknownFlagAndBadPlotName) {
+  // --plot exists since issue 7 (tests/apps/plot_cli_test.cc); a name that is not .svg or .png
+  // is bad input.
   const std::string m = Quote(AppendixModel());
-  ExpectBadInput(m + " --plot r.svg", "", {"--plot", "flapkit help bode"});
+  ExpectBadInput(m + " --plot r.txt", "--plot", {"must end in .svg or .png"});
   ExpectBadInput(m + " --bogus", "", {"--bogus"});
   const CommandResult r = RunFlapkit("bode");
   ExpectOneLineError(r, "", {"model"});

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "util/test_util.h"
@@ -77,6 +78,99 @@ TEST(FlyCliTest, RejectsBadLiftRecord) {
       "fly --lift " + Quote(d.File("bad.csv")) + " --plant " +
       Quote(SourcePath("data/reference/appendix_plant_4th_order.json")) + " --mass-mg 56");
   ExpectOneLineError(r, d.File("bad.csv") + ":3:5: ", {"amplitude"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// --plot (issue 7): Figs. 21-22 as SVG or PNG; bad names rejected before any work.
+
+bool IsSvg(const std::string& bytes) {
+  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
+}
+// The text of an SVG from PLplot's svg driver, which writes every character of a label as a
+// character reference ("&#x31;&#x30;" for "10") inside <text><tspan>: references decoded (ASCII
+// only; others become '?'), tags dropped, so that a label reads as one substring.
+std::string SvgText(const std::string& svg) {
+  std::string out;
+  bool in_tag = false;
+  for (size_t k = 0; k < svg.size(); ++k) {
+    if (in_tag) {
+      in_tag = svg[k] != '>';
+    } else if (svg[k] == '<') {
+      in_tag = true;
+    } else if (svg.compare(k, 3, "&#x") == 0 && svg.find(';', k) != std::string::npos) {
+      const size_t end = svg.find(';', k);
+      const long code = std::strtol(svg.substr(k + 3, end - k - 3).c_str(), nullptr, 16);
+      out += code > 0 && code < 128 ? static_cast<char>(code) : '?';
+      k = end;
+    } else {
+      out += svg[k];
+    }
+  }
+  return out;
+}
+bool IsPng(const std::string& bytes) {
+  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
+}
+constexpr size_t kMinPlotBytes = 10000;  // an empty PLplot page is ~1-2 kB
+
+TEST(FlyCliTest, PlannedPathPlotSvg) {
+  TempDir d;
+  const std::string plot = d.File("path.svg");
+  const json j = JsonOutput(RunFlapkit(Base() + " --mass-mg 56 --path 0.3:3 --seconds 4 --plot " +
+                                       Quote(plot) + " --json 2>/dev/null"));
+  EXPECT_EQ(j["mode"], "planned-path");
+  EXPECT_EQ(j["plots"], json::array({plot}));
+  const std::string bytes = ReadBytes(plot);
+  EXPECT_TRUE(IsSvg(bytes));
+  EXPECT_GT(bytes.size(), kMinPlotBytes);
+  const std::string svg = SvgText(bytes);
+  for (const char* text : {"altitude x (mm)", "time (s)", "x_d (planned path)", "x (simulated)",
+                           "amplitude A of y", "lift per wing (mg)", "F_L (lookup line at A)"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{"path.svg"});
+}
+
+TEST(FlyCliTest, HoverPlotPngShowsTheSetpoint) {
+  TempDir d;
+  const std::string svg_name = d.File("hover.svg"), png_name = d.File("hover.png");
+  const CommandResult r = RunFlapkit(Base() + " --mass-mg 56 --hover-m 0.025 --seconds 3 --plot " +
+                                     Quote(png_name) + " --csv " + Quote(d.File("t.csv")));
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  const std::string png = ReadBytes(png_name);
+  EXPECT_TRUE(IsPng(png));
+  EXPECT_GT(png.size(), kMinPlotBytes);
+  EXPECT_NE(r.out.find("wrote " + png_name + "\n"), std::string::npos) << Show(r);
+  const json j = JsonOutput(RunFlapkit(Base() + " --mass-mg 56 --hover-m 0.025 --seconds 3 "
+                                       "--json --plot " + Quote(svg_name)));
+  EXPECT_NE(SvgText(ReadBytes(svg_name)).find("setpoint 25 mm"), std::string::npos);
+  EXPECT_EQ(j["outputs"], json::array());
+}
+
+TEST(FlyCliTest, PlotBadExtensionOrFolderExitsTwoAndWritesNothing) {
+  TempDir d;
+  for (const std::string& j : {std::string(), std::string(" --json")}) {
+    for (const std::string name : {"fly.pdf", "fly"}) {
+      SCOPED_TRACE(name + j);
+      ExpectOneLineError(RunFlapkit(Base() + " --mass-mg 56 --csv " + Quote(d.File("t.csv")) +
+                                    " --plot " + Quote(d.File(name)) + j),
+                         "--plot: ", {"must end in .svg or .png"});
+    }
+    ExpectOneLineError(RunFlapkit(Base() + " --mass-mg 56 --csv " + Quote(d.File("t.csv")) +
+                                  " --plot " + Quote(d.File("none/fly.svg")) + j),
+                       d.File("none/fly.svg") + ": folder", {"does not exist"});
+    ExpectOneLineError(RunFlapkit(Base() + " --mass-mg 56 --plot " + Quote(d.File("same.svg")) +
+                                  " --csv " + Quote(d.File("same.svg")) + j),
+                       d.File("same.svg"), {"--csv and --plot"});
+  }
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{});
+}
+
+TEST(FlyCliTest, InfeasibleFlightWritesNoPlot) {
+  TempDir d;
+  const CommandResult r =
+      RunFlapkit(Base() + " --mass-mg 100 --plot " + Quote(d.File("fly.svg")));
+  ExpectOneLineError(r, 1, "the best is 150 Hz");
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{});
 }
 
 }  // namespace

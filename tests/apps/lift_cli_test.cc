@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -95,6 +96,122 @@ TEST_F(LiftBadInputTest, SinglePoint) {
 }
 TEST_F(LiftBadInputTest, TargetNotPositive) {
   Expect("150,1,5\n150,2,9\n", "--target-mg -1", "", {"--target-mg", "> 0"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// --plot (issue 7): Fig. 17 as SVG or PNG; bad names rejected before any work.
+
+bool IsSvg(const std::string& bytes) {
+  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
+}
+// The text of an SVG from PLplot's svg driver, which writes every character of a label as a
+// character reference ("&#x31;&#x30;" for "10") inside <text><tspan>: references decoded (ASCII
+// only; others become '?'), tags dropped, so that a label reads as one substring.
+std::string SvgText(const std::string& svg) {
+  std::string out;
+  bool in_tag = false;
+  for (size_t k = 0; k < svg.size(); ++k) {
+    if (in_tag) {
+      in_tag = svg[k] != '>';
+    } else if (svg[k] == '<') {
+      in_tag = true;
+    } else if (svg.compare(k, 3, "&#x") == 0 && svg.find(';', k) != std::string::npos) {
+      const size_t end = svg.find(';', k);
+      const long code = std::strtol(svg.substr(k + 3, end - k - 3).c_str(), nullptr, 16);
+      out += code > 0 && code < 128 ? static_cast<char>(code) : '?';
+      k = end;
+    } else {
+      out += svg[k];
+    }
+  }
+  return out;
+}
+bool IsPng(const std::string& bytes) {
+  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
+}
+constexpr size_t kMinPlotBytes = 5000;  // an empty PLplot page is ~1-2 kB
+
+TEST(LiftCliTest, PlotDrawsFigureSeventeenAsSvg) {
+  TempDir d;
+  const std::string plot = d.File("fig17.svg");
+  const json j = JsonOutput(RunFlapkit("lift " + Data() + " --plant " + Plant() +
+                                       " --target-mg 35 --u-limit 1.4 --plot " + Quote(plot) +
+                                       " --json"));
+  EXPECT_EQ(j["plots"], json::array({plot}));
+  const std::string bytes = ReadBytes(plot);
+  EXPECT_TRUE(IsSvg(bytes));
+  EXPECT_GT(bytes.size(), kMinPlotBytes);
+  const std::string svg = SvgText(bytes);
+  // One legend entry per frequency of the record, the axes with units, the target line.
+  for (const char* text : {"105 Hz", "120 Hz", "135 Hz", "150 Hz", "180 Hz", "amplitude of y",
+                           "average lift per wing (mg)", "target 35 mg per wing"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{"fig17.svg"});
+}
+
+TEST(LiftCliTest, PlotPngAndHumanOutputNamesTheFile) {
+  TempDir d;
+  const std::string plot = d.File("fig17.PNG");  // the extension is case-insensitive
+  const CommandResult r = RunFlapkit("lift " + Data() + " --plant " + Plant() +
+                                     " --target-mg 35 --u-limit 1.4 --plot " + Quote(plot));
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  const std::string png = ReadBytes(plot);
+  EXPECT_TRUE(IsPng(png));
+  EXPECT_GT(png.size(), kMinPlotBytes);
+  EXPECT_NE(r.out.find("wrote " + plot + "\n"), std::string::npos) << Show(r);
+}
+
+TEST(LiftCliTest, PlotOfAForceRecord) {
+  TempDir d;
+  std::string csv = "t,force_mg\n";
+  for (int k = 0; k < 3000; ++k) {
+    csv += std::to_string(k * 1e-4) + "," +
+           std::to_string(30 + 80 * std::sin(2 * M_PI * k / 100.0)) + "\n";
+  }
+  WriteText(d.File("force.csv"), csv);
+  const json j = JsonOutput(RunFlapkit("lift --force " + Quote(d.File("force.csv")) +
+                                       " --plot " + Quote(d.File("force.svg")) + " --json"));
+  EXPECT_EQ(j["plots"], json::array({d.File("force.svg")}));
+  const std::string bytes = ReadBytes(d.File("force.svg"));
+  EXPECT_TRUE(IsSvg(bytes));
+  const std::string svg = SvgText(bytes);
+  EXPECT_NE(svg.find("lift force (mg)"), std::string::npos);
+  EXPECT_NE(svg.find("moving average"), std::string::npos);
+}
+
+TEST(LiftCliTest, NoPlotGivesAnEmptyPlotsArray) {
+  const json j = JsonOutput(RunFlapkit("lift " + Data() + " --plant " + Plant() +
+                                       " --target-mg 35 --u-limit 1.4 --json"));
+  EXPECT_EQ(j["plots"], json::array());
+}
+
+TEST(LiftCliTest, PlotBadExtensionOrFolderExitsTwoAndWritesNothing) {
+  TempDir d;
+  const std::string base =
+      "lift " + Data() + " --plant " + Plant() + " --target-mg 35 --u-limit 1.4";
+  for (const std::string& j : {std::string(), std::string(" --json")}) {
+    for (const std::string name : {"fig.pdf", "fig", "fig.svg.txt"}) {
+      SCOPED_TRACE(name + j);
+      ExpectOneLineError(RunFlapkit(base + " --plot " + Quote(d.File(name)) + j), "--plot: ",
+                         {"must end in .svg or .png"});
+    }
+    ExpectOneLineError(RunFlapkit(base + " --plot " + Quote(d.File("none/fig.svg")) + j),
+                       d.File("none/fig.svg") + ": folder", {"does not exist"});
+    // --force checks the plot before reading the record or writing the CSV.
+    ExpectOneLineError(RunFlapkit("lift --force " + Quote(d.File("absent.csv")) + " --csv " +
+                                  Quote(d.File("avg.csv")) + " --plot " +
+                                  Quote(d.File("f.pdf")) + j),
+                       "--plot: ", {".pdf"});
+  }
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{});
+}
+
+TEST(LiftCliTest, InfeasibleTargetWritesNoPlot) {
+  TempDir d;
+  const CommandResult r = RunFlapkit("lift " + Data() + " --plant " + Plant() +
+                                     " --target-mg 35 --plot " + Quote(d.File("fig17.svg")));
+  ExpectOneLineError(r, 1, "the best is 150 Hz");
+  EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{});
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <complex>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -405,6 +406,133 @@ TEST_F(SimulateCliTest, OutputFolderDoesNotExist) {
     EXPECT_FALSE(fs::exists(gone));
   }
   EXPECT_EQ(ListFolder(dir_.path()), std::vector<std::string>{"case2.json"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// --plot-prefix (issue 7): Ptime, Pparams and Ppsd, SVG or PNG, checked before any work.
+
+bool IsSvg(const std::string& bytes) {
+  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
+}
+// The text of an SVG from PLplot's svg driver, which writes every character of a label as a
+// character reference ("&#x31;&#x30;" for "10") inside <text><tspan>: references decoded (ASCII
+// only; others become '?'), tags dropped, so that a label reads as one substring.
+std::string SvgText(const std::string& svg) {
+  std::string out;
+  bool in_tag = false;
+  for (size_t k = 0; k < svg.size(); ++k) {
+    if (in_tag) {
+      in_tag = svg[k] != '>';
+    } else if (svg[k] == '<') {
+      in_tag = true;
+    } else if (svg.compare(k, 3, "&#x") == 0 && svg.find(';', k) != std::string::npos) {
+      const size_t end = svg.find(';', k);
+      const long code = std::strtol(svg.substr(k + 3, end - k - 3).c_str(), nullptr, 16);
+      out += code > 0 && code < 128 ? static_cast<char>(code) : '?';
+      k = end;
+    } else {
+      out += svg[k];
+    }
+  }
+  return out;
+}
+bool IsPng(const std::string& bytes) {
+  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
+}
+// The plots are real drawings, not empty pages: an empty PLplot page is ~1-2 kB.
+constexpr size_t kMinPlotBytes = 10000;
+
+TEST_F(SimulateCliTest, PlotPrefixWritesTimeParamsAndPsdSvg) {
+  const std::string prefix = File("case2_");
+  const json j = SimulateJson("--seconds 2 --plot-prefix " + Quote(prefix));
+  const std::vector<std::string> want = {prefix + "time.svg", prefix + "params.svg",
+                                         prefix + "psd.svg"};
+  ASSERT_TRUE(j.contains("plots")) << j.dump();
+  EXPECT_EQ(j["plots"].get<std::vector<std::string>>(), want);
+  EXPECT_EQ(j["outputs"], json::array()) << "plots are not CSV outputs";
+  std::vector<std::string> svg;
+  for (const std::string& name : want) {
+    const std::string bytes = ReadBytes(name);
+    EXPECT_TRUE(IsSvg(bytes)) << name;
+    EXPECT_GT(bytes.size(), kMinPlotBytes) << name;
+    // Decimated: a 2 s run is 20,000 samples per line, drawn as at most 8,000 points.
+    EXPECT_LT(bytes.size(), 2000000u) << name;
+    svg.push_back(SvgText(bytes));
+  }
+  // Axis labels with units and the legend entries, as PLplot's svg driver writes them.
+  for (const char* text : {"time (s)", "y_d (reference)", "y (output)", "Tracking error"})
+    EXPECT_NE(svg[0].find(text), std::string::npos) << text;
+  for (const char* text : {"time (s)", "harmonic 1 (105 Hz)", "(u units)"})
+    EXPECT_NE(svg[1].find(text), std::string::npos) << text;
+  for (const char* text : {"frequency (Hz)", "dB", "with controller", "scheme afc",
+                           "without controller", "Case 1, u = yd", "105 Hz"})
+    EXPECT_NE(svg[2].find(text), std::string::npos) << text;
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"case2.json", "case2_params.svg",
+                                                              "case2_psd.svg", "case2_time.svg"}));
+}
+
+TEST_F(SimulateCliTest, PlotFormatPngAndHumanOutputNamesTheFiles) {
+  fs::create_directory(File("plots"));
+  const std::string prefix = File("plots") + "/";
+  const CommandResult r =
+      Simulate("--seconds 1 --plot-prefix " + Quote(prefix) + " --plot-format png");
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  for (const char* name : {"time.png", "params.png", "psd.png"}) {
+    const std::string bytes = ReadBytes(prefix + name);
+    EXPECT_TRUE(IsPng(bytes)) << name;
+    EXPECT_GT(bytes.size(), kMinPlotBytes) << name;
+    EXPECT_NE(r.out.find("wrote " + prefix + name + "\n"), std::string::npos) << Show(r);
+  }
+  EXPECT_EQ(ListFolder(File("plots")),
+            (std::vector<std::string>{"params.png", "psd.png", "time.png"}));
+}
+
+TEST_F(SimulateCliTest, PlotPrefixWithLtiHasNoParamsPlot) {
+  const std::string prefix = File("lti_");
+  const json j = SimulateJson("--seconds 1 --lti --plot-prefix " + Quote(prefix));
+  EXPECT_EQ(j["plots"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{prefix + "time.svg", prefix + "psd.svg"}));
+  EXPECT_FALSE(fs::exists(prefix + "params.svg"));
+  EXPECT_NE(SvgText(ReadBytes(prefix + "psd.svg")).find("LTI loop"), std::string::npos);
+}
+
+TEST_F(SimulateCliTest, NoPlotsGivesAnEmptyPlotsArray) {
+  const json j = SimulateJson("--seconds 1");
+  ASSERT_TRUE(j.contains("plots"));
+  EXPECT_EQ(j["plots"], json::array());
+}
+
+TEST_F(SimulateCliTest, PlotFormatNotSvgOrPng) {
+  const std::string prefix = Quote(File("out") + "/p_");
+  ExpectCase2Rejected("--seconds 1 --plot-prefix " + prefix + " --plot-format bogus",
+                      "--plot-format is 'bogus'", {"svg or png"});
+  ExpectCase2Rejected("--seconds 1 --plot-prefix " + prefix + " --plot-format pdf",
+                      "--plot-format is 'pdf'", {"svg or png"});
+  // --plot-format alone has nothing to format.
+  ExpectCase2Rejected("--seconds 1 --plot-format png", "", {"--plot-format", "--plot-prefix"});
+}
+
+TEST_F(SimulateCliTest, PlotPrefixFolderDoesNotExist) {
+  const std::string gone = File("missing_folder");
+  ExpectCase2Rejected("--seconds 1 --plot-prefix " + Quote(gone + "/p_"),
+                      gone + "/p_time.svg: folder", {"does not exist"});
+  // A file where the folder should be.
+  ExpectCase2Rejected("--seconds 1 --plot-prefix " + Quote(case2_ + "/p_"), case2_ + "/p_time.svg",
+                      {"does not exist"});
+  EXPECT_FALSE(fs::exists(gone));
+}
+
+TEST_F(SimulateCliTest, PlotPrefixRunTooShortForThePsd) {
+  ExpectCase2Rejected("--seconds 0.5 --plot-prefix " + Quote(File("out") + "/p_"),
+                      "--plot-prefix: the PSD plot needs one Welch segment (8192 samples)",
+                      {"5000", "--psd-segment"});
+}
+
+TEST_F(SimulateCliTest, PlotsAreNotWrittenWhenALaterCheckFails) {
+  // --lti with --params-csv (added by ExpectRejected) fails after the simulation; the plot
+  // paths were valid, and still nothing may be written.
+  ExpectCase2Rejected("--seconds 1 --lti --plot-prefix " + Quote(File("out") + "/p_"),
+                      "--params-csv", {"--lti"});
 }
 
 }  // namespace

@@ -20,6 +20,9 @@ namespace afc {
 std::string ControllerHeader(const AfcConfig& config, const std::string& prefix,
                              const std::string& comment);
 
+/// True when `s` is a C identifier (letters, digits and '_', not starting with a digit; ASCII).
+bool IsCIdentifier(const std::string& s);
+
 }  // namespace afc
 
 #endif  // AFC_CONTROLLER_HEADER_H_
