@@ -44,6 +44,23 @@ echo "== AFC analysis (target: 48-state plant, 4 harmonics, under 30 ms)"
 echo "== AFC simulation (target: 10 s at 10 kHz, 4 harmonics, 48-state plant, under 50 ms)"
 "${pin[@]}" "$build/bin/simulate_bench"
 
+echo "== tuning (target: 4 harmonics, 48-state plant, under 2 s)"
+"${pin[@]}" "$build/bin/tune_bench"
+
+echo "== flight (target: 10 s hover under 0.5 s)"
+"${pin[@]}" "$build/bin/fly_bench"
+
+echo "== report (target: the whole report of the 200,000-sample record under 5 s)"
+out=$(mktemp -d)
+for k in 1 2 3; do
+  /usr/bin/time -f "report: wall %e s, user %U s, peak RSS %M kB" "${pin[@]}" \
+    "$build/bin/flapkit" report --data data/ident.csv --validate data/validate.csv --order 48 \
+    --reduce 12,4 --band 50:500 --reference-hz 105 --harmonics 4 \
+    --lift data/lift/lift_lookup.csv --lift-plant data/reference/appendix_plant_4th_order.json \
+    --u-limit 1.4 --mass-mg 56 --out "$out/report" --force --quiet 2>&1 >/dev/null | tail -1
+done
+rm -rf "$out"
+
 if [[ -z "$quick" ]]; then
   echo "== weighting and horizon study (docs/identification.md)"
   "$build/bin/identify_study" 8 2>/dev/null

@@ -60,6 +60,10 @@ step_bode() {
     run "$FLAPKIT" bode "out/model$r.json" --csv "out/bode$r.csv" | tee "out/bode$r.txt"
     output "out/bode$r.csv" "out/bode$r.txt"
   done
+  # Fig. 4: the three models in one Bode plot.
+  run "$FLAPKIT" bode out/model48.json --overlay out/model12.json --overlay out/model4.json \
+    --from 1 --plot out/bode.svg >/dev/null
+  output out/bode.svg
 }
 
 step_analyze() {
@@ -114,7 +118,18 @@ step_fly() {
   output out/hover.csv out/fly.txt
 }
 
-STEPS=(deps build identify reduce bode analyze simulate tune lift fly)
+step_report() {
+  # The whole pipeline in one command and one HTML page with every table and plot (issue 7):
+  # identify 48, reduce to 12 and 4 (weighted to 50-500 Hz, see step_reduce), tune 4 harmonics
+  # of 105 Hz, analyze, simulate; lift and fly on the lift record's plant.
+  run "$FLAPKIT" report --data data/ident.csv --validate data/validate.csv --order 48 \
+    --reduce 12,4 --band 50:500 --reference-hz 105 --harmonics 4 \
+    --lift data/lift/lift_lookup.csv --lift-plant data/reference/appendix_plant_4th_order.json \
+    --u-limit 1.4 --mass-mg 56 --out out/report --force
+  output out/report/index.html
+}
+
+STEPS=(deps build identify reduce bode analyze simulate tune lift fly report)
 
 for s in "${STEPS[@]}"; do
   echo "==> $s"
