@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_plants.h"
 #include "sysid/csv.h"
 #include "sysid/margins.h"
 #include "sysid/state_space.h"
@@ -82,32 +83,7 @@ const StateSpace& IdentifiedLoop() {
 }
 
 const StateSpace& SyntheticLoop() {
-  static const StateSpace L = [] {
-    const int modes = 24, n = 2 * modes;
-    std::mt19937_64 gen(48);
-    std::normal_distribution<double> nd(0.0, 1.0);
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd B(n);
-    Eigen::RowVectorXd C(n);
-    for (int i = 0; i < modes; ++i) {
-      const double hz = 80.0 * std::pow(4500.0 / 80.0, i / double(modes - 1));
-      const double zeta = i % 3 == 0 ? 0.002 : (i % 3 == 1 ? 0.01 : 0.05);
-      const double wn = 2 * M_PI * hz / kFs, r = std::exp(-zeta * wn);
-      const double th = wn * std::sqrt(1 - zeta * zeta);
-      A.block(2 * i, 2 * i, 2, 2) << r * std::cos(th), -r * std::sin(th), r * std::sin(th),
-          r * std::cos(th);
-      B.segment(2 * i, 2) << nd(gen), nd(gen);
-      C.segment(2 * i, 2) << nd(gen) * 0.02 / (1 + i), nd(gen) * 0.02 / (1 + i);
-    }
-    // A dense basis: T = orthogonal factor of a Gaussian matrix.
-    Eigen::MatrixXd G(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) G(i, j) = nd(gen);
-    const Eigen::MatrixXd T = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
-    StateSpace P = Make(T * A * T.transpose(), T * B, C * T.transpose(), 0.0);
-    P.C /= P.DcGain();  // unit DC gain, like the paper's plants
-    return Loop(P, CaseThreeQ());
-  }();
+  static const StateSpace L = Loop(flapkit_bench::SyntheticPlant48(), CaseThreeQ());
   return L;
 }
 
