@@ -50,6 +50,16 @@ echo "== tuning (target: 4 harmonics, 48-state plant, under 2 s)"
 echo "== flight (target: 10 s hover under 0.5 s)"
 "${pin[@]}" "$build/bin/fly_bench"
 
+echo "== sparse reduction (issue 8 target: 200,000 states -> 20 under 60 s and 4 GB, ~linear in n)"
+# The strip model of scripts/gen_beam.py (50 elements per strip; docs/sparse.md): 20k, 50k, 200k.
+out=$(mktemp -d)
+for strips in 100 250 1000; do
+  python3 scripts/gen_beam.py "$out/m" --elements 50 --strips "$strips" >/dev/null
+  /usr/bin/time -f "  peak RSS %M kB, wall %e s" "${pin[@]}" "$build/bin/sparse_study" "$out/m" 20 \
+    2>&1 | tail -2
+done
+rm -rf "$out"
+
 echo "== report (target: the whole report of the 200,000-sample record under 5 s)"
 out=$(mktemp -d)
 for k in 1 2 3; do

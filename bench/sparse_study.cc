@@ -1,6 +1,6 @@
 // Driver for bench/run.sh: reads a sparse beam (scripts/gen_beam.py) and reduces it, printing
 // the time of each phase, so that /usr/bin/time can report the peak memory of one reduction.
-// Usage: sparse_study PREFIX [ORDER] [FS]
+// Usage: sparse_study PREFIX [ORDER] [FS] [check]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,7 +34,10 @@ int main(int argc, char** argv) {
         r.residual_observability, r.error_bound,
         r.hankel_singular_values.size() ? r.hankel_singular_values(0) : 0.0);
     if (!r.converged) std::printf("%s\n", r.message.c_str());
-    if (r.converged && sys.order() <= 50000) {
+    // The comparison with the full model's response is opt-in (a 4th argument "check"): one
+    // evaluation at 0 Hz of the 20,000-state strip model took ~10 minutes and 1.2 GB (KLU's
+    // fill at z = 1, where the pencil's identity block cancels; docs/sparse.md).
+    if (r.converged && argc > 4 && std::string(argv[4]) == "check") {
       const sysid::SparseFrequencyEvaluator ev(sys);
       for (double hz : {0.0, 10.0, 120.0, 1000.0}) {
         std::printf("  %6.0f Hz: full %.6g%+.6gj, reduced %.6g%+.6gj\n", hz, ev.AtHz(hz).real(),

@@ -30,16 +30,32 @@ just as sparse but sends those stiff modes to z ~ -1, onto the unit circle, whic
 Gramians ill-conditioned and the reduction needlessly hard; backward Euler damps them instead.
 It preserves the DC gain exactly (G(1) = -C Ac^{-1} Bc = 1).
 
+Strips (--strips S > 1): the bimorph is a plate, 3.5 mm wide; a single beam refined to 10^5
+elements is not a better model of it, and in double precision it is a worse one (its stiffness
+matrix has a condition number ~ elements^4, 6e14 at 5,000 elements, and even its own static
+response then loses three digits). With --strips S the actuator is a grillage: S parallel
+strips of `elements` elements each (states = 4 S elements), strip j with bending stiffness
+EI (1 + taper (j / (S - 1) - 1/2)) / S (the laminate tapers across the width, taper 0.4) and mass
+rho_a / S, neighbouring strips joined at every node by a transverse shear spring k_c on the
+deflection DOF (k_c = 40 (3 EI / L^3) / (S elements): stiff enough that the strips move
+nearly together, soft enough that the twisting modes stay near the bending ones). The tip force
+is shared equally by the strips and the output is the mean tip deflection (a displacement
+sensor's spot across the width). The mesh along each strip stays coarse, so the model stays
+well conditioned at any size; the static gain is close to, not exactly, 1 (the taper).
+
 Outputs: PREFIX_E.mtx, PREFIX_A.mtx, PREFIX_B.mtx, PREFIX_C.mtx (Matrix Market, coordinate real
 general, 1-based, values with repr() for an exact round trip) and PREFIX_info.json (the
 parameters, the first natural frequencies, fs). Python 3 standard library only; deterministic.
 
 Usage
 -----
-    python3 scripts/gen_beam.py PREFIX [--states N | --elements N] [--fs HZ] [--zeta Z]
+    python3 scripts/gen_beam.py PREFIX [--states N | --elements N] [--strips S] [--fs HZ]
+                                       [--zeta Z]
 
     --states N    number of states, rounded to a multiple of 4 (at least 4); default 20000
-    --elements N  number of beam elements (states = 4 N); overrides --states
+    --elements N  number of beam elements per strip (states = 4 S N); overrides --states
+    --strips S    parallel strips (default 1: one beam); with --states, elements per strip =
+                  round(N / (4 S))
     --fs HZ       sample rate (default 10000)
     --zeta Z      Rayleigh damping ratio at the first two modes (default 0.02)
     --f1 HZ       first natural frequency of the continuous beam (default 120)
@@ -104,6 +120,15 @@ def write_mtx(path, rows, cols, entries, comment):
         f.write("".join(out))
 
 
+def add_coupling(kg, strips, n_dof_strip, k_c):
+    """Transverse springs k_c between the deflection DOF of neighbouring strips, every node."""
+    for s in range(strips - 1):
+        for d in range(0, n_dof_strip, 2):
+            a, b = s * n_dof_strip + d, (s + 1) * n_dof_strip + d
+            for key, v in (((a, a), k_c), ((b, b), k_c), ((a, b), -k_c), ((b, a), -k_c)):
+                kg[key] = kg.get(key, 0.0) + v
+
+
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("prefix")
@@ -112,11 +137,17 @@ def main(argv):
     p.add_argument("--fs", type=float, default=10000.0)
     p.add_argument("--zeta", type=float, default=0.02)
     p.add_argument("--f1", type=float, default=120.0)
+    p.add_argument("--strips", type=int, default=1)
     args = p.parse_args(argv)
-    elements = args.elements if args.elements > 0 else max(1, int(round(args.states / 4.0)))
+    if args.strips < 1:
+        p.error("--strips must be 1 or more")
+    strips = args.strips
+    elements = (args.elements if args.elements > 0
+                else max(1, int(round(args.states / (4.0 * strips)))))
     if not (args.fs > 0 and args.zeta > 0 and args.f1 > 0):
         p.error("--fs, --zeta and --f1 must be positive")
-    n_dof = 2 * elements
+    n_dof_strip = 2 * elements
+    n_dof = strips * n_dof_strip
     n = 2 * n_dof
 
     # Physical parameters (synthetic bimorph: 20 mm long, 3.5 mm wide, ~0.6 mm thick PZT/
@@ -132,10 +163,24 @@ def main(argv):
     force_scale = 3 * ei / length ** 3  # static tip deflection per unit input = 1
     h = 1.0 / args.fs
 
-    ke, me = element_matrices(length / elements, ei, rho_a)
-    kg, mg = assemble(elements, ke, me)
+    kg, mg = {}, {}
+    taper = 0.4 if strips > 1 else 0.0
+    for j in range(strips):
+        frac = j / (strips - 1) - 0.5 if strips > 1 else 0.0
+        ke, me = element_matrices(length / elements, ei * (1 + taper * frac) / strips,
+                                  rho_a / strips)
+        kj, mj = assemble(elements, ke, me)
+        off = j * n_dof_strip
+        for (r, c), v in kj.items():
+            kg[(off + r, off + c)] = v
+        for (r, c), v in mj.items():
+            mg[(off + r, off + c)] = v
+    k_c = 40.0 * force_scale / (strips * elements)
+    if strips > 1:
+        add_coupling(kg, strips, n_dof_strip, k_c)
     keys = sorted(kg, key=lambda rc: (rc[1], rc[0]))
-    tip = n_dof - 2  # deflection DOF of the last node
+    # Deflection DOF of the last node of each strip.
+    tips = [j * n_dof_strip + n_dof_strip - 2 for j in range(strips)]
 
     # E = [I, -h I; h K, M + h Cd],  A = [I 0; 0 M]  (blocks of size n_dof).
     e_entries = []
@@ -148,16 +193,18 @@ def main(argv):
     for (r, c) in keys:
         e_entries.append((n_dof + r, c, h * kg[(r, c)]))
     for (r, c) in keys:
-        m = mg[(r, c)]
+        m = mg.get((r, c), 0.0)
         e_entries.append((n_dof + r, n_dof + c, m + h * (ray_a * m + ray_b * kg[(r, c)])))
-        a_entries.append((n_dof + r, n_dof + c, m))
+        if m != 0.0:
+            a_entries.append((n_dof + r, n_dof + c, m))
     pre = args.prefix
-    note = "SYNTHETIC clamped-free beam, %d elements, %d states, fs %r Hz (scripts/gen_beam.py)" % (
-        elements, n, args.fs)
+    note = ("SYNTHETIC clamped-free beam, %d strip(s) of %d elements, %d states, fs %r Hz "
+            "(scripts/gen_beam.py)" % (strips, elements, n, args.fs))
     write_mtx(pre + "_E.mtx", n, n, e_entries, note)
     write_mtx(pre + "_A.mtx", n, n, a_entries, note)
-    write_mtx(pre + "_B.mtx", n, 1, [(n_dof + tip, 0, h * force_scale)], note)
-    write_mtx(pre + "_C.mtx", 1, n, [(0, tip, 1.0)], note)
+    write_mtx(pre + "_B.mtx", n, 1, [(n_dof + t, 0, h * force_scale / strips) for t in tips],
+              note)
+    write_mtx(pre + "_C.mtx", 1, n, [(0, t, 1.0 / strips) for t in tips], note)
     info = {
         "synthetic": True,
         "generator": "scripts/gen_beam.py",
@@ -165,6 +212,9 @@ def main(argv):
                  "Rayleigh damping, backward Euler at fs; input tip force (scaled), output tip "
                  "deflection",
         "elements": elements,
+        "strips": strips,
+        "strip_taper": taper,
+        "coupling_N_per_m": k_c if strips > 1 else None,
         "states": n,
         "sample_rate_hz": args.fs,
         "length_m": length,
@@ -175,7 +225,7 @@ def main(argv):
         "rayleigh_b_s": ray_b,
         "tip_force_per_unit_input_N": force_scale,
         "natural_frequencies_hz_continuous_beam": [w / (2 * math.pi) for w in omegas],
-        "static_tip_deflection_per_unit_input": 1.0,
+        "static_tip_deflection_per_unit_input": 1.0 if strips == 1 else "about 1 (taper)",
     }
     with open(pre + "_info.json", "w") as f:
         json.dump(info, f, indent=2)

@@ -32,6 +32,19 @@ std::string GenBeam(const flapkit_test::TempDir& dir, int elements, const std::s
 
 constexpr double kFs = 10000.0;
 
+// GCC and Clang define these under -fsanitize=address.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 // The message of the InputError `f` throws ("" and a test failure when it does not throw).
 template <typename F>
 std::string ErrorOf(F&& f) {
@@ -286,11 +299,14 @@ TEST(SparseReduce, OneElementBeam) {
 // Leading Hankel singular values of the `elements`-element beam, low-rank vs the dense method.
 // Returns the worst relative difference over those above 1e-9 sigma_1 (below, the dense
 // method's absolute accuracy ~1e-15 sigma_1 is no longer 1e-6 relative).
-double WorstHsvDifference(int elements) {
+double WorstHsvDifference(int elements, int strips = 1) {
   flapkit_test::TempDir dir;
-  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, elements), kFs);
+  const SparseDescriptor s = ReadSparseDescriptor(
+      GenBeam(dir, elements, "--strips " + std::to_string(strips)), kFs);
   SparseReduceOptions o;
-  o.order = 10;  // the beam has only ~12 Hankel singular values above 1e-14 sigma_1
+  // The single beam has only ~12 Hankel singular values above 1e-14 sigma_1; the strip model
+  // many more.
+  o.order = strips > 1 ? 20 : 10;
   o.tolerance = 1e-13;
   const SparseReduceResult r = ReduceSparse(s, o);
   EXPECT_TRUE(r.converged) << r.message;
@@ -303,8 +319,8 @@ double WorstHsvDifference(int elements) {
   for (int i = 0; i < compared; ++i) {
     worst = std::max(worst, std::abs(r.hankel_singular_values(i) - dense(i)) / dense(i));
   }
-  std::printf("%d states: HSV worst relative difference (leading %d): %.3g\n", 4 * elements,
-              compared, worst);
+  std::printf("%d states: HSV worst relative difference (leading %d): %.3g\n",
+              4 * elements * strips, compared, worst);
   return worst;
 }
 
@@ -316,42 +332,41 @@ TEST(SparseReduce, HankelSingularValuesMatchDenseAt400States) {
   EXPECT_LE(WorstHsvDifference(100), kHsvRelTol);
 }
 
-// DISABLED: fails, measured 2.6e-6 worst relative difference over the leading 10 (the issue asks
-// 1e-6; 8.6e-5 before the pivoting and refinement fix), and the dense reference takes 30 s in
-// Release. At 500 elements the pencil is already so ill-conditioned (cond ~ elements^4) that it is
-// not known which of the two computations carries the error. Issue 8 stays open on this.
-TEST(SparseReduce, DISABLED_HankelSingularValuesMatchDenseAt2000States) {
+// The issue's 2,000-state case on the strip model (scripts/gen_beam.py --strips 10: 10 strips of
+// 50 elements; the single 500-element beam is too ill-conditioned for a 1e-6 comparison, see
+// docs/sparse.md). The dense reference takes ~30 s in Release, minutes under the sanitizers:
+// skipped there (it runs in the Release suite).
+TEST(SparseReduce, HankelSingularValuesMatchDenseAt2000StatesOfTheStripModel) {
+  if (kSanitized) GTEST_SKIP() << "dense 2,000-state reference: Release suite only";
+  EXPECT_LE(WorstHsvDifference(50, 10), kHsvRelTol);
+}
+
+// The single 2,000-state beam (500 elements): measured 2.6e-6 (8.6e-5 before the pivoting and
+// refinement fix); which side carries the error is not known at cond ~ 500^4.
+TEST(SparseReduce, DISABLED_HankelSingularValuesMatchDenseAt2000StatesOfOneBeam) {
   EXPECT_LE(WorstHsvDifference(500), kHsvRelTol);
 }
 
-// DISABLED: fails, and the failure is the model's. At 5,000 elements the beam's stiffness matrix
-// has cond ~ elements^4 ~ 1e15, so in double precision the full model's own frequency response
-// (SparseFrequencyEvaluator, even with partial pivoting and iterative refinement) is noise at the
-// 1e-3 level: measured |G - G_r| 1.3e-3 to 2.8e-3 at 10-13 Hz, scattered from point to point,
-// against a bound of 4.6e-6. The ADI itself converges and keeps the 17 numerically nonzero
-// Hankel singular values. Kept so it is re-enabled once the generator produces a large model
-// that is well-conditioned (issue 8 stays open on this).
-TEST(SparseReduce, DISABLED_Beam20000To20MatchesWithinErrorBound) {
+// The issue's 20,000-state case, on the strip model (100 strips of 50 elements; a single beam of
+// 5,000 elements has cond K ~ 1e15 and its own response by sparse solves is noise at 1e-3,
+// docs/sparse.md). Release suite only: 200 sparse complex factorizations of a 20,000-state
+// pencil and the ADI take minutes under the sanitizers.
+TEST(SparseReduce, StripModel20000To20MatchesWithinErrorBound) {
+  if (kSanitized) GTEST_SKIP() << "20,000-state reduction and 200 sparse solves: Release suite only";
   flapkit_test::TempDir dir;
-  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 5000), kFs);
+  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 50, "--strips 100"), kFs);
   ASSERT_EQ(s.order(), 20000);
   SparseReduceOptions o;
   o.order = 20;
   const SparseReduceResult r = ReduceSparse(s, o);
   ASSERT_TRUE(r.converged) << r.message;
-  // The beam has 17 Hankel singular values above 1e-14 sigma_1 (implicit Euler damps the
-  // high modes): the reduction keeps those and says so.
-  ASSERT_LE(r.model.order(), 20);
-  if (r.model.order() < 20) {
-    ASSERT_EQ(r.warnings.size(), 1u);
-    EXPECT_NE(r.warnings[0].find("numerically nonzero"), std::string::npos) << r.warnings[0];
-  }
+  ASSERT_EQ(r.model.order(), 20);
+  EXPECT_TRUE(r.warnings.empty());
   const SparseFrequencyEvaluator ev(s);
-  // Slack for the ADI: the factors are truncated series of the Gramians with relative residual
-  // below the tolerance 1e-10; the HSVs they give are accurate to about that relative to
-  // sigma_1 (measured 1e-9 at 2000 states), and the bound is a sum of them: 1e-6 sigma_1
-  // is ample and still tiny next to |G| ~ 1 and the bound.
-  const double slack = 1e-6 * r.hankel_singular_values(0);
+  // Slack for rounding: both responses are evaluated to about cond * eps relative (measured on
+  // the 2,000-state strip model: a floor of 2.4e-8 = 5e-9 sigma_1 whatever the ADI tolerance,
+  // 1e-13 or 1e-15), and the Gramian factors carry a relative residual of 1e-10. 1e-7 sigma_1.
+  const double slack = 1e-7 * r.hankel_singular_values(0);
   double worst = 0.0, worst_ratio = 0.0;
   const int kPoints = 200;
   for (int k = 0; k < kPoints; ++k) {
@@ -369,6 +384,27 @@ TEST(SparseReduce, DISABLED_Beam20000To20MatchesWithinErrorBound) {
 
 // ---------------------------------------------------------------------------------------------
 // Bad input and numerical outcomes.
+
+// An order above the numerical rank of the Gramian factors: the model is cut at the rank with a
+// warning, as the single beam's implicit Euler step damps the high modes to nothing.
+TEST(SparseReduce, OrderAboveTheNumericalRankIsCutWithAWarning) {
+  flapkit_test::TempDir dir;
+  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 50), kFs);
+  SparseReduceOptions o;
+  o.order = 60;
+  const SparseReduceResult r = ReduceSparse(s, o);
+  ASSERT_TRUE(r.converged) << r.message;
+  ASSERT_LT(r.model.order(), 60);
+  ASSERT_GE(r.model.order(), 4);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("numerically nonzero"), std::string::npos) << r.warnings[0];
+  const auto& h = r.hankel_singular_values;
+  EXPECT_GT(h(r.model.order() - 1), 1e-14 * h(0));
+  if (r.model.order() < h.size()) {
+    EXPECT_LE(h(r.model.order()), 1e-14 * h(0));
+  }
+  EXPECT_LT(r.model.MaxPoleRadius(), 1.0);
+}
 
 TEST(SparseReduce, UnstableModelIsReported) {
   flapkit_test::TempDir dir;
