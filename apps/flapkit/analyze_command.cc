@@ -35,26 +35,7 @@ struct AnalyzeFlags {
 // 0.01 Hz spacing (so the notches show), never at a harmonic itself (Q and L are infinite
 // there).
 std::vector<double> CsvGrid(const afc::AfcConfig& c, int points) {
-  const double fs = c.sample_rate_hz;
-  std::vector<double> hz = sysid::LogGrid(fs * 1e-4, fs / 2, points);
-  for (const afc::Harmonic& h : c.harmonics) {
-    const double f = h.index * c.reference_hz();
-    for (int k = -500; k <= 500; ++k) {
-      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
-      if (x > 0 && x < fs / 2) hz.push_back(x);
-    }
-  }
-  std::sort(hz.begin(), hz.end());
-  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
-  std::vector<double> out;
-  for (double x : hz) {
-    bool at_pole = false;
-    for (const afc::Harmonic& h : c.harmonics) {
-      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
-    }
-    if (!at_pole) out.push_back(x);
-  }
-  return out;
+  return HarmonicGrid(c, c.sample_rate_hz * 1e-4, points);
 }
 
 // `hz,magnitude_db,phase_deg,re,im` (the bode columns), phase unwrapped along the grid.

@@ -22,31 +22,6 @@ plot::Series Curve(const std::string& label, const std::vector<double>& x,
   return s;
 }
 
-// A log grid from `lo` to Nyquist plus 0.01 Hz steps within +-5 Hz of every harmonic (so the
-// notches show), never exactly at a harmonic (Q and L are infinite there).
-std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
-  const double fs = c.sample_rate_hz;
-  std::vector<double> hz = sysid::LogGrid(lo, fs / 2, points);
-  for (const afc::Harmonic& h : c.harmonics) {
-    const double f = h.index * c.reference_hz();
-    for (int k = -500; k <= 500; ++k) {
-      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
-      if (x > 0 && x < fs / 2) hz.push_back(x);
-    }
-  }
-  std::sort(hz.begin(), hz.end());
-  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
-  std::vector<double> out;
-  for (double x : hz) {
-    bool at_pole = false;
-    for (const afc::Harmonic& h : c.harmonics) {
-      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
-    }
-    if (!at_pole) out.push_back(x);
-  }
-  return out;
-}
-
 void HarmonicLines(const afc::AfcConfig& c, plot::Panel* p) {
   for (const afc::Harmonic& h : c.harmonics) {
     p->vlines.push_back({h.index * c.reference_hz(),
@@ -75,6 +50,29 @@ void ClampY(plot::Panel* p, double bottom, double top) {
 }
 
 }  // namespace
+
+std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
+  const double fs = c.sample_rate_hz;
+  std::vector<double> hz = sysid::LogGrid(lo, fs / 2, points);
+  for (const afc::Harmonic& h : c.harmonics) {
+    const double f = h.index * c.reference_hz();
+    for (int k = -500; k <= 500; ++k) {
+      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
+      if (x > 0 && x < fs / 2) hz.push_back(x);
+    }
+  }
+  std::sort(hz.begin(), hz.end());
+  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
+  std::vector<double> out;
+  for (double x : hz) {
+    bool at_pole = false;
+    for (const afc::Harmonic& h : c.harmonics) {
+      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
+    }
+    if (!at_pole) out.push_back(x);
+  }
+  return out;
+}
 
 std::string ModelLabel(const std::string& path, int order) {
   return std::filesystem::path(path).filename().string() + " (" + std::to_string(order) +

@@ -36,6 +36,10 @@ plot::Figure SensitivityFigure(const afc::Analysis& analysis, const afc::AfcConf
 plot::Figure LoopFigure(const afc::Analysis& analysis, const afc::AfcConfig& config,
                         const std::string& title);
 
+/// A log grid from `lo_hz` to Nyquist plus 0.01 Hz steps within +-5 Hz of every harmonic (so
+/// the notches show), never exactly at a harmonic (Q and L are infinite there).
+std::vector<double> HarmonicGrid(const afc::AfcConfig& config, double lo_hz, int points);
+
 /// A label for a model file: "m48.json (48 states)".
 std::string ModelLabel(const std::string& path, int order);
 
