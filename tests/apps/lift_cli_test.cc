@@ -104,28 +104,6 @@ TEST_F(LiftBadInputTest, TargetNotPositive) {
 bool IsSvg(const std::string& bytes) {
   return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
 }
-// The text of an SVG from PLplot's svg driver, which writes every character of a label as a
-// character reference ("&#x31;&#x30;" for "10") inside <text><tspan>: references decoded (ASCII
-// only; others become '?'), tags dropped, so that a label reads as one substring.
-std::string SvgText(const std::string& svg) {
-  std::string out;
-  bool in_tag = false;
-  for (size_t k = 0; k < svg.size(); ++k) {
-    if (in_tag) {
-      in_tag = svg[k] != '>';
-    } else if (svg[k] == '<') {
-      in_tag = true;
-    } else if (svg.compare(k, 3, "&#x") == 0 && svg.find(';', k) != std::string::npos) {
-      const size_t end = svg.find(';', k);
-      const long code = std::strtol(svg.substr(k + 3, end - k - 3).c_str(), nullptr, 16);
-      out += code > 0 && code < 128 ? static_cast<char>(code) : '?';
-      k = end;
-    } else {
-      out += svg[k];
-    }
-  }
-  return out;
-}
 bool IsPng(const std::string& bytes) {
   return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
 }

@@ -269,6 +269,26 @@ std::vector<std::string> SvgStrings(const std::string& svg) {
   return out;
 }
 
+std::string SvgText(const std::string& svg) {
+  std::string out;
+  bool in_tag = false;
+  for (size_t k = 0; k < svg.size(); ++k) {
+    if (in_tag) {
+      in_tag = svg[k] != '>';
+    } else if (svg[k] == '<') {
+      in_tag = true;
+    } else if (svg.compare(k, 3, "&#x") == 0 && svg.find(';', k) != std::string::npos) {
+      const size_t end = svg.find(';', k);
+      const long code = std::strtol(svg.substr(k + 3, end - k - 3).c_str(), nullptr, 16);
+      out += code > 0 && code < 128 ? static_cast<char>(code) : '?';
+      k = end;
+    } else {
+      out += svg[k];
+    }
+  }
+  return out;
+}
+
 bool SvgHasText(const std::string& svg, const std::string& text) {
   for (const std::string& s : SvgStrings(svg)) {
     if (s.find(text) != std::string::npos) return true;

@@ -107,6 +107,10 @@ nlohmann::json JsonOutput(const CommandResult& r);
 /// inner tags (tspan for sub/superscripts) removed and character references (&#x31;) decoded.
 std::vector<std::string> SvgStrings(const std::string& svg);
 
+/// All the text of such an SVG as one string: character references decoded (ASCII only; others
+/// become '?') and tags dropped, so that each label reads as one substring.
+std::string SvgText(const std::string& svg);
+
 /// True when one of SvgStrings(svg) contains `text`.
 bool SvgHasText(const std::string& svg, const std::string& text);
 
