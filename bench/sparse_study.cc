@@ -26,11 +26,13 @@ int main(int argc, char** argv) {
     auto t2 = std::chrono::steady_clock::now();
     std::printf(
         "%d states -> %d: read %.2f s, reduce %.2f s (%s), ADI steps %d + %d, ranks %d + %d, "
-        "shifts %zu, residuals %.2g %.2g, bound %.3g, sigma_1 %.4g\n",
+        "shifts %zu, factorizations %d (%.0f MB kept at most), refinement steps %d, residuals %.2g "
+        "%.2g, bound %.3g, sigma_1 %.4g\n",
         sys.order(), order, std::chrono::duration<double>(t1 - t0).count(),
         std::chrono::duration<double>(t2 - t1).count(), r.converged ? "converged" : "NOT converged",
         r.iterations_controllability, r.iterations_observability, r.rank_controllability,
-        r.rank_observability, r.shifts.size(), r.residual_controllability,
+        r.rank_observability, r.shifts.size(), r.factorizations, r.factorization_bytes / 1e6,
+        r.refinement_steps, r.residual_controllability,
         r.residual_observability, r.error_bound,
         r.hankel_singular_values.size() ? r.hankel_singular_values(0) : 0.0);
     if (!r.converged) std::printf("%s\n", r.message.c_str());

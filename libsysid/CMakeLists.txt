@@ -7,7 +7,7 @@ target_include_directories(sysid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(sysid PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE flapkit_warnings)
 
-# SuiteSparse (KLU and its orderings) for the sparse descriptor models of sparse_model.h. Debian
+# SuiteSparse (UMFPACK, KLU and their orderings) for the sparse descriptor models of sparse_model.h. Debian
 # 12 ships SuiteSparse 5.12 without CMake config files, so find the header and libraries
 # directly (package libsuitesparse-dev, installed by scripts/install_deps.sh).
 find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse)
@@ -17,7 +17,7 @@ if(NOT SUITESPARSE_INCLUDE_DIR)
                       "SUITESPARSE_INCLUDE_DIR")
 endif()
 set(FLAPKIT_SUITESPARSE_LIBRARIES)
-foreach(lib klu btf amd colamd suitesparseconfig)
+foreach(lib umfpack klu btf amd colamd suitesparseconfig)
   string(TOUPPER ${lib} _LIB)
   find_library(SUITESPARSE_${_LIB}_LIBRARY ${lib})
   if(NOT SUITESPARSE_${_LIB}_LIBRARY)

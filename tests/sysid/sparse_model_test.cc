@@ -307,7 +307,10 @@ double WorstHsvDifference(int elements, int strips = 1) {
   // The single beam has only ~12 Hankel singular values above 1e-14 sigma_1; the strip model
   // many more.
   o.order = strips > 1 ? 20 : 10;
-  o.tolerance = 1e-13;
+  // The strip model's 20th value is 4e-9 sigma_1: a 1e-6 relative agreement there needs
+  // Gramians to about 1e-15 sigma_1, hence a residual of 1e-14 (measured at 1e-13: 2.5e-7
+  // without shift reuse, 3.8e-6 with it, the observability residual 9e-14; at 1e-14: 2.4e-7).
+  o.tolerance = strips > 1 ? 1e-14 : 1e-13;
   const SparseReduceResult r = ReduceSparse(s, o);
   EXPECT_TRUE(r.converged) << r.message;
   if (!r.converged) return 1.0;
@@ -326,8 +329,8 @@ double WorstHsvDifference(int elements, int strips = 1) {
 
 constexpr double kHsvRelTol = 1e-6;  // the requirement
 
-// Measured 1.05e-8 (with KLU's plain partial pivoting and two refinement steps per solve; 2.6e-6
-// before them).
+// Measured 1.9e-8 (UMFPACK, one refinement step per solve and a second when the backward error
+// exceeds 2e-15; 2.15e-6 with refinement only above 1e-13; 1.05e-8 with KLU and two steps).
 TEST(SparseReduce, HankelSingularValuesMatchDenseAt400States) {
   EXPECT_LE(WorstHsvDifference(100), kHsvRelTol);
 }

@@ -64,8 +64,8 @@ SparseDescriptor ReadSparseDescriptor(const std::string& prefix, double sample_r
 /// method). Throws std::invalid_argument for n above `max_order`.
 StateSpace ToDense(const SparseDescriptor& sys, int max_order = 5000);
 
-/// G(z) = D + C (z E - A)^{-1} B by sparse complex LU solves (SuiteSparse KLU), the symbolic
-/// analysis (BTF + AMD ordering) done once for all frequencies. Keeps its own copy of B, C, D.
+/// G(z) = D + C (z E - A)^{-1} B by sparse complex LU solves (SuiteSparse UMFPACK), the
+/// symbolic analysis done once for all frequencies (twice when some z zeroes a diagonal entry). Keeps its own copy of B, C, D.
 class SparseFrequencyEvaluator {
  public:
   explicit SparseFrequencyEvaluator(const SparseDescriptor& sys);
@@ -86,7 +86,12 @@ struct SparseReduceOptions {
   int order = 0;                   ///< states of the reduced model
   double tolerance = 1e-10;        ///< stop when ||residual||_2 / ||B B^T||_2 is below this
   int max_iterations = 300;        ///< ADI steps per Gramian (a budget)
-  int shifts = 0;                  ///< number of shifts to generate (0: automatic)
+  int shifts = 0;                  ///< shifts generated per cycle (0: automatic, 6)
+  /// A new ADI shift within this pseudo-hyperbolic distance |p - q| / |p + conj(q)| of a shift
+  /// q used before is replaced by q, whose factorization may still be kept (0: never).
+  double shift_reuse = 0.3;
+  /// Bytes of sparse LU factorizations kept for reuse (the newest one is always kept).
+  double factorization_memory = 1.5e9;
   std::string Validate() const;    ///< empty when valid, else a message
 };
 
@@ -104,6 +109,9 @@ struct SparseReduceResult {
   int rank_controllability = 0;  ///< columns of the low-rank factor
   int rank_observability = 0;
   std::vector<std::complex<double>> shifts;  ///< ADI shifts used (continuous-time, Cayley plane)
+  int factorizations = 0;          ///< sparse LU factorizations made (shifts reused need none)
+  double factorization_bytes = 0;  ///< most bytes of factorizations kept at once
+  int refinement_steps = 0;        ///< iterative refinement steps taken by the solves
   double seconds = 0.0;
 };
 
@@ -124,6 +132,9 @@ struct LowRankGramians {
   double residual_controllability = 0.0;
   double residual_observability = 0.0;
   std::vector<std::complex<double>> shifts;  ///< ADI shifts used (Cayley plane)
+  int factorizations = 0;          ///< sparse LU factorizations made
+  double factorization_bytes = 0;  ///< most bytes of factorizations kept at once
+  int refinement_steps = 0;        ///< iterative refinement steps taken by the solves
   double seconds = 0.0;
 };
 LowRankGramians ComputeLowRankGramians(const SparseDescriptor& sys,
