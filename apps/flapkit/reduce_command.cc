@@ -303,6 +303,7 @@ int RunSparseReduce(const ReduceFlags& f) {
                {"residuals", Pair(r.residual_controllability, r.residual_observability)},
                {"ranks", Pair(r.rank_controllability, r.rank_observability)},
                {"shifts", r.shifts.size()},
+               {"factorizations", r.factorizations},
                {"tolerance", opt.tolerance},
                {"max_iterations", opt.max_iterations},
                {"max_pole_radius", r.model.MaxPoleRadius()},
@@ -318,7 +319,8 @@ int RunSparseReduce(const ReduceFlags& f) {
   o << "model: " << f.mtx << "_*.mtx, " << sys.order() << " states (sparse descriptor"
     << (sys.identity_E() ? ", E = I" : "") << "), sample rate " << Fmt(fs) << " Hz -> order " << f.order << " (" << kSparseMethod
     << ")\n";
-  o << "LR-ADI (" << r.shifts.size() << " shifts): controllability Gramian "
+  o << "LR-ADI (" << r.shifts.size() << " shifts, " << r.factorizations
+    << " sparse LU factorizations): controllability Gramian "
     << r.iterations_controllability << " steps, rank " << r.rank_controllability
     << ", relative residual " << Fmt(r.residual_controllability, 3)
     << "; observability Gramian " << r.iterations_observability << " steps, rank "

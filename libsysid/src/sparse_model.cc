@@ -445,9 +445,9 @@ class UmfPencil {
       return false;
     }
     Check(status, "factorization");
-    cache_.insert(cache_.begin(), Factorization{s, numeric,
-                                                info[UMFPACK_NUMERIC_SIZE] *
-                                                    info[UMFPACK_SIZE_OF_UNIT]});
+    cache_.insert(
+        cache_.begin(),
+        Factorization{s, numeric, info[UMFPACK_NUMERIC_SIZE] * info[UMFPACK_SIZE_OF_UNIT]});
     max_cached_bytes_ = std::max(max_cached_bytes_, CachedBytes());
     return true;
   }
@@ -491,9 +491,8 @@ class UmfPencil {
   VectorXcd SolveOnce(const VectorXcd& b, bool transposed) {
     VectorXcd x(b.size());
     double info[UMFPACK_INFO];
-    Check(umfpack_zi_solve(transposed ? UMFPACK_Aat : UMFPACK_A, pencil_.p.data(),
-                           pencil_.i.data(), values_.data(), nullptr,
-                           reinterpret_cast<double*>(x.data()), nullptr,
+    Check(umfpack_zi_solve(transposed ? UMFPACK_Aat : UMFPACK_A, pencil_.p.data(), pencil_.i.data(),
+                           values_.data(), nullptr, reinterpret_cast<double*>(x.data()), nullptr,
                            reinterpret_cast<const double*>(b.data()), nullptr,
                            cache_.front().numeric, control_, info),
           "solve");
@@ -523,8 +522,8 @@ class UmfPencil {
     for (int i = 0; i < pencil_.n; ++i) {
       const double ri = norm1((*r)(i));
       if (ri == 0.0) continue;
-      omega = std::max(omega, scale(i) > 0.0 ? ri / scale(i)
-                                             : std::numeric_limits<double>::infinity());
+      omega =
+          std::max(omega, scale(i) > 0.0 ? ri / scale(i) : std::numeric_limits<double>::infinity());
     }
     return omega;
   }

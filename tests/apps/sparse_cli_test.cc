@@ -273,9 +273,12 @@ TEST_F(SparseCliTest, ReduceSmallModelMatchesTheDenseReduction) {
   const json j = JsonOutput(r);
   for (const char* key :
        {"hankel_singular_values", "error_bound", "order", "iterations", "residuals", "ranks",
-        "shifts", "seconds", "output", "source", "states", "converged"}) {
+        "shifts", "factorizations", "seconds", "output", "source", "states", "converged"}) {
     EXPECT_TRUE(j.contains(key)) << key << "\n" << j.dump();
   }
+  // A factorization per distinct shift at most, and at least one.
+  EXPECT_GE(j.at("factorizations").get<int>(), 1);
+  EXPECT_LE(j.at("factorizations").get<int>(), j.at("shifts").get<int>());
   EXPECT_EQ(j.at("order"), 1);
   EXPECT_EQ(j.at("states"), 3);
   EXPECT_EQ(j.at("output"), out);

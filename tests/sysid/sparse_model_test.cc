@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -218,6 +219,29 @@ TEST(SparseFrequencyEvaluator, MatchesDenseEvaluation) {
   EXPECT_NEAR(ev.AtZ(1.0).real(), 1.0, 1e-9);
 }
 
+// At z = 1 the identity block of the beam's z E - A cancels (every diagonal entry of the upper
+// half is exactly zero), so the evaluator factorizes it with UMFPACK's unsymmetric strategy;
+// elsewhere with the symmetric one. Both against the dense model of a 500-state strip model
+// (scripts/gen_beam.py --strips 5, 25 elements each). Before this, one KLU solve at z = 1 of
+// the 20,000-state strip model took ten minutes.
+TEST(SparseFrequencyEvaluator, StripModelAtAndNearZEqualsOneMatchesDense) {
+  flapkit_test::TempDir dir;
+  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 25, "--strips 5"), kFs);
+  ASSERT_EQ(s.order(), 500);
+  const StateSpace d = ToDense(s);
+  const SparseFrequencyEvaluator ev(s);
+  // Both sides are O(cond eps) accurate; the strip model is well conditioned (docs/sparse.md).
+  constexpr double kRelTol = 1e-9;
+  const double dc = d.DcGain();
+  EXPECT_NEAR(ev.AtZ(1.0).real(), dc, kRelTol * std::abs(dc));
+  EXPECT_EQ(ev.AtZ(1.0).imag(), 0.0);
+  for (double hz : {1e-3, 1.0, 120.0, 4000.0}) {
+    const cd g = ev.AtHz(hz), h = d.Evaluate(hz);
+    EXPECT_LE(std::abs(g - h), kRelTol * std::abs(h)) << hz << " Hz";
+  }
+  EXPECT_LE(std::abs(ev.AtHz(0.0) - ev.AtHz(1e-3)), 1e-6 * std::abs(dc));  // continuity at DC
+}
+
 TEST(SparseReduce, CayleyTransformedGramiansSolveTheDiscreteEquations) {
   flapkit_test::TempDir dir;
   const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 10), kFs);  // 40 states
@@ -344,8 +368,9 @@ TEST(SparseReduce, HankelSingularValuesMatchDenseAt2000StatesOfTheStripModel) {
   EXPECT_LE(WorstHsvDifference(50, 10), kHsvRelTol);
 }
 
-// The single 2,000-state beam (500 elements): measured 2.6e-6 (8.6e-5 before the pivoting and
-// refinement fix); which side carries the error is not known at cond ~ 500^4.
+// The single 2,000-state beam (500 elements): measured 1.9e-6 with UMFPACK (2.6e-6 with KLU,
+// 8.6e-5 before the pivoting and refinement fix); which side carries the error is not known at
+// cond ~ 500^4.
 TEST(SparseReduce, DISABLED_HankelSingularValuesMatchDenseAt2000StatesOfOneBeam) {
   EXPECT_LE(WorstHsvDifference(500), kHsvRelTol);
 }
@@ -383,6 +408,56 @@ TEST(SparseReduce, StripModel20000To20MatchesWithinErrorBound) {
               "%d+%d ADI steps, %.2f s\n",
               worst, r.error_bound, worst_ratio, r.iterations_controllability,
               r.iterations_observability, r.seconds);
+}
+
+// Shift reuse (docs/sparse.md): a new shift near one used before is replaced by it and its kept
+// factorization serves again. Same model, same tolerance: the Hankel singular values agree with
+// those of the run without reuse, with fewer factorizations.
+TEST(SparseReduce, NearShiftsReuseTheirFactorizations) {
+  flapkit_test::TempDir dir;
+  const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 50, "--strips 10"), kFs);
+  auto distinct = [](const std::vector<cd>& shifts) {
+    std::vector<cd> u;
+    for (const cd& p : shifts) {
+      if (std::find(u.begin(), u.end(), p) == u.end()) u.push_back(p);
+    }
+    return static_cast<int>(u.size());
+  };
+  SparseReduceOptions o;
+  o.order = 10;
+  o.tolerance = 1e-12;
+  o.shift_reuse = 0.0;
+  const SparseReduceResult fresh = ReduceSparse(s, o);
+  o.shift_reuse = SparseReduceOptions().shift_reuse;
+  const SparseReduceResult reused = ReduceSparse(s, o);
+  ASSERT_TRUE(fresh.converged) << fresh.message;
+  ASSERT_TRUE(reused.converged) << reused.message;
+  // Without reuse no shift repeats, so every step factorizes.
+  EXPECT_EQ(fresh.factorizations, distinct(fresh.shifts));
+  EXPECT_EQ(distinct(fresh.shifts), static_cast<int>(fresh.shifts.size()));
+  // With it, shifts repeat and a kept factorization serves (measured: 18 for 39 shifts).
+  EXPECT_LT(distinct(reused.shifts), static_cast<int>(reused.shifts.size()));
+  EXPECT_EQ(reused.factorizations, distinct(reused.shifts)) << "all fit in the default memory";
+  EXPECT_LT(reused.factorizations, fresh.factorizations);
+  EXPECT_GT(reused.factorization_bytes, 0.0);
+  // Both runs resolve the leading values to the accuracy their residual (1e-12) allows: 1e-9
+  // sigma_1 absolute (measured 5e-11 sigma_1, 6.6e-9 relative at the 4th value, 0.024).
+  const double sigma1 = fresh.hankel_singular_values(0);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(reused.hankel_singular_values(i), fresh.hankel_singular_values(i), 1e-9 * sigma1)
+        << i;
+  }
+  // No memory for kept factorizations: only the current one is kept, so every change of
+  // shift factorizes again.
+  o.factorization_memory = 0.0;
+  const SparseReduceResult none = ReduceSparse(s, o);
+  ASSERT_TRUE(none.converged) << none.message;
+  int changes = 0;
+  for (size_t k = 0; k < none.shifts.size(); ++k) {
+    changes += k == 0 || none.shifts[k] != none.shifts[k - 1];
+  }
+  EXPECT_EQ(none.factorizations, changes);
+  EXPECT_EQ(none.shifts, reused.shifts) << "the memory changes the cost, not the iteration";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -451,6 +526,14 @@ TEST(SparseReduce, InvalidOptionsThrow) {
   o.max_iterations = 10;
   o.shifts = -1;
   EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("shifts"), std::string::npos);
+  o.shifts = 0;
+  for (double bad : {-0.1, 1.0}) {
+    o.shift_reuse = bad;
+    EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("shift_reuse"), std::string::npos);
+  }
+  o.shift_reuse = 0.3;
+  o.factorization_memory = -1.0;
+  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("factorization_memory"), std::string::npos);
 }
 
 }  // namespace
