@@ -379,10 +379,11 @@ Pencil MakePencil(const SparseMatrixD& X, const SparseMatrixD& Y) {
 //    entry is exactly zero. At z = 1 the identity block of the beam's z E - A cancels, and a
 //    factorization on the symmetric analysis then did not finish in 100 s where this one takes
 //    0.26 s (KLU, whose ordering assumes diagonal pivots, took ten minutes there).
-// Each solve is checked: when its componentwise backward error (Oettli-Prager, with the
-// 1-norm of each complex entry) exceeds kMaxBackwardError, up to two steps of iterative
-// refinement follow [Higham2002, Sec. 12.1]. Measured without refinement: 2e-15 to 5e-15 on the
-// strip models, so the check costs one product with X + s Y and refines nothing there.
+// Each solve takes one step of iterative refinement (residual in working precision), and a
+// second when the componentwise backward error (Oettli-Prager, with the 1-norm of each complex
+// entry) is still above kMaxBackwardError [Higham2002, Sec. 12.1]. The first step is needed on
+// the ill-conditioned single beam even when the first solve's backward error is already ~1e-15
+// (docs/sparse.md, "Solves"); the strip models' first solves reach 2e-15 to 5e-15.
 class UmfPencil {
  public:
   UmfPencil(const SparseMatrixD& X, const SparseMatrixD& Y, std::string what,
@@ -456,6 +457,7 @@ class UmfPencil {
   void Solve(VectorXcd& b, bool transposed) {
     VectorXcd x = SolveOnce(b, transposed);
     for (int step = 0; step < 2; ++step) {
+      // Always the first step (unless the residual is exactly zero), the second when needed.
       VectorXcd r = b;
       if (BackwardError(x, &r, transposed) <= (step == 0 ? 0.0 : kMaxBackwardError)) break;
       x += SolveOnce(r, transposed);
@@ -920,7 +922,7 @@ LowRankGramians ComputeLowRankGramians(const SparseDescriptor& sys,
   const SparseMatrixD Mt = M.transpose(), Kt = K.transpose();
   // K + p M for the ADI shifts p; the factorizations of recent shifts are kept for reuse.
   UmfPencil pencil(K, M, "reduce", options.factorization_memory);
-  std::vector<cd> pool;  // the distinct shifts used so far  // K + p M for the ADI shifts p
+  std::vector<cd> pool;  // the distinct shifts used so far
 
   LowRankGramians result;
   const double sqrt2 = std::sqrt(2.0);

@@ -17,7 +17,6 @@ namespace {
 
 constexpr size_t kHugePage = size_t{2} << 20;  // 2 MB
 constexpr size_t kPage = 4096;
-constexpr size_t kMapThreshold = kMappedBlockBytes;
 
 // Freed mappings kept for reuse: a factorization per frequency or shift frees and maps again
 // blocks of about the same size, and fresh memory must be faulted in and zeroed by the kernel
@@ -37,6 +36,14 @@ Registry& Blocks() {
 }
 
 size_t RoundUp(size_t n, size_t to) { return (n + to - 1) / to * to; }
+
+// Records a block handed out as in use.
+void* Register(void* block, size_t length) {
+  Registry& r = Blocks();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  r.mapped[block] = length;
+  return block;
+}
 
 // A kept free mapping of `length` to 2 `length` bytes (marked in use), or nullptr.
 void* ReuseBlock(size_t length, size_t* got) {
@@ -66,11 +73,7 @@ void* MapBlock(size_t bytes, bool zero = false) {
   }
   if (!huge) {
     void* block = mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (block == MAP_FAILED) return nullptr;
-    Registry& r = Blocks();
-    std::lock_guard<std::mutex> lock(r.mutex);
-    r.mapped[block] = length;
-    return block;
+    return block == MAP_FAILED ? nullptr : Register(block, length);
   }
   const size_t padded = length + kHugePage;
   void* raw = mmap(nullptr, padded, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
@@ -82,10 +85,7 @@ void* MapBlock(size_t bytes, bool zero = false) {
   if (end > used_end) munmap(reinterpret_cast<void*>(used_end), end - used_end);
   void* block = reinterpret_cast<void*>(aligned);
   madvise(block, length, MADV_HUGEPAGE);  // advice only: failure is harmless
-  Registry& r = Blocks();
-  std::lock_guard<std::mutex> lock(r.mutex);
-  r.mapped[block] = length;
-  return block;
+  return Register(block, length);
 }
 
 }  // namespace
@@ -98,13 +98,13 @@ size_t MappedLength(void* p) {
 }
 
 void* HugeMalloc(size_t bytes) {
-  return bytes >= kMapThreshold ? MapBlock(bytes) : std::malloc(bytes);
+  return bytes >= kMappedBlockBytes ? MapBlock(bytes) : std::malloc(bytes);
 }
 
 void* HugeCalloc(size_t count, size_t size) {
   if (size != 0 && count > SIZE_MAX / size) return nullptr;
   const size_t bytes = count * size;
-  return bytes >= kMapThreshold ? MapBlock(bytes, true) : std::calloc(count, size);
+  return bytes >= kMappedBlockBytes ? MapBlock(bytes, true) : std::calloc(count, size);
 }
 
 void HugeFree(void* p) {
@@ -137,8 +137,8 @@ void HugeFree(void* p) {
 void* HugeRealloc(void* p, size_t bytes) {
   if (p == nullptr) return HugeMalloc(bytes);
   const size_t old_length = MappedLength(p);
-  if (old_length == 0 && bytes < kMapThreshold) return std::realloc(p, bytes);
-  if (old_length != 0 && bytes <= old_length && bytes >= kMapThreshold) {
+  if (old_length == 0 && bytes < kMappedBlockBytes) return std::realloc(p, bytes);
+  if (old_length != 0 && bytes <= old_length && bytes >= kMappedBlockBytes) {
     // Shrink in place (UMFPACK allocates an upper bound and shrinks it when done).
     const size_t length = RoundUp(bytes, old_length >= kHugeBlockBytes ? kHugePage : kPage);
     if (length < old_length) {
