@@ -1,10 +1,18 @@
 # The one binary, build/bin/flapkit: main.cc plus one file per subcommand.
 file(GLOB FLAPKIT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.cc)
 list(FILTER FLAPKIT_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
+# The command files are compiled in unity batches of 4 (flapkit_unity in CMakeLists.txt,
+# docs/build.md): each spends most of its compile time on the same CLI11 and nlohmann-json code.
+# The shared files (app, common, plot, figures, margins_report) are compiled one by one.
+set(FLAPKIT_COMMAND_SOURCES ${FLAPKIT_APP_SOURCES})
+list(FILTER FLAPKIT_COMMAND_SOURCES INCLUDE REGEX "_command\\.cc$")
+list(REMOVE_ITEM FLAPKIT_APP_SOURCES ${FLAPKIT_COMMAND_SOURCES})
 # OBJECT library: every command file is linked in, so each can register itself (common.h).
 add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
+flapkit_unity(flapkit_app 4 ${FLAPKIT_COMMAND_SOURCES})
 target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flapkit_app PUBLIC sysid CLI11::CLI11 PRIVATE flapkit_warnings)
+flapkit_pch(flapkit_app <CLI/CLI.hpp>)
 # Plots (apps/flapkit/plot.h): PLplot's C library with its SVG and Cairo (PNG) drivers
 # (Debian: libplplot-dev, plplot-driver-cairo; scripts/install_deps.sh).
 find_package(PkgConfig REQUIRED)

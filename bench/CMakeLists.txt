@@ -1,13 +1,19 @@
 # Google Benchmark programs; bench/run.sh builds and runs them and the scaling study.
+# bench_paths.cc alone knows the checkout's path (SourcePath): the benchmark files' compile
+# commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
+add_library(flapkit_bench_util STATIC bench_paths.cc)
+target_link_libraries(flapkit_bench_util PUBLIC sysid PRIVATE flapkit_warnings)
+target_compile_definitions(flapkit_bench_util PRIVATE FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+flapkit_pch_reuse(flapkit_bench_util sysid)
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sysid benchmark::benchmark flapkit_warnings)
+  target_link_libraries(${name} PRIVATE flapkit_bench_util benchmark::benchmark flapkit_warnings)
   if(TARGET afc)
     target_link_libraries(${name} PRIVATE afc)
   endif()
-  target_compile_definitions(${name} PRIVATE FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  flapkit_pch_reuse(${name} sysid)
 endforeach()
 
 # Studies: plain programs that print tables (bench/run.sh runs them).
@@ -15,6 +21,6 @@ file(GLOB STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_study.cc
 foreach(src ${STUDY_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sysid flapkit_warnings)
-  target_compile_definitions(${name} PRIVATE FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE flapkit_bench_util flapkit_warnings)
+  flapkit_pch_reuse(${name} sysid)
 endforeach()

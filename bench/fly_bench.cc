@@ -5,14 +5,16 @@
 #include "afc/analyze.h"
 #include "afc/flight.h"
 #include "afc/tune.h"
+#include "bench_paths.h"
 #include "sysid/state_space.h"
 
 namespace {
 
 void BM_FlyTenSecondsHover(benchmark::State& state) {
-  const sysid::StateSpace plant =
-      sysid::ReadStateSpace(FLAPKIT_SOURCE_DIR "/data/reference/appendix_plant_4th_order.json");
-  const afc::LiftRecord rec = afc::ReadLiftCsv(FLAPKIT_SOURCE_DIR "/data/lift/lift_lookup.csv");
+  const sysid::StateSpace plant = sysid::ReadStateSpace(
+      flapkit_bench::SourcePath("data/reference/appendix_plant_4th_order.json"));
+  const afc::LiftRecord rec =
+      afc::ReadLiftCsv(flapkit_bench::SourcePath("data/lift/lift_lookup.csv"));
   for (auto _ : state) {
     const afc::LiftLines lines = afc::FitLiftLines(rec.points);
     const afc::LiftPlan plan = afc::PlanLift(lines, plant, 28.0, 1.0);

@@ -7,6 +7,7 @@
 #include <map>
 #include <random>
 
+#include "bench_paths.h"
 #include "sysid/arx.h"
 #include "sysid/csv.h"
 #include "sysid/state_space.h"
@@ -16,7 +17,7 @@ namespace {
 
 using namespace sysid;
 
-const std::string kIdent = FLAPKIT_SOURCE_DIR "/data/ident.csv";
+const std::string kIdent = flapkit_bench::SourcePath("data/ident.csv");
 
 // The truth plant driven by clipped white noise (std 0.3) plus white output noise at 30 dB,
 // of any length: the scaling study needs records longer than the shipped one.
@@ -24,7 +25,7 @@ const IoRecord& SyntheticRecord(long n) {
   static std::map<long, IoRecord> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  const StateSpace truth = ReadStateSpace(FLAPKIT_SOURCE_DIR "/data/truth_plant.json");
+  const StateSpace truth = ReadStateSpace(flapkit_bench::SourcePath("data/truth_plant.json"));
   std::mt19937_64 gen(2024);
   std::normal_distribution<double> nd(0.0, 1.0);
   IoRecord r;

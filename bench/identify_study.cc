@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_paths.h"
 #include "sysid/csv.h"
 #include "sysid/state_space.h"
 #include "sysid/subspace.h"
@@ -55,7 +56,7 @@ double WorstError(const StateSpace& model, const StateSpace& truth) {
 
 int main(int argc, char** argv) {
   const int records = argc > 1 ? std::atoi(argv[1]) : 8;
-  const StateSpace truth = ReadStateSpace(FLAPKIT_SOURCE_DIR "/data/truth_plant.json");
+  const StateSpace truth = ReadStateSpace(flapkit_bench::SourcePath("data/truth_plant.json"));
   const long N = 200000;
   const std::vector<int> horizons = {52, 60, 72, 96};
   const std::vector<SubspaceWeighting> weightings = {
@@ -65,7 +66,7 @@ int main(int argc, char** argv) {
       refl = err, secs = err;
   std::vector<std::vector<double>> shipped_err(3, std::vector<double>(4));
   // Record 0 is the shipped data/ident.csv; the others are made here with other seeds.
-  const IoRecord shipped = ReadIoCsv(FLAPKIT_SOURCE_DIR "/data/ident.csv");
+  const IoRecord shipped = ReadIoCsv(flapkit_bench::SourcePath("data/ident.csv"));
   for (int rec = 0; rec < records; ++rec) {
     std::mt19937_64 gen(1000 + rec);
     std::normal_distribution<double> nd(0.0, 1.0);
@@ -96,8 +97,9 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "record %d done\n", rec + 1);
   }
-  std::printf("order 48, %d records of %ld samples, worst |G - G_true| / |G_true| on 10 Hz - 2 kHz\n",
-              records, N);
+  std::printf(
+      "order 48, %d records of %ld samples, worst |G - G_true| / |G_true| on 10 Hz - 2 kHz\n",
+      records, N);
   std::printf("(record 1 is data/ident.csv; the others are generated with seeds 1001..)\n");
   std::printf("%-6s %7s %12s %12s %12s %12s %12s\n", "method", "horizon", "ident.csv %",
               "median err %", "max err %", "reflected", "median s");

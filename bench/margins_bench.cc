@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_paths.h"
 #include "bench_plants.h"
 #include "sysid/csv.h"
 #include "sysid/margins.h"
@@ -73,7 +74,7 @@ StateSpace CaseThreeQ() {
 
 const StateSpace& IdentifiedLoop() {
   static const StateSpace L = [] {
-    const sysid::IoRecord rec = sysid::ReadIoCsv(FLAPKIT_SOURCE_DIR "/data/ident.csv");
+    const sysid::IoRecord rec = sysid::ReadIoCsv(flapkit_bench::SourcePath("data/ident.csv"));
     sysid::SubspaceOptions opt;
     opt.order = 48;
     sysid::IdentifyResult r = sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt);

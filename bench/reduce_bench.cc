@@ -1,6 +1,7 @@
 // Speed of model reduction (issue: reduce 48 -> 12 in under 5 ms).
 #include <benchmark/benchmark.h>
 
+#include "bench_paths.h"
 #include "sysid/balanced_truncation.h"
 #include "sysid/csv.h"
 #include "sysid/subspace.h"
@@ -12,7 +13,7 @@ using namespace sysid;
 // The order-48 model identified from the shipped record (what a user reduces).
 const StateSpace& Model48() {
   static const StateSpace m = [] {
-    const IoRecord rec = ReadIoCsv(FLAPKIT_SOURCE_DIR "/data/ident.csv");
+    const IoRecord rec = ReadIoCsv(flapkit_bench::SourcePath("data/ident.csv"));
     SubspaceOptions opt;
     opt.order = 48;
     return IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt).model;

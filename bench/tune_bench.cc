@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "afc/tune.h"
+#include "bench_paths.h"
 #include "bench_plants.h"
 #include "sysid/csv.h"
 #include "sysid/state_space.h"
@@ -34,7 +35,7 @@ const StateSpace& SyntheticPlant() { return flapkit_bench::SyntheticPlant48(); }
 
 const StateSpace& IdentifiedPlant() {
   static const StateSpace P = [] {
-    const sysid::IoRecord rec = sysid::ReadIoCsv(FLAPKIT_SOURCE_DIR "/data/ident.csv");
+    const sysid::IoRecord rec = sysid::ReadIoCsv(flapkit_bench::SourcePath("data/ident.csv"));
     sysid::SubspaceOptions opt;
     opt.order = 48;
     return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt).model;

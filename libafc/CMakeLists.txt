@@ -4,6 +4,7 @@ if(AFC_SOURCES)
   add_library(afc STATIC ${AFC_SOURCES})
   target_include_directories(afc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(afc PUBLIC sysid PRIVATE flapkit_warnings)
+  flapkit_pch_reuse(afc sysid)
   # FFTW3 for WelchPsd (src/psd.cc).
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)

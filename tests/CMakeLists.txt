@@ -6,15 +6,21 @@ add_library(flapkit_test_util STATIC ${TEST_UTIL_SOURCES})
 target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapkit_warnings)
-target_compile_definitions(flapkit_test_util PUBLIC
-  FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  FLAPKIT_BINARY="$<TARGET_FILE:flapkit>")
+flapkit_pch(flapkit_test_util <gtest/gtest.h>)
+# The paths reach only util/test_util.cc (SourcePath, FlapkitBinary): the test files' compile
+# commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/test_util.cc PROPERTIES
+  COMPILE_DEFINITIONS "FLAPKIT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";FLAPKIT_BINARY=\"$<TARGET_FILE:flapkit>\"")
 
 foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   if(_srcs)
-    add_executable(${dir}_tests ${_srcs})
+    add_executable(${dir}_tests)
+    # Unity batches of 4 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
+    # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
+    flapkit_unity(${dir}_tests 4 ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
+    flapkit_pch_reuse(${dir}_tests flapkit_test_util)
     if(TARGET afc)
       target_link_libraries(${dir}_tests PRIVATE afc afc_rt)
       # tests/afc/afc_rt_test.cc compiles a generated C99 header with the project's C compiler.

@@ -21,6 +21,7 @@
 #include "sysid/frequency_response.h"
 
 namespace flapkit {
+namespace analyze_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct AnalyzeFlags {
@@ -284,4 +285,5 @@ Command AddAnalyzeCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(50, &AddAnalyzeCommand);
 
 }  // namespace
+}  // namespace analyze_command
 }  // namespace flapkit

@@ -22,6 +22,7 @@
 #include "sysid/sparse_model.h"
 
 namespace flapkit {
+namespace bode_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 // --points above this is a mistake, not a request: 10 million rows are ~1 GB of CSV.
@@ -606,4 +607,5 @@ Command AddBodeCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(30, &AddBodeCommand);
 
 }  // namespace
+}  // namespace bode_command
 }  // namespace flapkit

@@ -30,6 +30,7 @@
 #include "sysid/state_space.h"
 
 namespace flapkit {
+namespace compare_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 using Complex = std::complex<double>;
@@ -399,4 +400,5 @@ Command AddCompareCommand(CLI::App& root) {
 const bool kRegistered = RegisterCommand(35, &AddCompareCommand);
 
 }  // namespace
+}  // namespace compare_command
 }  // namespace flapkit

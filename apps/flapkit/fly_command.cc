@@ -16,6 +16,7 @@
 #include "sysid/file_io.h"
 
 namespace flapkit {
+namespace fly_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct FlyFlags {
@@ -368,4 +369,5 @@ Command AddFlyCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(90, &AddFlyCommand);
 
 }  // namespace
+}  // namespace fly_command
 }  // namespace flapkit

@@ -14,6 +14,7 @@
 #include "sysid/validation.h"
 
 namespace flapkit {
+namespace identify_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct IdentifyFlags {
@@ -322,5 +323,6 @@ Command AddIdentifyCommand(CLI::App& root) {
 }
 
 }  // namespace
+}  // namespace identify_command
 
 }  // namespace flapkit

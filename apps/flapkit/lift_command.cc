@@ -13,6 +13,7 @@
 #include "sysid/file_io.h"
 
 namespace flapkit {
+namespace lift_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct LiftFlags {
@@ -300,4 +301,5 @@ Command AddLiftCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(80, &AddLiftCommand);
 
 }  // namespace
+}  // namespace lift_command
 }  // namespace flapkit

@@ -13,6 +13,7 @@
 #include "sysid/margins.h"
 
 namespace flapkit {
+namespace margins_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct MarginsFlags {
@@ -59,4 +60,5 @@ Command AddMarginsCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(40, &AddMarginsCommand);
 
 }  // namespace
+}  // namespace margins_command
 }  // namespace flapkit

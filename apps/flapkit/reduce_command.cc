@@ -17,6 +17,7 @@
 #include "sysid/sparse_model.h"
 
 namespace flapkit {
+namespace reduce_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct ReduceFlags {
@@ -400,4 +401,5 @@ Command AddReduceCommand(CLI::App& root) {
 const bool kRegistered = RegisterCommand(20, &AddReduceCommand);
 
 }  // namespace
+}  // namespace reduce_command
 }  // namespace flapkit

@@ -26,6 +26,7 @@
 #include "sysid/file_io.h"
 
 namespace flapkit {
+namespace report_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -579,4 +580,5 @@ Command AddReportCommand(CLI::App& root) {
 const bool kRegistered = RegisterCommand(100, &AddReportCommand);
 
 }  // namespace
+}  // namespace report_command
 }  // namespace flapkit

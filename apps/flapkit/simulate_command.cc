@@ -18,6 +18,7 @@
 #include "sysid/state_space.h"
 
 namespace flapkit {
+namespace simulate_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct SimulateFlags {
@@ -589,4 +590,5 @@ Command AddSimulateCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(60, &AddSimulateCommand);
 
 }  // namespace
+}  // namespace simulate_command
 }  // namespace flapkit

@@ -21,6 +21,7 @@
 #include "sysid/file_io.h"
 
 namespace flapkit {
+namespace tune_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 struct TuneFlags {
@@ -345,4 +346,5 @@ Command AddTuneCommand(CLI::App& root) {
 static const bool kRegistered = RegisterCommand(70, &AddTuneCommand);
 
 }  // namespace
+}  // namespace tune_command
 }  // namespace flapkit

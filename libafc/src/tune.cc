@@ -34,7 +34,7 @@ struct Estimate {
 // One plant, with P precomputed on the grid and on the notch bands.
 class GridLoop {
  public:
-  GridLoop(const sysid::StateSpace& plant, const TuneOptions& o) : plant_(plant), o_(o) {
+  GridLoop(const sysid::StateSpace& plant, const TuneOptions& o) : plant_(plant) {
     const int m = static_cast<int>(o.harmonics.size());
     for (int h = 0; h < m; ++h) omega_.push_back(2 * M_PI * o.harmonics[h] / o.samples_per_cycle);
     // The grid: linear and logarithmic base grids, geometric offsets around each harmonic (a
@@ -187,7 +187,6 @@ class GridLoop {
   }
 
   const sysid::StateSpace& plant_;
-  const TuneOptions& o_;
   std::vector<double> omega_, w_;
   std::vector<cd> pw_, inv_den_;
   std::vector<Band> bands_;

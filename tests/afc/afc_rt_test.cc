@@ -16,6 +16,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace afc_rt_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 afc::AfcConfig Hrs(double seconds) {
@@ -158,4 +159,5 @@ TEST(ControllerHeader, RejectsBadPrefix) {
 }
 
 }  // namespace
+}  // namespace afc_rt_test
 }  // namespace flapkit_test

@@ -31,6 +31,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace analyze_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using afc::AfcConfig;
@@ -760,4 +761,5 @@ TEST(PredictedJsonTest, KeysAndValuesAreTheAnalysisFields) {
 }
 
 }  // namespace
+}  // namespace analyze_test
 }  // namespace flapkit_test

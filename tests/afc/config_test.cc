@@ -15,6 +15,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace config_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using afc::AfcConfig;
@@ -483,4 +484,5 @@ TEST(AfcConfigErrorTest, ValidateOfAConfigBuiltInCode) {
 }
 
 }  // namespace
+}  // namespace config_test
 }  // namespace flapkit_test

@@ -10,6 +10,7 @@
 #include "afc/tune.h"
 #include "util/test_util.h"
 
+namespace flight_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 // The shipped synthetic lookup and the Appendix plant at f_r = 150 Hz with |u| <= u_limit, the
@@ -118,3 +119,4 @@ TEST(FlightTest, RejectsBadOptions) {
 }
 
 }  // namespace
+}  // namespace flight_test

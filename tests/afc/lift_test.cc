@@ -10,6 +10,7 @@
 #include "sysid/error.h"
 #include "util/test_util.h"
 
+namespace lift_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 constexpr double kTol = 1e-12;
@@ -162,3 +163,4 @@ TEST(ParseLiftCsvTest, ColumnsByNameInAnyOrder) {
 }
 
 }  // namespace
+}  // namespace lift_test

@@ -28,6 +28,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace simulate_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using afc::AfcConfig;
@@ -708,4 +709,5 @@ TEST(Csv, TimeSeriesParametersAndPsd) {
 }
 
 }  // namespace
+}  // namespace simulate_test
 }  // namespace flapkit_test

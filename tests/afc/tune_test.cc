@@ -19,6 +19,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace tune_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using cd = std::complex<double>;
@@ -300,4 +301,5 @@ TEST(Tune, RejectsBadOptions) {
 }
 
 }  // namespace
+}  // namespace tune_test
 }  // namespace flapkit_test

@@ -19,6 +19,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace analyze_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -526,4 +527,5 @@ TEST_F(AnalyzeCliTest, UnknownFlag) {
 }
 
 }  // namespace
+}  // namespace analyze_cli_test
 }  // namespace flapkit_test

@@ -22,6 +22,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace bode_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -381,4 +382,5 @@ TEST_F(BodeCliTest, UnknownFlagAndBadPlotName) {
 }
 
 }  // namespace
+}  // namespace bode_cli_test
 }  // namespace flapkit_test

@@ -18,6 +18,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace compare_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using nlohmann::json;
@@ -219,4 +220,5 @@ TEST_F(CompareCliTest, RejectsBadInput) {
 }
 
 }  // namespace
+}  // namespace compare_cli_test
 }  // namespace flapkit_test

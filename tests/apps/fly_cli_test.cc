@@ -10,6 +10,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace fly_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using nlohmann::json;
@@ -152,4 +153,5 @@ TEST(FlyCliTest, InfeasibleFlightWritesNoPlot) {
 }
 
 }  // namespace
+}  // namespace fly_cli_test
 }  // namespace flapkit_test

@@ -26,6 +26,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace identify_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -558,4 +559,5 @@ TEST_F(IdentifyCliTest, ColumnsByNameInAnyOrder) {
 }
 
 }  // namespace
+}  // namespace identify_cli_test
 }  // namespace flapkit_test

@@ -11,6 +11,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace lift_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using nlohmann::json;
@@ -193,4 +194,5 @@ TEST(LiftCliTest, InfeasibleTargetWritesNoPlot) {
 }
 
 }  // namespace
+}  // namespace lift_cli_test
 }  // namespace flapkit_test

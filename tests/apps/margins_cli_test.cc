@@ -17,6 +17,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace margins_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using nlohmann::json;
@@ -304,4 +305,5 @@ TEST_F(MarginsCliTest, MissingArgument) {
 }
 
 }  // namespace
+}  // namespace margins_cli_test
 }  // namespace flapkit_test

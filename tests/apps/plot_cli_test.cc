@@ -14,6 +14,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace plot_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 constexpr const char kPngSignature[] = "\x89PNG\r\n\x1a\n";
@@ -153,4 +154,5 @@ TEST_F(PlotCliTest, UnwritableFolderIsRejected) {
 }
 
 }  // namespace
+}  // namespace plot_cli_test
 }  // namespace flapkit_test

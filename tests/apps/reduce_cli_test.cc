@@ -12,6 +12,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace reduce_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 class ReduceCliTest : public ::testing::Test {
@@ -132,4 +133,5 @@ TEST_F(ReduceCliTest, ExistingOutputIsUntouchedOnError) {
 }
 
 }  // namespace
+}  // namespace reduce_cli_test
 }  // namespace flapkit_test

@@ -23,6 +23,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace report_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -280,4 +281,5 @@ TEST_F(ReportInputTest, BadFlagsExit2) {
 }
 
 }  // namespace
+}  // namespace report_cli_test
 }  // namespace flapkit_test

@@ -20,6 +20,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace simulate_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -514,4 +515,5 @@ TEST_F(SimulateCliTest, PlotsAreNotWrittenWhenALaterCheckFails) {
 }
 
 }  // namespace
+}  // namespace simulate_cli_test
 }  // namespace flapkit_test

@@ -38,6 +38,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace sparse_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using nlohmann::json;
@@ -552,4 +553,5 @@ TEST_F(SparseCliTest, HelpListsTheSparseFlags) {
 }
 
 }  // namespace
+}  // namespace sparse_cli_test
 }  // namespace flapkit_test

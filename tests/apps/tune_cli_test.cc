@@ -17,6 +17,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace tune_cli_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 namespace fs = std::filesystem;
@@ -468,4 +469,5 @@ TEST_F(TuneCliTest, PhaseMarginEightyNineWithEightHarmonics) {
 }
 
 }  // namespace
+}  // namespace tune_cli_test
 }  // namespace flapkit_test

@@ -6,6 +6,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace arx_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using flapkit_test::MaxRelativeResponseError;
@@ -117,4 +118,5 @@ TEST(ArxTest, TransferFunctionRealisation) {
 }
 
 }  // namespace
+}  // namespace arx_test
 }  // namespace sysid

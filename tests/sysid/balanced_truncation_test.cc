@@ -12,6 +12,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace balanced_truncation_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using Eigen::MatrixXd;
@@ -251,4 +252,5 @@ TEST(BalancedTruncationTest, RejectsBadOptions) {
 }
 
 }  // namespace
+}  // namespace balanced_truncation_test
 }  // namespace sysid

@@ -25,6 +25,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace bode_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using Complex = std::complex<double>;
@@ -503,4 +504,5 @@ TEST(NormalizeDcGainTest, RejectsZeroInfiniteAndUnderflowingDcGains) {
 }
 
 }  // namespace
+}  // namespace bode_test
 }  // namespace flapkit_test

@@ -16,6 +16,7 @@
 #include "sysid/error.h"
 
 namespace sysid {
+namespace csv_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 constexpr char kSource[] = "f.csv";
@@ -598,4 +599,5 @@ TEST(CsvTest, MissingFile) {
 }
 
 }  // namespace
+}  // namespace csv_test
 }  // namespace sysid

@@ -19,6 +19,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace frequency_response_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using Complex = std::complex<double>;
@@ -228,4 +229,5 @@ TEST(LogGridTest, EndpointsExactAndRatiosConstant) {
 }
 
 }  // namespace
+}  // namespace frequency_response_test
 }  // namespace flapkit_test

@@ -7,6 +7,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace input_matrices_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using flapkit_test::AppendixPlant;
@@ -109,4 +110,5 @@ TEST(HankelGramTest, MatchesTheDefinition) {
 }
 
 }  // namespace
+}  // namespace input_matrices_test
 }  // namespace sysid

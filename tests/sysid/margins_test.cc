@@ -30,6 +30,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
+namespace margins_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using sysid::ComputeMargins;
@@ -1021,4 +1022,5 @@ TEST(MarginsAfcTest, CrossingsSatisfyTheirDefinitions) {
 }
 
 }  // namespace
+}  // namespace margins_test
 }  // namespace flapkit_test

@@ -12,6 +12,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace sample_data_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using flapkit_test::MaxRelativeResponseError;
@@ -98,4 +99,5 @@ TEST_F(SampleDataTest, ValidationFitAndResidualTests) {
 }
 
 }  // namespace
+}  // namespace sample_data_test
 }  // namespace sysid

@@ -14,6 +14,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace sparse_model_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using Eigen::MatrixXd;
@@ -537,4 +538,5 @@ TEST(SparseReduce, InvalidOptionsThrow) {
 }
 
 }  // namespace
+}  // namespace sparse_model_test
 }  // namespace sysid

@@ -10,6 +10,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace state_space_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using flapkit_test::AppendixPlant;
@@ -177,4 +178,5 @@ TEST(StateSpaceTest, WriteIsAtomicAndLeavesNoTemporaryFiles) {
 }
 
 }  // namespace
+}  // namespace state_space_test
 }  // namespace sysid

@@ -6,6 +6,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace subspace_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using flapkit_test::AppendixPlant;
@@ -56,9 +57,11 @@ TEST(SubspaceTest, AutoOrderFindsTheTrueOrderOfNoiseFreeData) {
 }
 
 }  // namespace
+}  // namespace subspace_test
 }  // namespace sysid
 
 namespace sysid {
+namespace subspace_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 // Regression: noise-free data from rest, means removed (the default). Removing the sample
@@ -81,4 +84,5 @@ TEST(SubspaceTest, CvaTieAtTheCutOnNoiseFreeDetrendedDataFallsBackToMoesp) {
 }
 
 }  // namespace
+}  // namespace subspace_test
 }  // namespace sysid

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
+namespace suitesparse_memory_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 using sysid::internal::HugeCalloc;
@@ -133,3 +134,4 @@ TEST(SuiteSparseMemory, BlocksFromPlainMallocAreFreedByFree) {
 }
 
 }  // namespace
+}  // namespace suitesparse_memory_test

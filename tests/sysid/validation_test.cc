@@ -6,6 +6,7 @@
 #include "util/test_util.h"
 
 namespace sysid {
+namespace validation_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 TEST(ValidationTest, FitPercentDefinition) {
@@ -52,4 +53,5 @@ TEST(ValidationTest, InputCorrelationDetectsAMissedDelay) {
 }
 
 }  // namespace
+}  // namespace validation_test
 }  // namespace sysid
