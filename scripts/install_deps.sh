@@ -4,7 +4,10 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential   # gcc/g++ 12 (and libasan/libubsan for the sanitizer build), make, libc headers
+  build-essential   # gcc/g++ 12 (the Release build), make, libc headers
+  clang             # clang 14: the ASan+UBSan build of scripts/test.sh
+  libclang-rt-14-dev  # clang's sanitizer runtimes (not a dependency of clang-14)
+  ccache            # compiler cache for scripts/test.sh (docs/build.md)
   cmake
   ninja-build
   pkg-config

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The README's second command: install the Debian packages, then
-#   (a) Release build in build/ with warnings as errors (library, app, tests and benchmarks;
-#       the benchmarks are compiled, not run) and the whole test suite;
-#   (b) ASan + UBSan build in build-asan/ and the whole test suite again.
+#   (a) Release build in build/ with GCC, warnings as errors (library, app, tests and
+#       benchmarks; the benchmarks are compiled, not run) and the whole test suite;
+#   (b) ASan + UBSan build in build-asan/ with Clang, warnings as errors, and the whole test
+#       suite again.
+# Both builds go through ccache when it is installed (install_deps.sh installs it); docs/build.md
+# says where the time goes and why each setting is safe.
 # Exits non-zero if any build or test fails. ctest's summary line
 # ("100% tests passed, 0 tests failed out of N") is printed for each suite.
 # Works from any current directory.
@@ -66,9 +69,24 @@ trap summary EXIT
 
 # The stage functions run where `set -e` is ignored (inside `||`), so every step ends in
 # `|| return`.
+# The compiler cache (docs/build.md). Its cache is ccache's own folder (~/.cache/ccache unless
+# the user configured another), outside the checkout. A hit needs the same compiler, flags,
+# source and headers (precompiled ones included); a failed compile is never cached, so a cache
+# cannot turn a failing build green. BASEDIR hashes paths under the checkout relative to it and
+# NOHASHDIR leaves the build folder out of the key, so that a fresh clone (as CI makes) reuses
+# what the last run compiled; the sloppiness is what ccache needs for precompiled headers.
+# FLAPKIT_CCACHE=0 builds without it.
+LAUNCHER=()
+if [[ ${FLAPKIT_CCACHE:-1} != 0 ]] && command -v ccache >/dev/null 2>&1; then
+  export CCACHE_BASEDIR="$PWD"
+  export CCACHE_NOHASHDIR=true
+  export CCACHE_SLOPPINESS=pch_defines,time_macros
+  LAUNCHER=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+
 release_build() {
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLAPKIT_WERROR=ON \
-    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=ON >/dev/null || return
+    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=ON "${LAUNCHER[@]}" >/dev/null || return
   if ! grep -q '^benchmark_DIR:PATH=/' build/CMakeCache.txt; then
     echo "test.sh: Google Benchmark not found by CMake (is libbenchmark-dev installed?)" >&2
     return 1
@@ -80,19 +98,19 @@ release_test() {
   "${CTEST[@]}" --test-dir build
 }
 
+# The sanitizer build uses Clang: it compiles the project in 55 % of GCC's time with
+# -fsanitize=address,undefined and its instrumented suite runs in 55 % of the time (docs/build.md);
+# the Release build keeps GCC, so both compilers' warnings are errors in CI.
 # Debug with -O1 -g1: assertions (Eigen's bounds and size checks) stay on, -O1 keeps the
 # instrumented Eigen code fast enough to run, and -g1 (line tables only) gives file:line in
-# sanitizer reports at a fraction of -g's compile time. Measured on the 2-core machine (busy) for
-# libsysid/src/subspace.cc, the longest file: -O2 -g 289 s, -O1 -g 244 s, -O1 -g1 167-183 s.
-# -Wno-maybe-uninitialized: with -fsanitize=address,undefined GCC 12 warns falsely inside
-# libstdc++'s <regex> (std::function in regex_automaton.h) at -O1 and -O2, and the GCC manual
-# advises against combining -Werror with sanitizers. The Release build keeps the warning fatal.
-ASAN_FLAGS="-O1 -g1 -Wno-maybe-uninitialized"
+# sanitizer reports at a fraction of -g's compile time.
+ASAN_FLAGS="-O1 -g1"
 asan_build() {
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DCMAKE_CXX_FLAGS_DEBUG="$ASAN_FLAGS" -DCMAKE_C_FLAGS_DEBUG="$ASAN_FLAGS" \
     -DFLAPKIT_SANITIZERS="address;undefined" -DFLAPKIT_WERROR=ON \
-    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=OFF >/dev/null || return
+    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=OFF "${LAUNCHER[@]}" >/dev/null || return
   cmake --build build-asan -j"$JOBS"
 }
 
