@@ -64,6 +64,16 @@ function(flapkit_pch_reuse target from)
     target_precompile_headers(${target} REUSE_FROM ${from})
   endif()
 endfunction()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # CMake passes Clang's precompiled header as "-Xclang -include -Xclang /absolute/path", which a
+  # compiler cache cannot rewrite to a path relative to the checkout, so no other checkout could
+  # reuse it (Modules/Compiler/Clang.cmake). The driver's own -include and -include-pch are
+  # rewritten. The file is named .clangpch, not .pch, because the driver would load a
+  # "HEADER.pch" beside the header by itself, also while making a new one.
+  set(CMAKE_PCH_EXTENSION .clangpch)
+  set(CMAKE_CXX_COMPILE_OPTIONS_USE_PCH -include-pch <PCH_FILE> -include <PCH_HEADER>)
+  set(CMAKE_CXX_COMPILE_OPTIONS_CREATE_PCH -Xclang -emit-pch -include <PCH_HEADER> -x c++-header)
+endif()
 if(FLAPKIT_PCH)
   # A precompiled header that cannot be used is an error (with FLAPKIT_WERROR), not a silent
   # fall-back to the slow path. Clang records the headers' modification times in its precompiled
