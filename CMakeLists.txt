@@ -73,6 +73,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   set(CMAKE_PCH_EXTENSION .clangpch)
   set(CMAKE_CXX_COMPILE_OPTIONS_USE_PCH -include-pch <PCH_FILE> -include <PCH_HEADER>)
   set(CMAKE_CXX_COMPILE_OPTIONS_CREATE_PCH -Xclang -emit-pch -include <PCH_HEADER> -x c++-header)
+  # Build folders made before this setting hold such a cmake_pch.hxx.pch, which the driver would
+  # load while making the new precompiled header.
+  file(GLOB_RECURSE _stale_pch "${CMAKE_BINARY_DIR}/*/cmake_pch.hxx.pch")
+  if(_stale_pch)
+    file(REMOVE ${_stale_pch})
+  endif()
 endif()
 if(FLAPKIT_PCH)
   # A precompiled header that cannot be used is an error (with FLAPKIT_WERROR), not a silent

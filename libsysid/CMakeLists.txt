@@ -11,18 +11,19 @@ flapkit_pch(sysid)
 # sysid_eigen: Eigen's decompositions (eigensolvers, Schur, SVD, LU, QR), compiled once for the
 # project (docs/build.md). Linked after every other library, so that where one of its inline
 # Eigen helpers is also compiled elsewhere, the other copy is the one a program uses.
-# In the sanitizer build this third-party code is compiled at -O2 without the sanitizers, like
-# the system libraries the project links (SuiteSparse, NLopt, FFTW): ASan makes Eigen's Francis
-# QR steps 10x slower (every small block object it copies becomes a checked memcpy), which was
-# most of the sanitizer suite's time. Eigen's own assertions stay on there, and every file of
-# flapkit that calls these functions stays instrumented.
+# In the sanitizer build this third-party code is compiled without the sanitizers, like the
+# system libraries the project links (SuiteSparse, NLopt, FFTW): ASan makes Eigen's Francis QR
+# steps 10x slower (every small block object it copies becomes a checked memcpy; `tune` of the
+# sample model took 30.6 s instead of 2.8 s), which was most of the sanitizer suite's time.
+# Eigen's own assertions stay on there, and every file of flapkit that calls these functions
+# stays instrumented.
 # pch/eigen_instances_*.cc define what pch/eigen_instances.h declares to every other file.
 file(GLOB SYSID_EIGEN_INSTANCE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/pch/eigen_instances_*.cc)
 add_library(sysid_eigen STATIC ${SYSID_EIGEN_INSTANCE_SOURCES})
 target_link_libraries(sysid_eigen PUBLIC Eigen3::Eigen PRIVATE flapkit_warnings)
 if(FLAPKIT_SANITIZERS)
-  target_compile_options(sysid_eigen PRIVATE -fno-sanitize=all -O2)
+  target_compile_options(sysid_eigen PRIVATE -fno-sanitize=all)
 endif()
 
 # SuiteSparse (UMFPACK, KLU and their orderings) for the sparse descriptor models of sparse_model.h. Debian

@@ -217,18 +217,43 @@ StateSpace AfcLoop(const StateSpace& P, const Afc& afc) {
 // FrequencyEvaluator (modal sum or Hessenberg). Polynomial coefficients would not do: the
 // plant's poles cluster near z = 1, and evaluating expanded polynomials there loses ~6 digits.
 std::function<Complex(Complex)> DirectResponse(const StateSpace& s) {
-  using Matrix4c = Eigen::Matrix<Complex, 4, 4>;
-  using Vector4c = Eigen::Matrix<Complex, 4, 1>;
   EXPECT_EQ(s.order(), 4);
-  const Matrix4c A = s.A.cast<Complex>();
-  const Vector4c B = s.B.cast<Complex>();
-  const Eigen::Matrix<Complex, 1, 4> C = s.C.cast<Complex>();
+  std::array<std::array<double, 4>, 4> A{};
+  std::array<double, 4> B{}, C{};
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) A[i][j] = s.A(i, j);
+    B[i] = s.B(i);
+    C[i] = s.C(i);
+  }
   const double D = s.D;
+  // The elimination in plain arrays, not Eigen's fixed-size LU (the same algorithm): the
+  // reference takes 2 million solves per loop, and under the sanitizers every small Eigen object
+  // it copies costs a checked memcpy (docs/build.md).
   return [A, B, C, D](Complex z) {
-    Matrix4c M = -A;
-    M.diagonal().array() += z;
-    const Vector4c x = M.partialPivLu().solve(B);
-    return (C * x)(0) + D;
+    Complex M[4][5];
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) M[i][j] = (i == j ? z : Complex(0.0)) - A[i][j];
+      M[i][4] = B[i];
+    }
+    for (int k = 0; k < 4; ++k) {
+      int p = k;
+      for (int i = k + 1; i < 4; ++i)
+        if (std::abs(M[i][k]) > std::abs(M[p][k])) p = i;
+      if (p != k)
+        for (int j = k; j < 5; ++j) std::swap(M[k][j], M[p][j]);
+      for (int i = k + 1; i < 4; ++i) {
+        const Complex f = M[i][k] / M[k][k];
+        for (int j = k + 1; j < 5; ++j) M[i][j] -= f * M[k][j];
+      }
+    }
+    Complex x[4], y = D;
+    for (int i = 3; i >= 0; --i) {
+      Complex r = M[i][4];
+      for (int j = i + 1; j < 4; ++j) r -= M[i][j] * x[j];
+      x[i] = r / M[i][i];
+      y += C[i] * x[i];
+    }
+    return y;
   };
 }
 
