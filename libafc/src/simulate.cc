@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "afc/lti_equivalent.h"
+#include "sysid/balancing.h"
 
 namespace afc {
 namespace {
@@ -151,7 +152,12 @@ class FastModel {
       modal_ = true;
       return;
     }
-    if (!TryBlockDiagonal(sys) && !TryModal(sys)) UseHessenberg(sys);
+    // The modal form's eigenvectors come from the balanced realisation (sysid/balancing.h): the
+    // same input-output map, with eigenvectors that a badly scaled A would spoil.
+    if (!TryBlockDiagonal(sys)) {
+      const sysid::StateSpace balanced = sysid::Balance(sys);
+      if (!TryModal(balanced)) UseHessenberg(balanced);
+    }
     z_ = Eigen::VectorXd::Zero(n);
     tmp_ = Eigen::VectorXd::Zero(n);
   }

@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 
 namespace afc {
@@ -34,7 +35,7 @@ struct Estimate {
 // One plant, with P precomputed on the grid and on the notch bands.
 class GridLoop {
  public:
-  GridLoop(const sysid::StateSpace& plant, const TuneOptions& o) : plant_(plant) {
+  GridLoop(const sysid::StateSpace& plant, const TuneOptions& o) : plant_(sysid::Balance(plant)) {
     const int m = static_cast<int>(o.harmonics.size());
     for (int h = 0; h < m; ++h) omega_.push_back(2 * M_PI * o.harmonics[h] / o.samples_per_cycle);
     // The grid: linear and logarithmic base grids, geometric offsets around each harmonic (a
@@ -85,7 +86,7 @@ class GridLoop {
     // Closed loop: states [plant; Q], A_cl = [[A_p, B_p C_q], [B_q C_p, A_q + B_q D_p C_q]].
     n_ = plant.order();
     acl_ = Eigen::MatrixXd::Zero(n_ + 2 * m, n_ + 2 * m);
-    acl_.topLeftCorner(n_, n_) = plant.A;
+    acl_.topLeftCorner(n_, n_) = plant_.A;
   }
 
   Estimate Evaluate(const std::vector<double>& gamma, const std::vector<double>& phi) {
@@ -157,11 +158,11 @@ class GridLoop {
     acl_.topRightCorner(n_, nq) = plant_.B * cq;
     acl_.bottomLeftCorner(nq, n_) = bq * plant_.C;
     acl_.bottomRightCorner(nq, nq) = aq + bq * plant_.D * cq;
-    Eigen::EigenSolver<Eigen::MatrixXd> es(acl_, false);
-    if (es.info() != Eigen::Success) {
+    Eigen::VectorXcd eig;
+    if (!sysid::BalancedEigenvalues(acl_, &eig)) {
       e.radius = kInf;
     } else {
-      e.radius = es.eigenvalues().cwiseAbs().maxCoeff();
+      e.radius = eig.cwiseAbs().maxCoeff();
     }
     return e;
   }
@@ -186,7 +187,9 @@ class GridLoop {
     }
   }
 
-  const sysid::StateSpace& plant_;
+  // Balanced (sysid/balancing.h): the closed-loop matrix built from it below is then as well
+  // scaled as the plant allows, and its eigenvalues carry errors relative to that scale.
+  sysid::StateSpace plant_;
   std::vector<double> omega_, w_;
   std::vector<cd> pw_, inv_den_;
   std::vector<Band> bands_;

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 
 namespace sysid {
@@ -228,19 +229,52 @@ Maximum Refine(const FrequencyEvaluator& ev, const ResponseWithDerivative& slope
 
 // Distance below which a computed pole is indistinguishable from a point (1, or the unit
 // circle): a few ulps of ||A||, the backward error of the eigenvalues of a non-defective A.
+// Called with the balanced realisation only (balancing.h), so that ||A|| is the model's scale.
 double PoleTolerance(const StateSpace& sys) {
   return 16.0 * kEps * std::max(1.0, sys.A.lpNorm<Eigen::Infinity>());
 }
 
+// The largest pole tolerance for which pole judgements mean anything: beyond it (||A|| > 3e11
+// after balancing) rounding alone moves the poles by more than 1e-3, and "stable", "a pole at
+// z = 1" or a DC gain are not determined by the model's numbers.
+constexpr double kMaxPoleTolerance = 1e-3;
+
+// Throws std::runtime_error (exit 1: the numbers cannot be judged) when the balanced `sys` is
+// too badly scaled for its poles to be known: a stability verdict, a DC gain or an integrator
+// claim would otherwise be made on rounding noise (an entry of 1e160 gave "unstable, largest
+// radius 0.9956" next to "an integrator" and an all-NaN response).
+void CheckPoleScale(const StateSpace& sys) {
+  const double tol = PoleTolerance(sys);
+  if (!(tol <= kMaxPoleTolerance)) {
+    throw std::runtime_error(
+        "the model's poles are not determined by its numbers: after balancing ||A|| is " +
+        Shortest(sys.A.lpNorm<Eigen::Infinity>()) + ", so rounding alone moves them by up to " +
+        Shortest(tol) + " (a sampled model has ||A|| of order one; check the model's entries)");
+  }
+}
+
+// G(1), infinite when a pole is within PoleTolerance of z = 1 (the judgement of the poles, on
+// the balanced `sys`). Throws std::runtime_error when G(1) is not finite without such a pole
+// (overflow or a numerically singular I - A that the poles do not explain).
 double CheckedDcGain(const StateSpace& sys) {
-  const double g = sys.DcGain();
-  if (!std::isfinite(g) || sys.order() == 0) return g;
-  // A pole at z = 1 that rounding kept the LU from seeing as a zero pivot: the DC gain is then
-  // not a number to trust.
+  if (sys.order() == 0) return sys.D;
+  CheckPoleScale(sys);
   const double tol = PoleTolerance(sys);
   const Eigen::VectorXcd poles = sys.Poles();
+  if (!poles.allFinite()) {
+    throw std::runtime_error("the poles of the model could not be computed (the eigenvalue "
+                             "iteration did not converge)");
+  }
   for (Eigen::Index i = 0; i < poles.size(); ++i) {
     if (std::abs(poles(i) - 1.0) <= tol) return kInf;
+  }
+  // Infinite: I - A is singular to the LU's tolerance (relative to the balanced scale), a pole
+  // at 1 to that judgement. Not a number: overflow, which is not an integrator.
+  const double g = sys.DcGain();
+  if (std::isnan(g)) {
+    throw std::runtime_error(
+        "the DC gain G(1) = D + C (I - A)^{-1} B is not a number although no pole is within " +
+        Shortest(tol) + " of z = 1 (overflow in the model's scale; check the model's entries)");
   }
   return g;
 }
@@ -256,6 +290,7 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
     }
   }
   const FrequencyEvaluator ev(sys);  // validates sys
+  const Eigen::Index order = sys.order();
   FrequencyResponseTable t;
   const size_t n = hz.size();
   t.hz = hz;
@@ -266,6 +301,18 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
   t.modal = ev.modal();
   for (size_t k = 0; k < n; ++k) {
     const Complex g = ev.AtHz(hz[k]);
+    if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) {
+      // Never written out: a table of NaN is not a response (issue 16).
+      const bool infinite = std::isinf(g.real()) || std::isinf(g.imag());
+      throw std::runtime_error(
+          "the frequency response at " + Shortest(hz[k]) + " Hz is " +
+          (infinite ? std::string("infinite (a pole on the unit circle there, or an "
+                                  "overflow of the model's scale: leave that frequency out "
+                                  "of the grid, or check the model's entries)")
+                    : "not a number (the " + std::to_string(order) +
+                          "-state model's scale overflows double precision; check its "
+                          "entries)"));
+    }
     t.re[k] = g.real();
     t.im[k] = g.imag();
     t.magnitude_db[k] = 20.0 * std::log10(std::abs(g));
@@ -310,11 +357,16 @@ std::string BodeSummaryOptions::Validate() const {
   return "";
 }
 
-BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& options) {
+BodeSummary SummarizeResponse(const StateSpace& model, const BodeSummaryOptions& options) {
   if (const std::string err = options.Validate(); !err.empty()) {
     throw std::invalid_argument("SummarizeResponse: " + err);
   }
-  const FrequencyEvaluator ev(sys);  // validates sys
+  // The DC gain, the pole judgements (their tolerance is relative to ||A||) and the peak's
+  // refinement work on the balanced realisation (balancing.h): the same G(z), with every
+  // tolerance relative to the model's own scale instead of its largest entry.
+  const StateSpace sys = Balance(model);  // validates model
+  CheckPoleScale(sys);
+  const FrequencyEvaluator ev(sys);
   const double fs = sys.sample_rate_hz;
   const double nyquist = 0.5 * fs;
   BodeSummary s;
@@ -337,13 +389,10 @@ BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& o
 
   // Poles and modes.
   const Eigen::VectorXcd poles = sys.Poles();
-  s.max_pole_radius = poles.size() ? poles.cwiseAbs().maxCoeff() : 0.0;
-  s.stable = s.max_pole_radius < 1.0 - PoleTolerance(sys);
-  if (!s.stable) {
-    s.warnings.push_back("the model is unstable (largest pole radius " +
-                         Shortest(s.max_pole_radius) +
-                         "): G(e^{jw}) is not its steady-state response");
-  }
+  const StabilityJudgement judgement = JudgeStability(sys);
+  s.max_pole_radius = judgement.max_pole_radius;
+  s.stable = judgement.stable;
+  if (!s.stable) s.warnings.push_back(judgement.warning);
   std::vector<double> pole_hz;
   for (Eigen::Index i = 0; i < poles.size(); ++i) {
     const Complex p = poles(i);
@@ -378,6 +427,11 @@ BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& o
   std::vector<double> gain(grid.size());
   for (size_t k = 0; k < grid.size(); ++k) {
     gain[k] = std::abs(ev.AtHz(grid[k]));
+    if (std::isnan(gain[k])) {
+      throw std::runtime_error("the frequency response at " + Shortest(grid[k]) +
+                               " Hz is not a number (the model's scale overflows double "
+                               "precision; check its entries)");
+    }
     if (!std::isfinite(gain[k])) {  // a pole on the unit circle, at a grid point
       s.peak_hz = grid[k];
       s.peak_gain = kInf;
@@ -423,9 +477,29 @@ BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& o
   return s;
 }
 
+StabilityJudgement JudgeStability(const StateSpace& model, const std::string& consequence) {
+  const StateSpace sys = Balance(model);  // validates model
+  StabilityJudgement j;
+  if (sys.order() == 0) return j;
+  CheckPoleScale(sys);
+  const Eigen::VectorXcd poles = sys.Poles();
+  if (!poles.allFinite()) {
+    throw std::runtime_error(
+        "the poles of the model could not be computed (the eigenvalue iteration did not "
+        "converge or overflowed; largest entry of A " +
+        Shortest(model.A.cwiseAbs().maxCoeff()) + ")");
+  }
+  j.max_pole_radius = poles.cwiseAbs().maxCoeff();
+  j.stable = j.max_pole_radius < 1.0 - PoleTolerance(sys);
+  if (!j.stable) {
+    j.warning = "the model is unstable (largest pole radius " + Shortest(j.max_pole_radius) +
+                "): " + consequence;
+  }
+  return j;
+}
+
 StateSpace NormalizeDcGain(const StateSpace& sys) {
-  sys.Validate();
-  const double g = CheckedDcGain(sys);
+  const double g = CheckedDcGain(Balance(sys));  // validates sys
   if (!std::isfinite(g)) {
     throw std::invalid_argument(
         "NormalizeDcGain: the DC gain G(1) is infinite (the model has a pole at z = 1, an "

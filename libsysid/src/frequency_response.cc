@@ -1,8 +1,11 @@
 #include "sysid/frequency_response.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "sysid/balancing.h"
 
 namespace sysid {
 
@@ -11,9 +14,11 @@ namespace {
 constexpr double kMaxModalCondition = 1e6;
 }  // namespace
 
-FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys)
-    : fs_(sys.sample_rate_hz), d_(sys.D) {
-  sys.Validate();
+FrequencyEvaluator::FrequencyEvaluator(const StateSpace& model)
+    : fs_(model.sample_rate_hz), d_(model.D) {
+  // Both forms are built from the balanced realisation (balancing.h): the same G(z), with
+  // eigenvectors and Hessenberg factors whose errors are relative to the model's own scale.
+  const StateSpace sys = Balance(model);  // validates
   const Eigen::Index n = sys.order();
   if (n == 0) {
     modal_ = true;

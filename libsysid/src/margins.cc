@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 
 namespace sysid {
@@ -181,15 +182,19 @@ bool ClosedLoopEigenvalues(const StateSpace& L, Complex c, Eigen::VectorXcd* eig
     eig->resize(0);
     return true;
   }
+  // Both closed loops are balanced before the eigenvalue iteration (balancing.h): L itself is,
+  // but k B C can unbalance it again.
   if (g.imag() == 0.0) {
     const Eigen::MatrixXd Acl = L.A - g.real() * (L.B * L.C);
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Acl, false);
-    if (es.info() != Eigen::Success) return false;
-    *eig = es.eigenvalues();
-    return true;
+    return BalancedEigenvalues(Acl, eig);
   }
   const Eigen::MatrixXcd Acl = L.A.cast<Complex>() - g * (L.B * L.C).cast<Complex>();
-  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(Acl, false);
+  if (!Acl.allFinite()) return false;
+  // The scaling depends on the magnitudes only.
+  const Eigen::VectorXd t =
+      BalancingScale(Acl.cwiseAbs(), Eigen::VectorXd(), Eigen::RowVectorXd());
+  const Eigen::MatrixXcd scaled = t.cwiseInverse().asDiagonal() * Acl * t.asDiagonal();
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(scaled, false);
   if (es.info() != Eigen::Success) return false;
   *eig = es.eigenvalues();
   return true;
@@ -333,18 +338,20 @@ std::string MarginsOptions::Validate() const {
 }
 
 double GainMarginCertificate(const StateSpace& L, double k, double w) {
-  L.Validate();
-  return CertificateResidual(L, Complex(k, 0.0), w);
+  return CertificateResidual(Balance(L), Complex(k, 0.0), w);  // Balance validates L
 }
 
 double PhaseMarginCertificate(const StateSpace& L, double alpha_rad, double w) {
-  L.Validate();
-  return CertificateResidual(L, std::polar(1.0, alpha_rad), w);
+  return CertificateResidual(Balance(L), std::polar(1.0, alpha_rad), w);
 }
 
-Margins ComputeMargins(const StateSpace& L, const MarginsOptions& options) {
+Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  L.Validate();
+  // Everything below works on the balanced realisation (balancing.h): the same L(z) and poles,
+  // with eigenvalues, residues and closed-loop poles whose errors are relative to the loop's
+  // own scale rather than to its largest entry (a companion-form plant has entries from 1e-11
+  // to 2e8, and its closed-loop poles came out 1e-2 from the circle at a true gain margin).
+  const StateSpace L = Balance(loop);  // validates loop
   if (const std::string err = options.Validate(); !err.empty()) {
     throw std::invalid_argument("ComputeMargins: " + err);
   }

@@ -1,9 +1,12 @@
 #include "sysid/state_space.h"
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "sysid/balancing.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 
@@ -104,32 +107,43 @@ void StateSpace::Validate() const {
   }
 }
 
+// Every evaluation below works on the balanced realisation (balancing.h): LU pivoting, the
+// eigenvalue iteration and the singularity test are then relative to the model's own scale,
+// not to its largest entry.
 std::complex<double> StateSpace::Evaluate(double hz) const {
   const std::complex<double> z = std::polar(1.0, 2.0 * M_PI * hz / sample_rate_hz);
   if (order() == 0) return D;
-  Eigen::MatrixXcd M = -A.cast<std::complex<double>>();
+  const StateSpace s = Balance(*this);
+  Eigen::MatrixXcd M = -s.A.cast<std::complex<double>>();
   M.diagonal().array() += z;
-  const Eigen::VectorXcd x = M.partialPivLu().solve(B.cast<std::complex<double>>());
-  return (C.cast<std::complex<double>>() * x)(0) + D;
+  const Eigen::VectorXcd x = M.partialPivLu().solve(s.B.cast<std::complex<double>>());
+  return (s.C.cast<std::complex<double>>() * x)(0) + D;
 }
 
 Eigen::VectorXcd StateSpace::Poles() const {
   if (order() == 0) return Eigen::VectorXcd();
-  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  Eigen::VectorXcd p;
+  if (!BalancedEigenvalues(A, &p)) {
+    return Eigen::VectorXcd::Constant(order(), std::numeric_limits<double>::quiet_NaN());
+  }
+  return p;
 }
 
 double StateSpace::MaxPoleRadius() const {
   if (order() == 0) return 0.0;
-  return Poles().cwiseAbs().maxCoeff();
+  const Eigen::VectorXcd p = Poles();
+  if (!p.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  return p.cwiseAbs().maxCoeff();
 }
 
 double StateSpace::DcGain() const {
   if (order() == 0) return D;
-  Eigen::MatrixXd M = -A;
+  const StateSpace s = Balance(*this);
+  Eigen::MatrixXd M = -s.A;
   M.diagonal().array() += 1.0;
   Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
   if (!lu.isInvertible()) return std::numeric_limits<double>::infinity();
-  return (C * lu.solve(B))(0) + D;
+  return (s.C * lu.solve(s.B))(0) + D;
 }
 
 Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,

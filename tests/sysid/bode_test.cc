@@ -14,8 +14,10 @@
 #include <complex>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -444,6 +446,39 @@ TEST(SummarizeResponseTest, AppendixPlantNaturalFrequencies) {
 
 // ---------------------------------------------------------------------------------------------
 // NormalizeDcGain.
+
+// Issue 16: the Appendix plant with one entry of A set to 1e160 gave an all-NaN response,
+// "a pole at z = 1 (an integrator)" and "unstable (largest pole radius 0.9956)" at once. Its
+// poles are not determined by its numbers (rounding moves them by ~eps ||A||, 1e64 after
+// balancing): every judgement is refused with std::runtime_error (exit 1), never output.
+TEST(SummarizeResponseTest, ModelWhosePolesRoundingDecidesIsAnError) {
+  sysid::StateSpace p = AppendixPlant();
+  p.A(0, 1) = 1e160;
+  auto expect_error = [](const std::function<void()>& f, const std::string& needle) {
+    try {
+      f();
+      ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error([&] { sysid::SummarizeResponse(p); }, "not determined");
+  expect_error([&] { sysid::JudgeStability(p); }, "not determined");
+  expect_error([&] { sysid::NormalizeDcGain(p); }, "not determined");
+  // A response that overflows is an error too, not a table of inf or NaN.
+  sysid::StateSpace big;
+  big.A = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  big.B = Eigen::VectorXd::Constant(1, 1e300);
+  big.C = Eigen::RowVectorXd::Constant(1, 1e300);
+  big.D = 0;
+  big.sample_rate_hz = 100;
+  expect_error([&] { sysid::BodeResponse(big, {1.0, 10.0}); }, "frequency response at 1 Hz");
+  // The same judgement as bode's for a plain model: the Appendix plant is stable.
+  const sysid::StabilityJudgement j = sysid::JudgeStability(AppendixPlant());
+  EXPECT_TRUE(j.stable);
+  EXPECT_NEAR(j.max_pole_radius, AppendixPlant().MaxPoleRadius(), 1e-15);
+  EXPECT_EQ(j.warning, "");
+}
 
 TEST(NormalizeDcGainTest, AppendixPlantGetsUnitDcGainAndTheSameShape) {
   const sysid::StateSpace p = AppendixPlant();

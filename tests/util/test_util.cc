@@ -296,4 +296,92 @@ bool SvgHasText(const std::string& svg, const std::string& text) {
   return false;
 }
 
+namespace {
+// exp(M) by scaling and squaring with a Taylor series: scaled to ||M||_1 <= 1/2, 30 terms leave
+// a truncation error far below rounding.
+Eigen::MatrixXd Expm(const Eigen::MatrixXd& M) {
+  int s = 0;
+  double norm = M.lpNorm<1>();
+  while (norm > 0.5) {
+    norm /= 2;
+    ++s;
+  }
+  const Eigen::MatrixXd X = M / std::ldexp(1.0, s);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Identity(M.rows(), M.cols());
+  Eigen::MatrixXd term = E;
+  for (int k = 1; k <= 30; ++k) {
+    term = term * X / k;
+    E += term;
+  }
+  for (int i = 0; i < s; ++i) E = E * E;
+  return E;
+}
+}  // namespace
+
+TwoModePlant TwoModePlantAt(double fs, double zeta1, double zeta2) {
+  const double w1 = 2 * M_PI * 60, w2 = 2 * M_PI * 300, T = 1.0 / fs;
+  const double a1 = 2 * zeta1 * w1 + 2 * zeta2 * w2;
+  const double a2 = w1 * w1 + w2 * w2 + 4 * zeta1 * zeta2 * w1 * w2;
+  const double a3 = 2 * zeta1 * w1 * w2 * w2 + 2 * zeta2 * w2 * w1 * w1;
+  const double a4 = w1 * w1 * w2 * w2;
+  const double w0 = std::sqrt(w1 * w2);
+  Eigen::VectorXd t(4);
+  t << w0 * w0 * w0, w0 * w0, w0, 1.0;
+  Eigen::MatrixXd Ac(4, 4);
+  Ac << -a1, -a2, -a3, -a4, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0;
+  // A_hat = T^-1 A T: A_hat(i, j) = A(i, j) t_j / t_i, entries of the order of w0.
+  const Eigen::MatrixXd Ahat = t.cwiseInverse().asDiagonal() * Ac * t.asDiagonal();
+  // expm([A_hat e1; 0 0] T): the ZOH of the input e1 (B_hat = e1 / w0^3).
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(5, 5);
+  M.topLeftCorner(4, 4) = Ahat * T;
+  M(0, 4) = T;
+  const Eigen::MatrixXd E = Expm(M);
+  const Eigen::MatrixXd Ad_hat = E.topLeftCorner(4, 4);
+  const Eigen::VectorXd b_hat = E.topRightCorner(4, 1);
+  TwoModePlant r;
+  r.reference.A = Ad_hat;
+  r.reference.B = b_hat;
+  r.reference.C = Eigen::RowVectorXd::Zero(4);
+  r.reference.C(3) = a4 / (w0 * w0 * w0);
+  r.reference.D = 0;
+  r.reference.sample_rate_hz = fs;
+  r.companion.A = t.asDiagonal() * Ad_hat * t.cwiseInverse().asDiagonal();
+  r.companion.B = t.cwiseProduct(b_hat) / (w0 * w0 * w0);
+  r.companion.C = Eigen::RowVectorXd::Zero(4);
+  r.companion.C(3) = a4;
+  r.companion.D = 0;
+  r.companion.sample_rate_hz = fs;
+  r.largest_radius = std::max(std::exp(-zeta1 * w1 * T), std::exp(-zeta2 * w2 * T));
+  return r;
+}
+
+std::complex<double> DirectResponseAt(const sysid::StateSpace& s, std::complex<double> z) {
+  using Complex = std::complex<double>;
+  const int n = s.order();
+  std::vector<std::vector<Complex>> m(n, std::vector<Complex>(n + 1));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) m[i][j] = (i == j ? z : Complex(0.0)) - s.A(i, j);
+    m[i][n] = s.B(i);
+  }
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(m[i][k]) > std::abs(m[p][k])) p = i;
+    std::swap(m[k], m[p]);
+    for (int i = k + 1; i < n; ++i) {
+      const Complex f = m[i][k] / m[k][k];
+      for (int j = k; j <= n; ++j) m[i][j] -= f * m[k][j];
+    }
+  }
+  std::vector<Complex> x(n);
+  for (int k = n - 1; k >= 0; --k) {
+    Complex acc = m[k][n];
+    for (int j = k + 1; j < n; ++j) acc -= m[k][j] * x[j];
+    x[k] = acc / m[k][k];
+  }
+  Complex y = s.D;
+  for (int i = 0; i < n; ++i) y += s.C(i) * x[i];
+  return y;
+}
+
 }  // namespace flapkit_test

@@ -3,6 +3,7 @@
 #define FLAPKIT_TESTS_UTIL_TEST_UTIL_H_
 
 #include <Eigen/Dense>
+#include <complex>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -113,6 +114,28 @@ std::string SvgText(const std::string& svg);
 
 /// True when one of SvgStrings(svg) contains `text`.
 bool SvgHasText(const std::string& svg, const std::string& text);
+
+/// The two-mode plant of issue 16: modes at 60 Hz (damping zeta1) and 300 Hz (zeta2), unit DC
+/// gain, P(s) = w1^2 w2^2 / ((s^2 + 2 zeta1 w1 s + w1^2)(s^2 + 2 zeta2 w2 s + w2^2)),
+/// discretised with a zero-order hold at fs, in two realisations of the same G(z):
+///  - `companion`: scipy.signal.tf2ss's controllable canonical form of P(s),
+///      A = [-a1 -a2 -a3 -a4; 1 0 0 0; 0 1 0 0; 0 0 1 0], B = e1, C = [0 0 0 a4], D = 0,
+///    discretised as scipy.signal.cont2discrete(method="zoh") does, expm([A B; 0 0] T). At
+///    2 kHz its entries span 1e-11 (B) to 6e8 (A).
+///  - `reference`: the same state basis scaled by T = diag(w0^3, w0^2, w0, 1), w0 = sqrt(w1 w2)
+///    (x = T x_hat): entries of order one. The companion form's A, B and C are T A_hat T^-1,
+///    T B_hat and C_hat T^-1, exactly the ZOH of the tf2ss form (ZOH commutes with a change of
+///    state basis); the exponential is taken of the well-scaled matrix, where it is accurate
+///    (scaling and squaring with a 30-term Taylor series, written in the test utilities).
+struct TwoModePlant {
+  sysid::StateSpace companion, reference;
+  double largest_radius = 0;  ///< the poles' largest radius, max(exp(-zeta_i w_i T)) (analytic)
+};
+TwoModePlant TwoModePlantAt(double fs, double zeta1 = 0.05, double zeta2 = 0.03);
+
+/// G(z) of a model by Gaussian elimination with partial pivoting on zI - A (plain complex
+/// arithmetic, none of the library's code).
+std::complex<double> DirectResponseAt(const sysid::StateSpace& s, std::complex<double> z);
 
 }  // namespace flapkit_test
 

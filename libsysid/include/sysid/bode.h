@@ -130,6 +130,21 @@ struct BodeSummary {
 /// Throws std::invalid_argument when `sys` is invalid or `options.Validate()` is not empty.
 BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& options = {});
 
+/// The stability judgement of `bode` (and of `lift` and `fly`, which use |G(e^{jw})| as a
+/// steady-state gain): the largest pole radius of the balanced realisation (balancing.h), and
+/// stable when it is below 1 - 16 eps max(1, ||A_balanced||_inf), a few rounding errors of the
+/// eigenvalues inside the circle (docs/reliability.md, "Numerical limits and judgements").
+/// Throws std::runtime_error when the eigenvalues do not converge or are not finite.
+struct StabilityJudgement {
+  bool stable = true;
+  double max_pole_radius = 0.0;
+  /// Empty when stable; otherwise the warning bode prints, ending in `consequence`.
+  std::string warning;
+};
+StabilityJudgement JudgeStability(const StateSpace& sys,
+                                  const std::string& consequence =
+                                      "G(e^{jw}) is not its steady-state response");
+
 /// The model scaled to unit DC gain: C and D divided by G(1), so that G(1) = 1 (0 dB) while
 /// poles, zeros and the shape of the response stay the same (a negative DC gain flips the sign
 /// of G, i.e. adds 180 degrees of phase). After the first division G(1) is recomputed and its

@@ -39,10 +39,16 @@ struct StateSpace {
   /// FrequencyResponse (frequency_response.h), which reduces A to Hessenberg form once.
   std::complex<double> Evaluate(double hz) const;
 
-  /// Poles: the eigenvalues of A.
+  // Evaluate, Poles, MaxPoleRadius and DcGain work on the balanced realisation (balancing.h):
+  // their accuracy and their judgements (a singular I - A) are relative to the model's own
+  // scale, not to its largest entry.
+
+  /// Poles: the eigenvalues of A (of the balanced A; the same set). All NaN when the eigenvalue
+  /// iteration does not converge.
   Eigen::VectorXcd Poles() const;
 
-  /// Largest pole modulus (0 for a static gain). A model is stable when this is below 1.
+  /// Largest pole modulus (0 for a static gain; NaN when Poles() fails). A model is stable when
+  /// this is below 1.
   double MaxPoleRadius() const;
 
   /// Steady-state gain G(1) = D + C (I - A)^{-1} B. Infinite or NaN when A has a pole at 1.
