@@ -50,10 +50,21 @@ FrequencyEvaluator::FrequencyEvaluator(const StateSpace& model)
 }
 
 std::complex<double> FrequencyEvaluator::AtZ(std::complex<double> z) const {
+  return AtZ(z, nullptr);
+}
+
+std::complex<double> FrequencyEvaluator::AtZ(std::complex<double> z, double* rounding) const {
   using C = std::complex<double>;
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
   if (modal_) {
     C g = d_;
-    for (Eigen::Index l = 0; l < poles_.size(); ++l) g += residues_(l) / (z - poles_(l));
+    double sum = std::abs(d_);
+    for (Eigen::Index l = 0; l < poles_.size(); ++l) {
+      const C term = residues_(l) / (z - poles_(l));
+      g += term;
+      if (rounding) sum += std::abs(term);
+    }
+    if (rounding) *rounding = kEps * sum;
     return g;
   }
   // Solve (zI - H) x = b, H upper Hessenberg: eliminate the subdiagonal top-down with partial
@@ -76,6 +87,23 @@ std::complex<double> FrequencyEvaluator::AtZ(std::complex<double> z) const {
     C acc = x(k);
     for (Eigen::Index j = k + 1; j < n; ++j) acc -= M(k, j) * x(j);
     x(k) = acc / M(k, k);
+  }
+  if (rounding) {
+    // First-order bound of the solve's backward error: the computed x solves (zI - H + dH) x = b
+    // with ||dH||_inf <= n eps ||H||_inf (no growth: partial pivoting between neighbouring
+    // rows), so G moves by |y dH x| <= n eps ||H||_inf ||x||_inf ||y||_1, y = c (zI - H)^{-1}
+    // (a second, transposed solve; only asked for at a few points). The sum of |c_i x_i| alone
+    // underestimates it where a zero of G is built into the realisation (a (z + 1)^2 factor:
+    // each term is then already small, but not to the last bit).
+    Eigen::MatrixXcd Z = -H_.cast<C>();
+    Z.diagonal().array() += z;
+    const Eigen::RowVectorXcd y =
+        Z.transpose().partialPivLu().solve(c_.transpose().cast<C>()).transpose();
+    const double bound = static_cast<double>(n) * H_.lpNorm<Eigen::Infinity>() *
+                         x.lpNorm<Eigen::Infinity>() * y.lpNorm<1>();
+    double sum = 0;
+    for (Eigen::Index i = 0; i < n; ++i) sum += std::abs(c_(i) * x(i));
+    *rounding = kEps * (std::abs(d_) + std::max(sum, bound));
   }
   return (c_.cast<C>() * x)(0) + d_;
 }

@@ -267,9 +267,15 @@ class LoopEvaluator {
     return {sr, si};
   }
 
-  /// The rounding level of operator()(z): eps (|D| + sum |r_l| / |z - p_l|) in modal form, 0
-  /// for the fallback (no estimate).
+  /// The rounding level of operator()(z): eps (|D| + sum |r_l| / |z - p_l|) in modal form,
+  /// FrequencyEvaluator's estimate (eps times the sum of the magnitudes of its terms) for the
+  /// fallback.
   double Noise(Complex z) const {
+    if (fallback_) {
+      double rounding = 0;
+      fallback_->AtZ(z, &rounding);
+      return rounding;
+    }
     double s = std::abs(d_);
     for (size_t l = 0; l < pr_.size(); ++l) {
       s += std::hypot(rr_[l], ri_[l]) / std::hypot(z.real() - pr_[l], z.imag() - pi_[l]);
@@ -473,10 +479,13 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
     return eval(std::polar(1.0, w));
   };
   std::vector<Complex> Lw(G);
-  std::vector<char> valid(G);
+  // is_finite: L is a number there (the modulus margin's grid); valid: also nonzero (log|L| and
+  // arg L exist: the crossings' grid).
+  std::vector<char> is_finite(G), valid(G);
   for (size_t i = 0; i < G; ++i) {
     Lw[i] = at(grid[i]);
-    valid[i] = std::isfinite(Lw[i].real()) && std::isfinite(Lw[i].imag()) && std::abs(Lw[i]) > 0;
+    is_finite[i] = std::isfinite(Lw[i].real()) && std::isfinite(Lw[i].imag());
+    valid[i] = is_finite[i] && std::abs(Lw[i]) > 0;
   }
   // Brackets [grid[i], grid[i+1]] containing the angle of a pole on the circle.
   std::vector<char> blocked(G, 0);
@@ -487,18 +496,35 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   }
   auto usable = [&](size_t i) { return valid[i] && valid[i + 1] && !blocked[i]; };
 
-  // 3a. Gain crossings: sign changes of log|L|.
+  // 3a. Gain crossings: sign changes of log|L| (docs/margins.md, "What counts as a crossing").
+  // A grid value with |log|L|| within the rounding level of |L| (kNoiseFloor, or 16 times
+  // L's own rounding level relative to |L|) has no sign: |L| = 1 to rounding. A crossing is a
+  // change from a strictly positive to a strictly negative value (or back) across a run of such
+  // points; touching |L| = 1 (at w = 0 where |L| is even in w, e.g. a loop with DC gain exactly
+  // 1 and |L| < 1 elsewhere) is not a crossing, nor is rounding noise about 1.
   auto log_abs = [&](double w) { return std::log(std::abs(at(w))); };
   std::vector<double> gain_roots;
   {
-    std::vector<double> f(G);
-    for (size_t i = 0; i < G; ++i) f[i] = valid[i] ? std::log(std::abs(Lw[i])) : 0.0;
+    std::vector<int> sign(G, 0);
+    std::vector<double> f(G, 0.0);
     for (size_t i = 0; i < G; ++i) {
-      if (valid[i] && f[i] == 0.0) gain_roots.push_back(grid[i]);
-      if (i + 1 < G && usable(i) && ((f[i] < 0 && f[i + 1] > 0) || (f[i] > 0 && f[i + 1] < 0))) {
-        gain_roots.push_back(
-            Zeroin(log_abs, grid[i], grid[i + 1], f[i], f[i + 1], options.root_tol));
+      if (!valid[i]) continue;
+      f[i] = std::log(std::abs(Lw[i]));
+      double tol = kNoiseFloor;
+      if (std::abs(f[i]) < 1e-6) {
+        tol = std::max(tol, 16 * eval.Noise(std::polar(1.0, grid[i])) / std::abs(Lw[i]));
       }
+      sign[i] = f[i] > tol ? 1 : (f[i] < -tol ? -1 : 0);
+    }
+    long last = -1;  // the last grid point with a sign, connected to i by usable brackets
+    for (size_t i = 0; i < G; ++i) {
+      if (i > 0 && !usable(i - 1)) last = -1;
+      if (!valid[i] || sign[i] == 0) continue;
+      if (last >= 0 && sign[static_cast<size_t>(last)] != sign[i]) {
+        const size_t a = static_cast<size_t>(last);
+        gain_roots.push_back(Zeroin(log_abs, grid[a], grid[i], f[a], f[i], options.root_tol));
+      }
+      last = static_cast<long>(i);
     }
   }
   std::sort(gain_roots.begin(), gain_roots.end());
@@ -618,12 +644,13 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   {
     auto dist = [&](double w) { return std::abs(1.0 + at(w)); };
     std::vector<std::pair<double, size_t>> minima;
+    // Over every point where L is finite, zeros of L included: L = 0 has min |1 + L| = 1.
     std::vector<double> md(G, kInf);
     for (size_t i = 0; i < G; ++i) {
-      if (valid[i]) md[i] = std::abs(1.0 + Lw[i]);
+      if (is_finite[i]) md[i] = std::abs(1.0 + Lw[i]);
     }
     for (size_t i = 0; i < G; ++i) {
-      if (!valid[i]) continue;
+      if (!is_finite[i]) continue;
       const bool left = i == 0 || md[i] <= md[i - 1];
       const bool right = i + 1 == G || md[i] <= md[i + 1];
       if (left && right) minima.emplace_back(md[i], i);
@@ -633,8 +660,8 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
     for (size_t c = 0; c < minima.size() && c < static_cast<size_t>(kModulusCandidates); ++c) {
       const size_t i = minima[c].second;
       double best_w = grid[i], best = minima[c].first;
-      const double lo = i > 0 && valid[i - 1] && !blocked[i - 1] ? grid[i - 1] : grid[i];
-      const double hi = i + 1 < G && valid[i + 1] && !blocked[i] ? grid[i + 1] : grid[i];
+      const double lo = i > 0 && is_finite[i - 1] && !blocked[i - 1] ? grid[i - 1] : grid[i];
+      const double hi = i + 1 < G && is_finite[i + 1] && !blocked[i] ? grid[i + 1] : grid[i];
       if (hi > lo) {
         // The bracket is two grid steps, and the grid step is at most a tenth of the scale on
         // which L varies there; a location error of 1e-8 bracket widths then changes the

@@ -371,7 +371,15 @@ void ExpectMatchesReference(const Margins& m, const Reference& ref) {
     EXPECT_NEAR(m.gain_crossings[i].hz, ref.gain[i].w * kFs / (2 * kPi), kCrossingTolW * kFs);
     EXPECT_NEAR(m.gain_crossings[i].phase_margin_deg, PhaseMarginDeg(ref.gain[i].L), kMarginTolDeg);
   }
-  ASSERT_EQ(m.phase_crossings.size(), ref.phase.size());
+  ASSERT_EQ(m.phase_crossings.size(), ref.phase.size()) << [&] {
+    std::string s = "library:";
+    for (const auto& c : m.phase_crossings) {
+      s += " " + std::to_string(c.w) + " (" + std::to_string(c.gain_margin_db) + " dB)";
+    }
+    s += "; reference:";
+    for (const auto& c : ref.phase) s += " " + std::to_string(c.w);
+    return s;
+  }();
   for (size_t i = 0; i < ref.phase.size(); ++i) {
     SCOPED_TRACE("phase crossing " + std::to_string(i) +
                  " at w = " + std::to_string(ref.phase[i].w));

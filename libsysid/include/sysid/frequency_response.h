@@ -24,6 +24,14 @@ class FrequencyEvaluator {
 
   /// G at the complex point z.
   std::complex<double> AtZ(std::complex<double> z) const;
+
+  /// G at z and, in *rounding, the rounding level of that value: eps times the sum of the
+  /// magnitudes of the terms whose sum is G, |D| + sum_l |r_l / (z - p_l)| (modal), or the
+  /// first-order bound of the solve's backward error, eps (|D| + n ||H|| ||x||_inf ||y||_1)
+  /// with x = (zI - H)^{-1} b and y = c (zI - H)^{-1} (Hessenberg; an extra O(n^3) solve). A
+  /// |G| far below it is a cancellation of rounding errors (a zero of G on the circle), not a
+  /// value.
+  std::complex<double> AtZ(std::complex<double> z, double* rounding) const;
   /// G(e^{j 2 pi hz / fs}).
   std::complex<double> AtHz(double hz) const;
   /// G at each frequency (Hz).
