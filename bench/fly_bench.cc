@@ -2,8 +2,11 @@
 // from afc::Analyze, as the command computes it). Issue 6: under 0.5 s.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "afc/analyze.h"
 #include "afc/flight.h"
+#include "afc/lift.h"
 #include "afc/tune.h"
 #include "bench_paths.h"
 #include "sysid/state_space.h"
@@ -33,6 +36,28 @@ void BM_FlyTenSecondsHover(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FlyTenSecondsHover)->Unit(benchmark::kMillisecond);
+
+// `lift`'s reading and line fits of a record of N rows (N/2 frequencies, two amplitudes each).
+// Issue 16: quadratic in the rows before (100,000 rows took 19.7 s); the grouping is now one
+// sort (tests/afc/lift_test.cc counts its comparisons).
+void BM_LiftRecordOfNRows(benchmark::State& state) {
+  const long rows = state.range(0);
+  std::string text = "frequency_hz,amplitude,lift_mg\n";
+  for (long k = 0; k < rows / 2; ++k) {
+    const std::string hz = std::to_string(100.0 + 0.001 * static_cast<double>(k));
+    text += hz + ",1," + std::to_string(10 + k) + "\n" + hz + ",2," + std::to_string(30 + k) + "\n";
+  }
+  for (auto _ : state) {
+    const afc::LiftRecord rec = afc::ParseLiftCsv(text, "bench.csv");
+    benchmark::DoNotOptimize(afc::FitLiftLines(rec.points));
+  }
+  state.SetComplexityN(rows);
+}
+BENCHMARK(BM_LiftRecordOfNRows)
+    ->RangeMultiplier(10)
+    ->Range(1000, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 }  // namespace
 

@@ -224,6 +224,7 @@ int RunFly(FlyFlags& f) {
     }
     f.frequency_hz = *plan.recommended_hz;
   }
+  for (const std::string& w : plan.warnings) Warn(w);
   size_t li = lines.lines.size();
   std::string available;
   for (size_t i = 0; i < lines.lines.size(); ++i) {

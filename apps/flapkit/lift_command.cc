@@ -222,6 +222,7 @@ int RunLift(const LiftFlags& f) {
                          " mg (lower --target-mg or raise --u-limit)");
   }
   for (const std::string& w : lines.warnings) Warn(w);
+  for (const std::string& w : plan.warnings) Warn(w);
   // Drawn only once the plan succeeded (an infeasible target exits 1 and writes nothing).
   if (!f.plot.empty()) RenderPlot(LiftFigure(rec, lines, *f.target_mg, f.wings), f.plot);
   if (f.json) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "sysid/bode.h"
 #include "sysid/csv.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
@@ -182,15 +183,20 @@ LiftRecord ParseLiftCsv(std::string_view text, const std::string& source) {
     throw sysid::InputError(source, 0, 0,
                             "no data rows: a lift record needs rows frequency_hz,amplitude,lift_mg");
   }
-  // Every frequency needs two distinct amplitudes for a line.
-  for (size_t r = 0; r < rows; ++r) {
-    int n = 0;
-    bool distinct = false;
-    for (const LiftPoint& q : rec.points) {
-      if (!SameFrequency(q.frequency_hz, rec.points[r].frequency_hz)) continue;
-      ++n;
-      if (q.amplitude != rec.points[r].amplitude) distinct = true;
+  // Every frequency needs two distinct amplitudes for a line. The first row (in the file's
+  // order) of a group that has not is reported.
+  const std::vector<std::vector<size_t>> groups = FrequencyGroups(rec.points);
+  std::vector<size_t> group_of(rows);
+  std::vector<char> group_distinct(groups.size(), 0);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (const size_t r : groups[g]) {
+      group_of[r] = g;
+      if (rec.points[r].amplitude != rec.points[groups[g][0]].amplitude) group_distinct[g] = 1;
     }
+  }
+  for (size_t r = 0; r < rows; ++r) {
+    const size_t n = groups[group_of[r]].size();
+    const bool distinct = group_distinct[group_of[r]] != 0;
     if (n == 1) {
       const auto [ln, col] = where(r, 0);
       throw sysid::InputError(source, ln, col,
@@ -214,9 +220,33 @@ LiftRecord ReadLiftCsv(const std::string& path) {
   return ParseLiftCsv(text, path);
 }
 
+std::vector<std::vector<size_t>> FrequencyGroups(const std::vector<LiftPoint>& points,
+                                                 long* comparisons) {
+  std::vector<size_t> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return points[a].frequency_hz < points[b].frequency_hz;
+  });
+  std::vector<std::vector<size_t>> groups;
+  long count = 0;
+  for (const size_t i : order) {
+    bool same = false;
+    if (!groups.empty()) {
+      ++count;
+      same = SameFrequency(points[groups.back()[0]].frequency_hz, points[i].frequency_hz);
+    }
+    if (!same) groups.emplace_back();
+    groups.back().push_back(i);
+  }
+  // Within a group, the file's order (the sort is stable, but a group may start at a point that
+  // came later in the file than another of its points with a higher frequency).
+  for (std::vector<size_t>& g : groups) std::sort(g.begin(), g.end());
+  if (comparisons) *comparisons = count;
+  return groups;
+}
+
 LiftLines FitLiftLines(const std::vector<LiftPoint>& points, const LiftFitOptions& options) {
   if (points.empty()) throw std::invalid_argument("FitLiftLines: no points");
-  std::vector<double> freqs;
   for (const LiftPoint& p : points) {
     if (!std::isfinite(p.frequency_hz) || !std::isfinite(p.amplitude) || !std::isfinite(p.lift_mg)) {
       throw std::invalid_argument("FitLiftLines: a point is not finite (give finite numbers)");
@@ -226,17 +256,12 @@ LiftLines FitLiftLines(const std::vector<LiftPoint>& points, const LiftFitOption
                                   " Hz, amplitude " + Num(p.amplitude) +
                                   ": need frequency > 0 and amplitude >= 0");
     }
-    if (std::none_of(freqs.begin(), freqs.end(),
-                     [&](double f) { return SameFrequency(f, p.frequency_hz); })) {
-      freqs.push_back(p.frequency_hz);
-    }
   }
-  std::sort(freqs.begin(), freqs.end());
   LiftLines out;
-  for (double f : freqs) {
+  for (const std::vector<size_t>& group : FrequencyGroups(points)) {
     std::vector<const LiftPoint*> at;
-    for (const LiftPoint& p : points)
-      if (SameFrequency(p.frequency_hz, f)) at.push_back(&p);
+    for (const size_t i : group) at.push_back(&points[i]);
+    const double f = points[group[0]].frequency_hz;
     const double n = static_cast<double>(at.size());
     double ma = 0, ml = 0;
     for (const LiftPoint* p : at) {
@@ -305,6 +330,9 @@ LiftPlan PlanLift(const LiftLines& lines, const sysid::StateSpace& plant, double
   LiftPlan plan;
   plan.target_mg = target_mg;
   plan.u_limit = u_limit;
+  const sysid::StabilityJudgement judgement = sysid::JudgeStability(
+      plant, "|P(e^{jw})| is not its steady-state gain, which the lift plan (Table II) assumes");
+  if (!judgement.stable) plan.warnings.push_back("the plant " + judgement.warning.substr(10));
   bool first = true;
   for (const LiftLine& l : lines.lines) {
     if (l.frequency_hz >= plant.sample_rate_hz / 2) {

@@ -117,6 +117,55 @@ TEST(LiftPlanTest, SyntheticRecordGivesTableTwoPattern) {
 }
 
 // Eq. (2) by hand: f = (1, 2, 3, 4, 5), N_L = 2: (-, 1.5, 2.5, 3.5, 4.5).
+// Issue 16: an unstable plant's |P(e^{jw})| is not a steady-state gain, which the plan uses
+// as one. The plan is still made (the numbers are those of |P|), with the warning bode prints
+// (sysid::JudgeStability, docs/reliability.md). P = 2 / (z - a): stable for a = 0.5, a pole
+// on the circle for a = 1 (not stable either), unstable for a = 1.2.
+TEST(LiftPlanTest, UnstablePlantIsWarnedAbout) {
+  const afc::LiftLines l = afc::FitLiftLines(Points(150, {{1, 5}, {2, 15}, {3, 25}}));
+  for (double a : {0.5, 1.0, 1.2}) {
+    sysid::StateSpace p = Gain(2.0);
+    p.A(0, 0) = a;
+    const afc::LiftPlan plan = afc::PlanLift(l, p, 15.0, 1.0);
+    if (a < 1) {
+      EXPECT_TRUE(plan.warnings.empty()) << a;
+      continue;
+    }
+    ASSERT_EQ(plan.warnings.size(), 1u) << a;
+    EXPECT_NE(plan.warnings[0].find("the plant is unstable (largest pole radius"),
+              std::string::npos)
+        << plan.warnings[0];
+    EXPECT_NE(plan.warnings[0].find("not its steady-state gain"), std::string::npos);
+  }
+  EXPECT_TRUE(afc::PlanLift(l, Gain(2.0), 15.0, 1.0).warnings.empty());
+}
+
+// Issue 16: lift was quadratic in the rows (every row was compared with every other row, and
+// every point with every distinct frequency; 100,000 rows took 19.7 s). The grouping is one sort
+// and one comparison per point: counted here, not timed (bench/lift_bench.cc times it).
+TEST(LiftLineTest, GroupingCostIsLinearInTheRows) {
+  for (const int frequencies : {10, 1000, 20000}) {
+    std::vector<afc::LiftPoint> pts;
+    for (int k = frequencies - 1; k >= 0; --k) {  // reverse order: the sort has work to do
+      const double hz = 100.0 + 0.01 * k;
+      pts.push_back({hz, 1.0, 10.0 + k, 0});
+      pts.push_back({hz * (1 + 1e-12), 2.0, 30.0 + k, 0});  // the same frequency to 1e-9
+    }
+    long comparisons = -1;
+    const std::vector<std::vector<size_t>> g = afc::FrequencyGroups(pts, &comparisons);
+    EXPECT_EQ(comparisons, static_cast<long>(pts.size()) - 1);
+    ASSERT_EQ(g.size(), static_cast<size_t>(frequencies));
+    for (size_t i = 0; i < g.size(); ++i) {
+      ASSERT_EQ(g[i].size(), 2u);
+      EXPECT_LT(g[i][0], g[i][1]);  // the file's order within a group
+      EXPECT_EQ(pts[g[i][0]].frequency_hz, 100.0 + 0.01 * static_cast<double>(i));
+    }
+    const afc::LiftLines l = afc::FitLiftLines(pts);
+    ASSERT_EQ(l.lines.size(), static_cast<size_t>(frequencies));
+    EXPECT_NEAR(l.lines.back().slope, 20.0, 1e-9);  // (30 + k) - (10 + k) per unit amplitude
+  }
+}
+
 TEST(MovingAverageLiftTest, EquationTwo) {
   Eigen::VectorXd f(5);
   f << 1, 2, 3, 4, 5;

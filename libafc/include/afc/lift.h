@@ -74,6 +74,14 @@ struct LiftLines {
   std::vector<std::string> warnings;
 };
 
+/// The frequency groups of `points` (frequencies equal to 1e-9 relative are one, compared with
+/// the group's lowest frequency): the indices of each group's points in input order, groups by
+/// increasing frequency. One sort and one comparison per point (`*comparisons`, when given,
+/// counts the comparisons, so that tests can check the cost is linear after the sort: lift was
+/// quadratic in the rows, 100,000 rows took 19.7 s).
+std::vector<std::vector<size_t>> FrequencyGroups(const std::vector<LiftPoint>& points,
+                                                 long* comparisons = nullptr);
+
 /// Fits one line per distinct frequency (frequencies equal to 1e-9 relative are one).
 /// Throws std::invalid_argument for points that ParseLiftCsv would reject.
 LiftLines FitLiftLines(const std::vector<LiftPoint>& points, const LiftFitOptions& options = {});
@@ -96,6 +104,10 @@ struct LiftPlan {
   std::optional<double> recommended_hz, runner_up_hz;
   /// The frequency with the largest F_max (whether or not anything is feasible) and F_max there.
   double best_hz = 0.0, best_max_lift_mg = 0.0;
+  /// An unstable plant (sysid::JudgeStability, the judgement `bode` makes): its |P(e^{jw})|
+  /// is not a steady-state gain, which the plan assumes. The plan is still made; lift and fly
+  /// print the warning (docs/reliability.md, "Numerical limits and judgements").
+  std::vector<std::string> warnings;
 };
 
 /// Table II for `lines` on `plant`. Throws std::invalid_argument when target_mg or u_limit is not
