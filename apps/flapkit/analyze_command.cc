@@ -29,6 +29,7 @@ struct AnalyzeFlags {
   std::string plot_prefix, plot_format = "svg";  // --plot-prefix P: P + "sensitivity.svg", "loop.svg"
   double band_hz = 0.5;
   int points = 4000;
+  int max_harmonics = 100;
   bool json = false;
 };
 
@@ -63,6 +64,9 @@ int RunAnalyze(const AnalyzeFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!(f.band_hz > 0) || !std::isfinite(f.band_hz)) {
     throw UsageError("--band-hz is " + Shortest(f.band_hz) + ": give a positive half-width in Hz");
+  }
+  if (f.max_harmonics < 1) {
+    throw UsageError("--max-harmonics is " + std::to_string(f.max_harmonics) + ": give 1 or more");
   }
   if (f.points < 16 || f.points > 1000000) {
     throw UsageError("--points is " + std::to_string(f.points) + ": give 16 to 1000000");
@@ -117,6 +121,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
 
   afc::AnalyzeOptions options;
   options.band_hz = f.band_hz;
+  options.max_harmonics = f.max_harmonics;
   const afc::Analysis a = afc::Analyze(plant, config, options, model ? &*model : nullptr);
   for (const std::string& w : a.warnings) Warn(w);
   if (a.margins.status != sysid::MarginsStatus::kSuccess) {
@@ -264,6 +269,9 @@ Command AddAnalyzeCommand(CLI::App& root) {
                   "Model P_hat that drives the law (scheme model-based, Fig. 6)");
   sub->add_option("--band-hz", flags->band_hz,
                   "Half-width of the notch band around each harmonic, Hz (default 0.5)");
+  sub->add_option("--max-harmonics", flags->max_harmonics,
+                  "Refuse controllers with more harmonics (default 100; the analysis is cubic "
+                  "in their number)");
   sub->add_option("--csv-prefix", flags->csv_prefix,
                   "Write PREFIXq.csv, PREFIXse.csv, PREFIXl.csv: Q, S_e, L on a grid "
                   "(columns hz,magnitude_db,phase_deg,re,im)");

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "afc/lti_equivalent.h"
 #include "sysid/frequency_response.h"
@@ -14,6 +16,13 @@ namespace afc {
 namespace {
 
 double Db(double magnitude) { return 20.0 * std::log10(magnitude); }
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
 
 // |S_e(e^{jw})| = 1 / |1 - P Q| from P's evaluator and Q's closed form (eq. (25)); with a model
 // P_hat (Fig. 6) |1 - Q (P_hat - P)| / |1 - Q P_hat|. Exact zeros of S_e (w at a harmonic, where
@@ -82,7 +91,21 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
     throw std::invalid_argument("the notch band half-width must be positive (got " +
                                 std::to_string(options.band_hz) + " Hz)");
   }
+  if (options.band_hz < MinBandHz(config.sample_rate_hz)) {
+    throw std::invalid_argument(
+        "the notch band half-width " + Num(options.band_hz) + " Hz is below " +
+        Num(MinBandHz(config.sample_rate_hz)) + " Hz (1e-9 rad/sample at " +
+        Num(config.sample_rate_hz) + " Hz), the analysis' resolution next to a harmonic: give "
+        "a wider band (--band-hz)");
+  }
   if (options.band_points < 8) throw std::invalid_argument("band_points must be >= 8");
+  if (static_cast<long>(config.harmonics.size()) > options.max_harmonics) {
+    throw std::invalid_argument(
+        "the controller has " + std::to_string(config.harmonics.size()) +
+        " harmonics, above the analysis' limit of " + std::to_string(options.max_harmonics) +
+        " (the margins are cubic in the loop's order, 2 states per harmonic: give "
+        "--max-harmonics " + std::to_string(config.harmonics.size()) + " to analyze it anyway)");
+  }
 
   Analysis a;
   a.q = EquivalentQ(config);
@@ -168,6 +191,10 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
       if (std::abs(w - wi) < 1e-12) continue;
       kept.push_back(w);
       vals.push_back(se(w));
+    }
+    if (kept.empty()) {  // excluded by the band check above; never read an empty grid
+      throw std::logic_error("Analyze: no point of the notch band of harmonic " +
+                             std::to_string(h.index) + " is away from the harmonic");
     }
     size_t kmax = 0;
     for (size_t k = 1; k < vals.size(); ++k)

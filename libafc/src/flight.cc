@@ -76,6 +76,12 @@ std::string FlightOptions::Validate() const {
              "integration rate (" + Num(step_hz) + " Hz)";
     }
     if (sensor_noise_m < 0 || sensor_delay_s < 0) return "sensor noise and delay must be >= 0";
+    // Checked before delay x rate is rounded to a sample count (1e300 s overflowed lround): a
+    // delay as long as the run would feed the controller nothing but the starting altitude.
+    if (sensor_delay_s >= seconds) {
+      return "sensor delay is " + Num(sensor_delay_s) + " s, not shorter than the flight (" +
+             Num(seconds) + " s): give a delay below the duration";
+    }
     if (!(derivative_filter_rad_s > 0)) return "the derivative filter must be > 0 rad/s";
   }
   if (!(settle_band_m > 0)) return "the settling band must be > 0 m";

@@ -65,11 +65,22 @@ std::string Fixed(double v, int digits) {
   return buf;
 }
 
+// Sample indices are saturated at +-2^62 before the conversion to long: a time of 1e15 s at
+// 10 kHz is 1e19 samples, beyond a long, and the cast was undefined (it came out negative, so
+// a step scheduled for t = 1e15 s was applied from t = 0). 2^62 is far beyond any run
+// (docs/reliability.md limits a run to 1e9 samples) and leaves room for the +1 of a window end.
+long SaturatedSample(double x) {
+  constexpr double kCap = 4611686018427387904.0;  // 2^62
+  if (!(x < kCap)) return static_cast<long>(kCap);  // also NaN: never inside a run
+  if (x <= -kCap) return -static_cast<long>(kCap);
+  return static_cast<long>(x);
+}
+
 // The first sample k with k / f_s >= t (to kSampleTol).
-long CeilSample(double t, double fs) { return static_cast<long>(std::ceil(t * fs - kSampleTol)); }
+long CeilSample(double t, double fs) { return SaturatedSample(std::ceil(t * fs - kSampleTol)); }
 
 // The last sample k with k / f_s <= t (to kSampleTol).
-long FloorSample(double t, double fs) { return static_cast<long>(std::floor(t * fs + kSampleTol)); }
+long FloorSample(double t, double fs) { return SaturatedSample(std::floor(t * fs + kSampleTol)); }
 
 // ---------------------------------------------------------------------------------------------
 // Phase of the reference, segment by segment.

@@ -362,6 +362,11 @@ std::string TuneOptions::Validate() const {
     return "the minimum modulus margin must be in (0, 1]";
   }
   if (!(band_hz > 0) || !std::isfinite(band_hz)) return "the notch band half-width must be positive";
+  if (band_hz < MinBandHz(sample_rate_hz)) {
+    return "the notch band half-width " + Num(band_hz) + " Hz is below " +
+           Num(MinBandHz(sample_rate_hz)) + " Hz (1e-9 rad/sample), the analysis' resolution next "
+           "to a harmonic: give a wider band (--band-hz)";
+  }
   if (max_notch_db && !std::isfinite(*max_notch_db)) return "the notch requirement must be finite";
   if (!(max_pole_radius > 0 && max_pole_radius < 1)) return "the pole-radius limit must be in (0, 1)";
   if (!(gamma_min > 0 && gamma_min < gamma_max && std::isfinite(gamma_max))) {
@@ -369,6 +374,12 @@ std::string TuneOptions::Validate() const {
   }
   if (start_scales.empty()) return "give at least one start";
   if (max_evaluations < 10) return "allow at least 10 evaluations per start";
+  if (max_evaluations > kMaxTuneEvaluations) {
+    return "--max-evaluations is " + std::to_string(max_evaluations) + ", above tune's limit of " +
+           std::to_string(kMaxTuneEvaluations) +
+           " per start and round (it bounds a run to minutes; the search stalls after a few "
+           "hundred): give at most " + std::to_string(kMaxTuneEvaluations);
+  }
   if (!scheme.empty() && scheme != "afc" && scheme != "hrs") return "scheme must be afc or hrs";
   if (scheme == "afc" && harmonics.size() != 1) return "scheme afc has one harmonic";
   return "";

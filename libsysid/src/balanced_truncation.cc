@@ -53,6 +53,7 @@ Index ReorderSchur(MatrixXcd& T, MatrixXcd& U, Pred first) {
 // Real orthonormal basis of a conjugation-closed complex subspace spanned by the columns of W.
 MatrixXd RealBasis(const MatrixXcd& W) {
   const Index n = W.rows(), k = W.cols();
+  if (k == 0) return MatrixXd(n, 0);  // an empty part (no stable pole): no SVD of n x 0
   MatrixXd M(n, 2 * k);
   M << W.real(), W.imag();
   Eigen::JacobiSVD<MatrixXd> svd(M, Eigen::ComputeThinU);
@@ -219,6 +220,12 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
   const int nu = split.unstable.order();
   result.unstable_states = nu;
   if (nu > 0) {
+    if (nu == n) {
+      throw std::invalid_argument(
+          "--order " + std::to_string(options.order) + " is below the " + std::to_string(nu) +
+          " states of the model's unstable part: every pole is on or outside the unit circle, "
+          "and reduce keeps those exactly, so this model cannot be reduced");
+    }
     if (options.order < nu) {
       throw std::invalid_argument(
           "--order " + std::to_string(options.order) + " is below the " + std::to_string(nu) +

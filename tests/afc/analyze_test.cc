@@ -556,6 +556,32 @@ TEST(AnalyzeTest, Case2MarginsNotchAndTimeConstant) {
   EXPECT_GE(h.nearest_pole.imag(), 0.0);
 }
 
+// Issue 16: a band half-width of 1e-9 Hz (4e-13 rad/sample at 10 kHz) left no grid point
+// outside the 1e-12 rad/sample kept free around the harmonic, and Analyze read empty vectors.
+// Below afc::MinBandHz (1e-9 rad/sample, 1.59e-6 Hz at 10 kHz) it is bad input; at the limit
+// the notch is computed (and is a notch: |S_e| -> 0 at the harmonic).
+TEST(AnalyzeTest, BandBelowTheResolutionIsBadInput) {
+  const StateSpace P = AppendixPlant();
+  const AfcConfig c = ConfigOf(kCase2, Scheme::kAfc);
+  EXPECT_NEAR(afc::MinBandHz(kFs), 1e-9 * kFs / (2 * kPi), 1e-20);
+  for (double band : {1e-9, 1e-12, 1e-300, 0.99 * afc::MinBandHz(kFs)}) {
+    AnalyzeOptions o;
+    o.band_hz = band;
+    try {
+      afc::Analyze(P, c, o);
+      ADD_FAILURE() << "band " << band << " Hz accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--band-hz"), std::string::npos) << e.what();
+    }
+  }
+  AnalyzeOptions o;
+  o.band_hz = afc::MinBandHz(kFs);
+  const Analysis a = afc::Analyze(P, c, o);
+  ASSERT_EQ(a.harmonics.size(), 1u);
+  EXPECT_TRUE(std::isfinite(a.harmonics[0].notch_depth_db));
+  EXPECT_LT(a.harmonics[0].notch_depth_db, -60.0);
+}
+
 // Case 3 as printed: docs/margins.md ("The paper's case 3"): unstable (largest radius 1.000524),
 // PM 1.88 deg at 314.82 Hz, GM 45.12 dB; each harmonic has a closed-loop pole just outside the
 // circle, so every time constant is negative (a growing mode).

@@ -118,5 +118,23 @@ TEST(FlightTest, RejectsBadOptions) {
   EXPECT_NE(o.Validate().find("slope"), std::string::npos);
 }
 
+// Issue 16: --sensor-delay-s 1e300 overflowed lround(delay x rate) and an empty deque was
+// popped; a delay longer than the run was accepted. Both are bad input now, found by Validate
+// before any sample.
+TEST(FlightTest, SensorDelayMustBeShorterThanTheFlight) {
+  afc::FlightOptions o = Options150(1.0);
+  o.mass_mg = 56;
+  o.mode = afc::FlightMode::kHover;
+  o.seconds = 1.0;
+  EXPECT_EQ(o.Validate(), "");
+  for (double delay : {1.0, 2.0, 1e15, 1e300}) {
+    o.sensor_delay_s = delay;
+    EXPECT_NE(o.Validate().find("sensor delay"), std::string::npos) << delay;
+    EXPECT_THROW(afc::SimulateFlight(o), std::invalid_argument) << delay;
+  }
+  o.sensor_delay_s = 0.5;
+  EXPECT_EQ(o.Validate(), "");
+}
+
 }  // namespace
 }  // namespace flight_test

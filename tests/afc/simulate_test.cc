@@ -622,6 +622,24 @@ TEST(WelchPsd, MatchesDirectDefinition) {
   }
 }
 
+// Issue 16: an amplitude or frequency step scheduled at t >= ~1e15 s (1e19 samples at 10 kHz,
+// beyond a long) was converted to a negative sample and applied from t = 0. A step that far
+// out never happens inside the run: the scenario is the unscheduled one, sample for sample.
+TEST(MakeScenario, StepsBeyondTheRangeOfASampleIndexNeverHappen) {
+  const AfcConfig plain = Case2(0.01);
+  const afc::Scenario ref = afc::MakeScenario(plain);
+  for (double t : {1e15, 1e18, 1e300}) {
+    AfcConfig c = plain;
+    c.simulation.amplitude_steps = {{t, 0.0}};
+    c.simulation.frequency_steps = {{t, 50.0}};
+    const afc::Scenario s = afc::MakeScenario(c);
+    ASSERT_EQ(s.y_d.size(), ref.y_d.size()) << t;
+    EXPECT_EQ((s.y_d - ref.y_d).cwiseAbs().maxCoeff(), 0.0) << t;
+    EXPECT_EQ((s.samples_per_cycle - ref.samples_per_cycle).cwiseAbs().maxCoeff(), 0.0) << t;
+    EXPECT_GT(s.y_d.cwiseAbs().maxCoeff(), 0.5) << t;  // amplitude 1, not the step's 0
+  }
+}
+
 TEST(WelchPsd, SinusoidPlusNoiseIntegratesToVarianceWithPeakAtItsFrequency) {
   // x = A sin(2 pi f0 k / fs) + n, n white with variance s^2; f0 on bin 86 of L = 8192 at
   // fs = 10 kHz (104.98 Hz). Variance A^2 / 2 + s^2 = 0.5 + 0.01.

@@ -291,6 +291,16 @@ TEST(Tune, RejectsBadOptions) {
   o = Options(2);
   o.band_hz = -1;
   expect_bad(o, "band");
+  // Issue 16: --max-evaluations 1e8 ran unbounded; the limit is afc::kMaxTuneEvaluations.
+  o = Options(2);
+  o.max_evaluations = 100000000;
+  expect_bad(o, "above tune's limit of 20000");
+  o.max_evaluations = afc::kMaxTuneEvaluations;
+  EXPECT_EQ(o.Validate(), "");
+  // Issue 16: a band narrower than afc::MinBandHz (1e-9 rad/sample) crashed in Analyze.
+  o = Options(2);
+  o.band_hz = 1e-9;
+  expect_bad(o, "--band-hz");
   o = Options(2);
   o.weights = {1};
   expect_bad(o, "one weight per harmonic");

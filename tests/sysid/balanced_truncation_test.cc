@@ -155,6 +155,54 @@ TEST(BalancedTruncationTest, MatchDcKeepsTheDcGain) {
   EXPECT_GT(std::abs(plain.model.DcGain() - s.DcGain()), 1e-8);
 }
 
+// Issue 16: a model with no stable part ran a JacobiSVD on an empty block (RealBasis of the
+// stable part's zero columns) and crashed. With every pole unstable, any --order below the
+// model's order is below the unstable part: bad input, for each method and with --band.
+TEST(BalancedTruncationTest, ModelWithNoStablePartIsRejectedNotCrashed) {
+  StateSpace diag;
+  diag.sample_rate_hz = 1000;
+  diag.A = Eigen::MatrixXd::Zero(3, 3);
+  diag.A.diagonal() << 2.0, 3.0, 1.5;
+  diag.B = Eigen::VectorXd::Ones(3);
+  diag.C.resize(3);
+  diag.C << 1.0, -0.5, 0.25;
+  diag.D = 0.0;
+  StateSpace osc;  // |p| = 2 at +-0.7 rad/sample
+  osc.sample_rate_hz = 1000;
+  osc.A.resize(2, 2);
+  osc.A << 2 * std::cos(0.7), -2 * std::sin(0.7), 2 * std::sin(0.7), 2 * std::cos(0.7);
+  osc.B.resize(2);
+  osc.B << 1.0, 0.0;
+  osc.C.resize(2);
+  osc.C << 0.3, 0.2;
+  osc.D = 0.1;
+  for (const auto& [model, order] : {std::make_pair(diag, 2), std::make_pair(diag, 1),
+                                     std::make_pair(osc, 1)}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      ReduceOptions opt;
+      opt.order = order;
+      if (variant == 1) opt.method = ReductionMethod::kMatchDc;
+      if (variant == 2) {
+        opt.band_lo_hz = 10;
+        opt.band_hi_hz = 100;
+      }
+      try {
+        ReduceModel(model, opt);
+        ADD_FAILURE() << "order " << order << " variant " << variant << " accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("unstable part"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cannot be reduced"), std::string::npos)
+            << e.what();
+      }
+    }
+  }
+  // The split itself: everything in the unstable part, an empty stable part with D.
+  const AdditiveSplit split = SplitStableUnstable(osc, 1.0);
+  EXPECT_EQ(split.stable.order(), 0);
+  EXPECT_EQ(split.unstable.order(), 2);
+  EXPECT_EQ(split.stable.D, 0.1);
+}
+
 TEST(BalancedTruncationTest, UnstablePartIsKeptExactly) {
   StateSpace stable = RandomStable(12, 41);
   StateSpace unstable;

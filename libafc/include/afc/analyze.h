@@ -9,6 +9,7 @@
 #ifndef AFC_ANALYZE_H_
 #define AFC_ANALYZE_H_
 
+#include <cmath>
 #include <complex>
 #include <string>
 #include <vector>
@@ -19,10 +20,23 @@
 
 namespace afc {
 
+/// The smallest notch band half-width, rad/sample (docs/reliability.md, "Numerical limits and
+/// judgements"): the band's grid leaves out points within 1e-12 rad/sample of the harmonic (a
+/// zero of S_e, Q infinite), so a narrower band would have no point left. 1e-9 rad/sample is
+/// 1.6e-6 Hz at 10 kHz.
+constexpr double kMinBandRadPerSample = 1e-9;
+
+/// The smallest band half-width in Hz at the sample rate fs: kMinBandRadPerSample fs / (2 pi).
+inline double MinBandHz(double fs) { return kMinBandRadPerSample * fs / (2 * M_PI); }
+
 struct AnalyzeOptions {
-  double band_hz = 0.5;  ///< half-width of the notch band, Hz, > 0
+  double band_hz = 0.5;  ///< half-width of the notch band, Hz, >= MinBandHz(fs)
   /// Grid points per notch band for the search of the largest |S_e| (then refined). >= 8.
   int band_points = 64;
+  /// The most harmonics analyzed (docs/reliability.md, "Numerical limits and judgements"): the
+  /// loop has 2 states per harmonic and the margins are cubic in the loop's order (1,000
+  /// harmonics took over 300 s; 100 take about a second). `analyze --max-harmonics` raises it.
+  int max_harmonics = 100;
   sysid::MarginsOptions margins;
 };
 

@@ -47,13 +47,21 @@ struct TuneOptions {
   /// Deterministic multi-start: the start's closed-loop pole distance from the circle, as
   /// multiples of the band's half-width in rad/sample (docs/tuning.md).
   std::vector<double> start_scales = {3.0, 10.0, 30.0};
-  int max_evaluations = 400;  ///< per start and round
+  /// Per start and round, 10 to kMaxTuneEvaluations.
+  int max_evaluations = 400;
   std::string scheme;         ///< "afc" or "hrs"; empty: afc for one harmonic, hrs otherwise
   std::optional<double> u_limit = 1.0;
 
   /// Empty when valid; otherwise what is wrong.
   std::string Validate() const;
 };
+
+/// The most evaluations per start and round (docs/reliability.md, "Numerical limits and
+/// judgements"): each costs a grid estimate of the margins and a closed-loop eigenvalue problem
+/// (~1 ms for the Appendix plant with 4 harmonics), so 20,000 bound a run with 3 starts and 3
+/// rounds to minutes; the optimiser stalls far earlier (docs/tuning.md: a few hundred).
+/// `--max-evaluations` above it is bad input (1e8 ran unbounded).
+constexpr int kMaxTuneEvaluations = 20000;
 
 struct TuneResult {
   AfcConfig config;                ///< the design; `predicted` from the first plant
