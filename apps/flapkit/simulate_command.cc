@@ -29,6 +29,7 @@ struct SimulateFlags {
   std::vector<std::string> amplitude_steps, frequency_steps, disturbance;
   int psd_segment = 8192;
   int params_stride = 10;
+  long long max_samples = 20000000;  // 2e7 samples, ~2.2 GB (docs/reliability.md)
   bool lti = false;
   bool json = false;
 };
@@ -300,6 +301,10 @@ int RunSimulate(const SimulateFlags& f) {
     throw UsageError("--psd-segment is " + std::to_string(f.psd_segment) + ": give 16 to 16777216");
   }
   if (f.params_stride < 1) throw UsageError("--params-stride must be >= 1");
+  if (f.max_samples < 1 || f.max_samples > 1000000000) {
+    throw UsageError("--max-samples is " + std::to_string(f.max_samples) +
+                     ": give 1 to 1000000000 (the config's own limit)");
+  }
 
   const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
   afc::AfcConfig config = afc::ReadAfcConfig(f.afc);
@@ -389,7 +394,17 @@ int RunSimulate(const SimulateFlags& f) {
                      "steps");
   }
 
-  const long requested = static_cast<long>(std::llround(sim.seconds * config.sample_rate_hz));
+  // The resource limit (docs/reliability.md, "Numerical limits and judgements"): every sample
+  // keeps about 110 bytes (the time series, the parameters, the scenario), so a run is held to
+  // --max-samples before anything is allocated.
+  const double samples = sim.seconds * config.sample_rate_hz;
+  if (!(samples <= static_cast<double>(f.max_samples))) {
+    throw UsageError("the run is " + Shortest(samples) + " samples (" + Shortest(sim.seconds) +
+                     " s at " + Shortest(config.sample_rate_hz) + " Hz), above the limit of " +
+                     std::to_string(f.max_samples) +
+                     " samples (about 110 bytes each): shorten --seconds or raise --max-samples");
+  }
+  const long requested = static_cast<long>(std::llround(samples));
   if (!plots.empty() && requested < f.psd_segment) {
     throw UsageError("--plot-prefix: the PSD plot needs one Welch segment (" +
                      std::to_string(f.psd_segment) + " samples) but the run has " +
@@ -581,6 +596,8 @@ Command AddSimulateCommand(CLI::App& root) {
   sub->add_option("--plot-format", flags->plot_format,
                   "Format of the --plot-prefix files: svg (default) or png")
       ->needs(prefix);
+  sub->add_option("--max-samples", flags->max_samples,
+                  "Refuse runs longer than this many samples (default 2e7, ~2.2 GB; at most 1e9)");
   sub->add_flag("--lti", flags->lti,
                 "Simulate the LTI equivalent loop with Q(z) instead of the adaptive law");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");

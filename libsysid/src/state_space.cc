@@ -203,6 +203,16 @@ json ToJson(const StateSpace& sys) {
   return j;
 }
 
+int MaxDenseStates() {
+  const char* env = std::getenv("FLAPKIT_MAX_STATES");
+  if (env != nullptr && *env != '\0') {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (*end == '\0' && v >= 1 && v <= 1000000) return static_cast<int>(v);
+  }
+  return kDefaultMaxDenseStates;
+}
+
 StateSpace StateSpaceFromJson(const json& j, const std::string& source) {
   if (!j.is_object()) {
     throw InputError(source, 0, 0,
@@ -229,6 +239,16 @@ StateSpace StateSpaceFromJson(const json& j, const std::string& source) {
     throw InputError(source, 0, 0,
                      "\"sample_rate_hz\" is " + Num(sys.sample_rate_hz) +
                          ", must be positive (the sample rate in Hz)");
+  }
+  // The state count limit, before any matrix is read (docs/reliability.md, "Numerical limits
+  // and judgements"): the dense algorithms are cubic in it.
+  if (j["A"].is_array() && j["A"].size() > static_cast<size_t>(MaxDenseStates())) {
+    throw InputError(source, 0, 0,
+                     "\"A\" has " + std::to_string(j["A"].size()) +
+                         " rows, above the limit of " + std::to_string(MaxDenseStates()) +
+                         " states for a dense model (the eigenvalue and frequency-response "
+                         "algorithms are cubic in the order; set FLAPKIT_MAX_STATES to raise "
+                         "it, or give a large sparse model as Matrix Market files: reduce --mtx)");
   }
   Eigen::MatrixXd A = ReadMatrix(j["A"], source, "A", false);
   Eigen::MatrixXd B = ReadMatrix(j["B"], source, "B", true);

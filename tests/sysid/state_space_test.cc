@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "sysid/error.h"
@@ -175,6 +176,42 @@ TEST(StateSpaceTest, WriteIsAtomicAndLeavesNoTemporaryFiles) {
     ++files;
   }
   EXPECT_EQ(files, 1);
+}
+
+// Issue 16: the state count is a documented limit (2000 by default, FLAPKIT_MAX_STATES to
+// raise it), checked before any matrix is read: an input error naming the limit and the remedy.
+TEST(StateSpaceTest, StateCountAboveTheLimitIsAnInputError) {
+  auto model = [](int n) {
+    StateSpace s;
+    s.A = Eigen::MatrixXd::Identity(n, n) * 0.5;
+    s.B = Eigen::VectorXd::Ones(n);
+    s.C = Eigen::RowVectorXd::Ones(n);
+    s.D = 0;
+    s.sample_rate_hz = 100;
+    return ToJson(s);
+  };
+  ASSERT_EQ(kDefaultMaxDenseStates, 2000);
+  unsetenv("FLAPKIT_MAX_STATES");
+  EXPECT_EQ(MaxDenseStates(), 2000);
+  // 2001 rows of one number each: rejected on the row count alone.
+  nlohmann::json big = model(1);
+  big["A"] = nlohmann::json::array();
+  for (int i = 0; i < 2001; ++i) big["A"].push_back(nlohmann::json::array({0.0}));
+  try {
+    StateSpaceFromJson(big, "big.json");
+    ADD_FAILURE() << "2001 states accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("limit of 2000 states"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FLAPKIT_MAX_STATES"), std::string::npos) << e.what();
+  }
+  setenv("FLAPKIT_MAX_STATES", "5", 1);
+  EXPECT_EQ(MaxDenseStates(), 5);
+  EXPECT_THROW(StateSpaceFromJson(model(6), "six.json"), InputError);
+  EXPECT_EQ(StateSpaceFromJson(model(5), "five.json").order(), 5);
+  setenv("FLAPKIT_MAX_STATES", "not a number", 1);
+  EXPECT_EQ(MaxDenseStates(), 2000);
+  unsetenv("FLAPKIT_MAX_STATES");
+  EXPECT_EQ(StateSpaceFromJson(model(6), "six.json").order(), 6);
 }
 
 }  // namespace

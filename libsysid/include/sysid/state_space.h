@@ -59,8 +59,16 @@ struct StateSpace {
 Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,
                          const Eigen::VectorXd& x0 = Eigen::VectorXd());
 
+/// The largest order of a dense model a file may declare (docs/reliability.md, "Numerical
+/// limits and judgements"): 2000 states by default, the environment variable
+/// FLAPKIT_MAX_STATES (1 to 1000000) when set. The dense algorithms (eigenvalues, margins,
+/// balanced truncation) are cubic in the order: 2000 states take tens of seconds each.
+constexpr int kDefaultMaxDenseStates = 2000;
+int MaxDenseStates();
+
 /// JSON <-> StateSpace. FromJson validates everything (format tag, keys, dimensions, finite
-/// numbers, positive sample rate) and throws InputError naming `source` and the offending key.
+/// numbers, positive sample rate, at most MaxDenseStates() states) and throws InputError naming
+/// `source` and the offending key.
 nlohmann::json ToJson(const StateSpace& sys);
 StateSpace StateSpaceFromJson(const nlohmann::json& j, const std::string& source = "");
 
