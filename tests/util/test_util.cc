@@ -358,29 +358,37 @@ TwoModePlant TwoModePlantAt(double fs, double zeta1, double zeta2) {
 std::complex<double> DirectResponseAt(const sysid::StateSpace& s, std::complex<double> z) {
   using Complex = std::complex<double>;
   const int n = s.order();
-  std::vector<std::vector<Complex>> m(n, std::vector<Complex>(n + 1));
+  // Plain arrays for small models (no allocation per call: the sweep tests make hundreds of
+  // thousands of calls, and under the sanitizers every allocation is checked).
+  constexpr int kSmall = 8;
+  Complex small[kSmall][kSmall + 1];
+  std::vector<std::vector<Complex>> large;
+  if (n > kSmall) large.assign(n, std::vector<Complex>(n + 1));
+  auto m = [&](int i) -> Complex* { return n > kSmall ? large[i].data() : small[i]; };
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) m[i][j] = (i == j ? z : Complex(0.0)) - s.A(i, j);
-    m[i][n] = s.B(i);
+    for (int j = 0; j < n; ++j) m(i)[j] = (i == j ? z : Complex(0.0)) - s.A(i, j);
+    m(i)[n] = s.B(i);
   }
   for (int k = 0; k < n; ++k) {
     int p = k;
     for (int i = k + 1; i < n; ++i)
-      if (std::abs(m[i][k]) > std::abs(m[p][k])) p = i;
-    std::swap(m[k], m[p]);
+      if (std::abs(m(i)[k]) > std::abs(m(p)[k])) p = i;
+    if (p != k) {
+      for (int j = 0; j <= n; ++j) std::swap(m(k)[j], m(p)[j]);
+    }
     for (int i = k + 1; i < n; ++i) {
-      const Complex f = m[i][k] / m[k][k];
-      for (int j = k; j <= n; ++j) m[i][j] -= f * m[k][j];
+      const Complex f = m(i)[k] / m(k)[k];
+      for (int j = k; j <= n; ++j) m(i)[j] -= f * m(k)[j];
     }
   }
-  std::vector<Complex> x(n);
+  // Back substitution into the right-hand side column.
   for (int k = n - 1; k >= 0; --k) {
-    Complex acc = m[k][n];
-    for (int j = k + 1; j < n; ++j) acc -= m[k][j] * x[j];
-    x[k] = acc / m[k][k];
+    Complex acc = m(k)[n];
+    for (int j = k + 1; j < n; ++j) acc -= m(k)[j] * m(j)[n];
+    m(k)[n] = acc / m(k)[k];
   }
   Complex y = s.D;
-  for (int i = 0; i < n; ++i) y += s.C(i) * x[i];
+  for (int i = 0; i < n; ++i) y += s.C(i) * m(i)[n];
   return y;
 }
 
