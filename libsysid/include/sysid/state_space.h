@@ -39,10 +39,16 @@ struct StateSpace {
   /// FrequencyResponse (frequency_response.h), which reduces A to Hessenberg form once.
   std::complex<double> Evaluate(double hz) const;
 
-  /// Poles: the eigenvalues of A.
+  // Evaluate, Poles, MaxPoleRadius and DcGain work on the balanced realisation (balancing.h):
+  // their accuracy and their judgements (a singular I - A) are relative to the model's own
+  // scale, not to its largest entry.
+
+  /// Poles: the eigenvalues of A (of the balanced A; the same set). All NaN when the eigenvalue
+  /// iteration does not converge.
   Eigen::VectorXcd Poles() const;
 
-  /// Largest pole modulus (0 for a static gain). A model is stable when this is below 1.
+  /// Largest pole modulus (0 for a static gain; NaN when Poles() fails). A model is stable when
+  /// this is below 1.
   double MaxPoleRadius() const;
 
   /// Steady-state gain G(1) = D + C (I - A)^{-1} B. Infinite or NaN when A has a pole at 1.
@@ -53,8 +59,16 @@ struct StateSpace {
 Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,
                          const Eigen::VectorXd& x0 = Eigen::VectorXd());
 
+/// The largest order of a dense model a file may declare (docs/reliability.md, "Numerical
+/// limits and judgements"): 2000 states by default, the environment variable
+/// FLAPKIT_MAX_STATES (1 to 1000000) when set. The dense algorithms (eigenvalues, margins,
+/// balanced truncation) are cubic in the order: 2000 states take tens of seconds each.
+constexpr int kDefaultMaxDenseStates = 2000;
+int MaxDenseStates();
+
 /// JSON <-> StateSpace. FromJson validates everything (format tag, keys, dimensions, finite
-/// numbers, positive sample rate) and throws InputError naming `source` and the offending key.
+/// numbers, positive sample rate, at most MaxDenseStates() states) and throws InputError naming
+/// `source` and the offending key.
 nlohmann::json ToJson(const StateSpace& sys);
 StateSpace StateSpaceFromJson(const nlohmann::json& j, const std::string& source = "");
 
