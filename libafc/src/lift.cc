@@ -10,6 +10,7 @@
 #include "sysid/csv.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
+#include "sysid/text.h"
 
 namespace afc {
 namespace {
@@ -103,6 +104,7 @@ bool IsNumber(const std::string& s) {
 
 LiftRecord ParseLiftCsv(std::string_view text, const std::string& source) {
   static const char* kNames[3] = {"frequency_hz", "amplitude", "lift_mg"};
+  text = sysid::WithoutUtf8Bom(text);  // as the CSV records' reader (issue 16)
   const std::vector<TextLine> lines = ContentLines(text);
   if (lines.empty()) {
     throw sysid::InputError(source, 0, 0,

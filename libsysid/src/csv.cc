@@ -23,6 +23,7 @@
 
 #include "sysid/error.h"
 #include "sysid/file_io.h"
+#include "sysid/text.h"
 
 namespace sysid {
 namespace {
@@ -52,60 +53,8 @@ std::string FormatDouble(double v, int digits = 0) {
   return std::string(buf, r.ptr);
 }
 
-// Length of the valid UTF-8 sequence starting at p, or 0 when the bytes there are not one.
-std::size_t Utf8Length(const unsigned char* p, const unsigned char* end) {
-  const unsigned c = p[0];
-  if (c < 0x80) return 1;
-  std::size_t n;
-  unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-  if (c >= 0xC2 && c <= 0xDF) {
-    n = 2;
-  } else if (c >= 0xE0 && c <= 0xEF) {
-    n = 3;
-    if (c == 0xE0) lo = 0xA0;  // overlong
-    if (c == 0xED) hi = 0x9F;  // surrogates
-  } else if (c >= 0xF0 && c <= 0xF4) {
-    n = 4;
-    if (c == 0xF0) lo = 0x90;  // overlong
-    if (c == 0xF4) hi = 0x8F;  // beyond U+10FFFF
-  } else {
-    return 0;
-  }
-  if (static_cast<std::size_t>(end - p) < n) return 0;
-  if (p[1] < lo || p[1] > hi) return 0;
-  for (std::size_t i = 2; i < n; ++i) {
-    if ((p[i] & 0xC0) != 0x80) return 0;
-  }
-  return n;
-}
-
-// `s` made safe to print in a one-line message: control characters and bytes that are not valid
-// UTF-8 become \xNN, and long text is cut.
-std::string Printable(std::string_view s) {
-  std::string out;
-  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
-  const auto* end = p + s.size();
-  std::size_t chars = 0;
-  while (p < end) {
-    if (chars == kMaxQuoted) {
-      out += "...";
-      break;
-    }
-    const std::size_t n = Utf8Length(p, end);
-    if (n == 0 || (n == 1 && (*p < 0x20 || *p == 0x7F))) {
-      static const char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[*p >> 4];
-      out += kHex[*p & 0xF];
-      ++p;
-    } else {
-      out.append(reinterpret_cast<const char*>(p), n);
-      p += n;
-    }
-    ++chars;
-  }
-  return out;
-}
+// `s` made safe to print in a one-line message (sysid/text.h), cut at kMaxQuoted characters.
+std::string Printable(std::string_view s) { return sysid::Printable(s, kMaxQuoted); }
 
 // 1-based character column of `p` on the line that starts at `line_begin` (UTF-8 continuation
 // bytes do not start a character).
@@ -657,7 +606,7 @@ IoRecord Parser::Run() {
     throw std::invalid_argument("CsvOptions: " + e);
   }
   // A UTF-8 byte order mark (as some spreadsheet programs write) is not part of the first field.
-  if (text_.size() >= 3 && text_.compare(0, 3, "\xEF\xBB\xBF") == 0) text_.remove_prefix(3);
+  text_ = WithoutUtf8Bom(text_);
   CheckNoNul();
 
   // Upper bound on the rows: one per line (memchr is about twice as fast as std::count here).

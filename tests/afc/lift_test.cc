@@ -162,5 +162,15 @@ TEST(ParseLiftCsvTest, ColumnsByNameInAnyOrder) {
   EXPECT_EQ(r.points[1].line, 3);
 }
 
+// Issue 16: a UTF-8 byte order mark (Excel's "CSV UTF-8") made the header's first name
+// "\xEF\xBB\xBFfrequency_hz", which identify's reader accepted and this one refused.
+TEST(ParseLiftCsvTest, AcceptsAUtf8ByteOrderMarkLikeTheRecordReader) {
+  const afc::LiftRecord r = afc::ParseLiftCsv(
+      "\xEF\xBB\xBF" "frequency_hz,amplitude,lift_mg\r\n150,1,5\r\n150,2,7\r\n", "x.csv");
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_EQ(r.points[0].frequency_hz, 150);
+  EXPECT_EQ(r.points[1].lift_mg, 7);
+}
+
 }  // namespace
 }  // namespace lift_test
