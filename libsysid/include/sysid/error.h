@@ -40,6 +40,14 @@ class InputError : public std::invalid_argument {
   long column_;
 };
 
+/// An output that cannot be written: a folder or special file given as an output, a folder that
+/// is not writable, a full disk. Exit 2 in every command, like bad usage (docs/cli.md, "Exit
+/// codes"): the fix is a different place or free space, not a different algorithm.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace sysid
 
 #endif  // SYSID_ERROR_H_
