@@ -38,289 +38,6 @@ std::string Str(double v) {
 std::string Dims(Index r, Index c) { return std::to_string(r) + " x " + std::to_string(c); }
 
 // ------------------------------------------------------------------------------------------
-// Matrix Market reading.
-
-bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-struct Token {
-  std::string_view text;
-  long column = 0;  // 1-based
-};
-
-// Splits a line into blank-separated tokens with their 1-based columns.
-std::vector<Token> Tokens(std::string_view line) {
-  std::vector<Token> out;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && IsBlank(line[i])) ++i;
-    if (i >= line.size()) break;
-    const size_t b = i;
-    while (i < line.size() && !IsBlank(line[i])) ++i;
-    out.push_back({line.substr(b, i - b), static_cast<long>(b + 1)});
-  }
-  return out;
-}
-
-class MtxParser {
- public:
-  MtxParser(std::string_view text, const std::string& path) : text_(text), path_(path) {}
-
-  SparseMatrixD Run();
-
- private:
-  [[noreturn]] void Fail(long line, long column, const std::string& what) const {
-    throw InputError(path_, line, column, what);
-  }
-  // Next line (without '\n'); false at the end of the text.
-  bool NextLine(std::string_view* line) {
-    if (pos_ >= text_.size()) return false;
-    const size_t e = text_.find('\n', pos_);
-    const size_t end = e == std::string_view::npos ? text_.size() : e;
-    *line = text_.substr(pos_, end - pos_);
-    pos_ = end + 1;
-    ++line_no_;
-    return true;
-  }
-  // Next line that is neither blank nor a comment.
-  bool NextDataLine(std::string_view* line) {
-    while (NextLine(line)) {
-      size_t i = 0;
-      while (i < line->size() && IsBlank((*line)[i])) ++i;
-      if (i == line->size() || (*line)[i] == '%') continue;
-      return true;
-    }
-    return false;
-  }
-  long ParseIndex(const Token& t, const char* what, long limit) const;
-  double ParseValue(const Token& t) const;
-
-  std::string_view text_;
-  const std::string& path_;
-  size_t pos_ = 0;
-  long line_no_ = 0;
-  bool integer_ = false;
-};
-
-long MtxParser::ParseIndex(const Token& t, const char* what, long limit) const {
-  long v = 0;
-  const char* b = t.text.data();
-  const char* e = b + t.text.size();
-  const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e) {
-    Fail(line_no_, t.column,
-         std::string(what) + " '" + std::string(t.text) +
-             "' is not an integer (fix this entry: 'ROW COLUMN VALUE', 1-based)");
-  }
-  if (v < 1 || v > limit) {
-    Fail(line_no_, t.column,
-         std::string(what) + " " + std::to_string(v) + " is out of range 1.." +
-             std::to_string(limit) + " (indices are 1-based and must fit the size line)");
-  }
-  return v;
-}
-
-double MtxParser::ParseValue(const Token& t) const {
-  const char* b = t.text.data();
-  const char* e = b + t.text.size();
-  if (b < e && *b == '+') ++b;
-  double v = 0.0;
-  if (integer_) {
-    long long iv = 0;
-    const auto r = std::from_chars(b, e, iv);
-    if (r.ec != std::errc() || r.ptr != e) {
-      Fail(line_no_, t.column,
-           "value '" + std::string(t.text) +
-               "' is not an integer (the banner says 'integer'; fix the value or declare "
-               "the field 'real')");
-    }
-    v = static_cast<double>(iv);
-  } else {
-    const auto r = std::from_chars(b, e, v);
-    if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v)) {
-      Fail(line_no_, t.column,
-           "value '" + std::string(t.text) + "' is not a finite number (fix this entry)");
-    }
-  }
-  return v;
-}
-
-SparseMatrixD MtxParser::Run() {
-  std::string_view line;
-  if (!NextLine(&line)) {
-    Fail(0, 0,
-         "empty file, not a Matrix Market file (the first line must be '%%MatrixMarket matrix "
-         "coordinate real general' or similar)");
-  }
-  const std::vector<Token> banner = Tokens(line);
-  if (banner.empty() || Lower(banner[0].text) != "%%matrixmarket") {
-    Fail(1, 1,
-         "not a Matrix Market file: the first line must start with '%%MatrixMarket' (e.g. "
-         "'%%MatrixMarket matrix coordinate real general')");
-  }
-  if (banner.size() != 5) {
-    Fail(1, 1,
-         "the banner must have 5 words, '%%MatrixMarket matrix FORMAT FIELD SYMMETRY' (e.g. "
-         "'%%MatrixMarket matrix coordinate real general')");
-  }
-  if (Lower(banner[1].text) != "matrix") {
-    Fail(1, banner[1].column,
-         "object '" + std::string(banner[1].text) + "' is not supported (only 'matrix')");
-  }
-  const std::string format = Lower(banner[2].text);
-  if (format != "coordinate" && format != "array") {
-    Fail(1, banner[2].column,
-         "format '" + std::string(banner[2].text) + "' must be 'coordinate' or 'array'");
-  }
-  const bool coordinate = format == "coordinate";
-  const std::string field = Lower(banner[3].text);
-  if (field == "complex") {
-    Fail(1, banner[3].column, "complex matrices are not supported (give a real model)");
-  }
-  if (field != "real" && field != "integer" && field != "pattern" && field != "double") {
-    Fail(1, banner[3].column,
-         "field '" + std::string(banner[3].text) + "' must be 'real', 'integer' or 'pattern'");
-  }
-  const bool pattern = field == "pattern";
-  integer_ = field == "integer";
-  if (pattern && !coordinate) {
-    Fail(1, banner[3].column, "'pattern' needs the 'coordinate' format (use 'real')");
-  }
-  const std::string symmetry = Lower(banner[4].text);
-  if (symmetry != "general" && symmetry != "symmetric" && symmetry != "skew-symmetric") {
-    Fail(1, banner[4].column,
-         "symmetry '" + std::string(banner[4].text) +
-             "' must be 'general', 'symmetric' or 'skew-symmetric'");
-  }
-  const bool symmetric = symmetry == "symmetric", skew = symmetry == "skew-symmetric";
-
-  if (!NextDataLine(&line)) {
-    Fail(line_no_ + 1, 0,
-         std::string("missing size line (after the banner and comments give 'ROWS COLUMNS") +
-             (coordinate ? " ENTRIES')" : "')"));
-  }
-  const std::vector<Token> size = Tokens(line);
-  const size_t want = coordinate ? 3 : 2;
-  const std::string size_form = coordinate ? "'ROWS COLUMNS ENTRIES'" : "'ROWS COLUMNS'";
-  if (size.size() != want) {
-    Fail(line_no_, 1,
-         "bad size line '" + std::string(line) + "': expected " + size_form +
-             " (non-negative integers)");
-  }
-  long dims[3] = {0, 0, 0};
-  const long kMaxDim = std::numeric_limits<int>::max();
-  for (size_t k = 0; k < want; ++k) {
-    const char* b = size[k].text.data();
-    const char* e = b + size[k].text.size();
-    const auto r = std::from_chars(b, e, dims[k]);
-    if (r.ec != std::errc() || r.ptr != e || dims[k] < 0 || dims[k] > kMaxDim) {
-      Fail(line_no_, size[k].column,
-           "bad size line: '" + std::string(size[k].text) + "' is not a non-negative integer " +
-               "below 2^31 (expected " + size_form + ")");
-    }
-  }
-  const long rows = dims[0], cols = dims[1];
-  const long size_line = line_no_;
-  if ((symmetric || skew) && rows != cols) {
-    Fail(line_no_, 1,
-         symmetry + " matrix must be square, the size line says " + Dims(rows, cols) +
-             " (fix the size line or declare 'general')");
-  }
-  std::vector<Eigen::Triplet<double, int>> trip;
-  if (coordinate) {
-    const long entries = dims[2];
-    if (static_cast<double>(entries) > static_cast<double>(rows) * static_cast<double>(cols)) {
-      Fail(line_no_, size[2].column,
-           "bad size line: " + std::to_string(entries) + " entries do not fit a " +
-               Dims(rows, cols) + " matrix");
-    }
-    trip.reserve(static_cast<size_t>(entries) * ((symmetric || skew) ? 2 : 1));
-    const size_t fields = pattern ? 2 : 3;
-    long count = 0;
-    while (NextDataLine(&line)) {
-      const std::vector<Token> t = Tokens(line);
-      if (count == entries) {
-        Fail(line_no_, t[0].column,
-             "too many entries: the size line (line " + std::to_string(size_line) + ") says " +
-                 std::to_string(entries) + " (remove this entry or fix the size line)");
-      }
-      if (t.size() != fields) {
-        Fail(line_no_, t.size() > fields ? t[fields].column : 1,
-             std::string("malformed entry '") + std::string(line) + "': expected " +
-                 (pattern ? "'ROW COLUMN'" : "'ROW COLUMN VALUE'") + " (fix this line)");
-      }
-      const long i = ParseIndex(t[0], "row index", rows);
-      const long j = ParseIndex(t[1], "column index", cols);
-      const double v = pattern ? 1.0 : ParseValue(t[2]);
-      if (skew && i == j && v != 0.0) {
-        Fail(line_no_, t[0].column,
-             "a skew-symmetric matrix has a zero diagonal, this entry is on it (remove it or "
-             "declare 'general')");
-      }
-      trip.emplace_back(static_cast<int>(i - 1), static_cast<int>(j - 1), v);
-      if ((symmetric || skew) && i != j) {
-        trip.emplace_back(static_cast<int>(j - 1), static_cast<int>(i - 1), skew ? -v : v);
-      }
-      ++count;
-    }
-    if (count < entries) {
-      Fail(line_no_, 0,
-           "too few entries: found " + std::to_string(count) + ", the size line (line " +
-               std::to_string(size_line) + ") says " + std::to_string(entries) +
-               " (add the missing entries or fix the size line)");
-    }
-  } else {
-    // Column-major values; symmetric: the lower triangle with the diagonal, skew: without.
-    long expected = rows * cols;
-    if (symmetric) expected = rows * (rows + 1) / 2;
-    if (skew) expected = rows * (rows - 1) / 2;
-    long count = 0, i = 0, j = 0;
-    if (symmetric || skew) i = skew ? 1 : 0;
-    auto advance = [&]() {
-      ++i;
-      if (i >= rows) {
-        ++j;
-        i = (symmetric || skew) ? j + (skew ? 1 : 0) : 0;
-      }
-    };
-    while (NextDataLine(&line)) {
-      for (const Token& t : Tokens(line)) {
-        if (count == expected) {
-          Fail(line_no_, t.column,
-               "too many values: a " + Dims(rows, cols) + " " + symmetry + " array has " +
-                   std::to_string(expected) + " (remove the extra values or fix the size line)");
-        }
-        const double v = ParseValue(t);
-        if (v != 0.0) {
-          trip.emplace_back(static_cast<int>(i), static_cast<int>(j), v);
-          if ((symmetric || skew) && i != j) {
-            trip.emplace_back(static_cast<int>(j), static_cast<int>(i), skew ? -v : v);
-          }
-        }
-        ++count;
-        advance();
-      }
-    }
-    if (count < expected) {
-      Fail(line_no_, 0,
-           "too few values: found " + std::to_string(count) + ", a " + Dims(rows, cols) + " " +
-               symmetry + " array has " + std::to_string(expected) +
-               " (add the missing values or fix the size line on line " +
-               std::to_string(size_line) + ")");
-    }
-  }
-  SparseMatrixD m(static_cast<int>(rows), static_cast<int>(cols));
-  m.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
-  m.makeCompressed();
-  return m;
-}
-
-// ------------------------------------------------------------------------------------------
 // Sparse helpers.
 
 SparseMatrixD Identity(int n) {
@@ -662,11 +379,6 @@ std::vector<cd> PenzlSelect(const std::vector<cd>& cand, size_t count) {
 
 // ------------------------------------------------------------------------------------------
 
-SparseMatrixD ReadMatrixMarket(const std::string& path) {
-  MappedFile file(path);
-  MtxParser parser(file.view(), path);
-  return parser.Run();
-}
 
 void WriteMatrixMarket(const SparseMatrixD& m, const std::string& path) {
   std::string out = "%%MatrixMarket matrix coordinate real general\n";
@@ -771,6 +483,39 @@ SparseDescriptor ReadSparseDescriptor(const std::string& prefix, double sample_r
   sys.sample_rate_hz = sample_rate_hz;
   const std::string fa = prefix + "_A.mtx", fb = prefix + "_B.mtx", fc = prefix + "_C.mtx";
   const std::string fe = prefix + "_E.mtx", fd = prefix + "_D.mtx";
+  // Every file's declared size first (the banner and size line: cheap), so that a mismatch is
+  // found before a large matrix is read (issue 16: after 15 s).
+  {
+    const auto [ar, ac] = ReadMatrixMarketSize(fa);
+    const long n = ar;
+    if (ac != n) throw InputError(fa, 0, 0, "A is " + Dims(ar, ac) + ", it must be square");
+    if (file_exists(fe)) {
+      const auto [er, ec] = ReadMatrixMarketSize(fe);
+      if (er != n || ec != n) {
+        throw InputError(fe, 0, 0,
+                         fe + " is " + Dims(er, ec) + " but " + fa + " is " + Dims(n, n) +
+                             " (E and A must have the same size)");
+      }
+    }
+    const auto [br, bc] = ReadMatrixMarketSize(fb);
+    if (br != n || bc != 1) {
+      throw InputError(fb, 0, 0,
+                       fb + " is " + Dims(br, bc) + " but " + fa + " is " + Dims(n, n) +
+                           " (B must be " + Dims(n, 1) + ": one input)");
+    }
+    const auto [cr, cc] = ReadMatrixMarketSize(fc);
+    if (cr != 1 || cc != n) {
+      throw InputError(fc, 0, 0,
+                       fc + " is " + Dims(cr, cc) + " but " + fa + " is " + Dims(n, n) +
+                           " (C must be " + Dims(1, n) + ": one output)");
+    }
+    if (file_exists(fd)) {
+      const auto [dr, dc] = ReadMatrixMarketSize(fd);
+      if (dr != 1 || dc != 1) {
+        throw InputError(fd, 0, 0, fd + " is " + Dims(dr, dc) + " (D must be 1 x 1)");
+      }
+    }
+  }
   sys.A = ReadMatrixMarket(fa);
   const Index n = sys.A.rows();
   if (sys.A.cols() != n) {

@@ -18,6 +18,8 @@
 #include <complex>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "sysid/state_space.h"
@@ -52,6 +54,19 @@ struct SparseDescriptor {
 /// what to do, for a missing file, a bad banner, bad size line, a bad or non-finite entry, an
 /// index out of range, or the wrong number of entries.
 SparseMatrixD ReadMatrixMarket(const std::string& path);
+
+/// ReadMatrixMarket on text in memory; `source` names it in errors (the fuzz targets').
+SparseMatrixD ParseMatrixMarket(std::string_view text, const std::string& source);
+
+/// Largest number of rows or columns ReadMatrixMarket accepts (docs/reliability.md): 2,000,000
+/// (ten times docs/sparse.md's 200,000-state target), or FLAPKIT_MAX_SPARSE_STATES when set. A
+/// size line above it is an InputError before anything is allocated.
+long MaxSparseDimension();
+
+/// The (rows, columns) a Matrix Market file's size line declares, checked like ReadMatrixMarket
+/// checks them (the limit, and that the rest of the file can hold the declared entries), without
+/// reading the entries.
+std::pair<long, long> ReadMatrixMarketSize(const std::string& path);
 
 /// Writes a sparse matrix in coordinate real general form with %.17g (round trip).
 void WriteMatrixMarket(const SparseMatrixD& m, const std::string& path);
