@@ -92,6 +92,14 @@ int RunAnalyze(const AnalyzeFlags& f) {
                            "give each its own file");
         }
   }
+  {
+    std::vector<std::pair<std::string, std::string>> outs;
+    for (const std::string& n : csv_names) outs.emplace_back("--csv-prefix", n);
+    for (const std::string& n : plot_names) outs.emplace_back("--plot-prefix", n);
+    outs.emplace_back("--loop-out", f.loop_out);
+    outs.emplace_back("-o", f.output);
+    CheckOutputs({f.plant, f.afc, f.model}, outs);
+  }
 
   const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
   afc::AfcConfig config = afc::ReadAfcConfig(f.afc);
@@ -172,7 +180,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
     try {
       sysid::WriteFileAtomic(name, text);
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   for (size_t k = 0; k < figures.size(); ++k) RenderPlot(figures[k], plot_names[k]);

@@ -8,6 +8,8 @@
 
 #include "flapkit/common.h"
 #include "sysid/error.h"
+#include "sysid/file_io.h"
+#include "sysid/text.h"
 
 namespace flapkit {
 namespace {
@@ -17,9 +19,42 @@ constexpr const char* kAbout =
     "flapping-wing microrobots and other plants with periodic disturbances.\n"
     "Run 'flapkit help COMMAND' for a command's flags.";
 
+// One line whatever the message holds (docs/cli.md: every error is exactly one line).
 int Fail(int code, const std::string& message) {
-  std::cerr << "flapkit: error: " << message << "\n";
+  std::cerr << "flapkit: error: " << sysid::Printable(message, kMaxMessageChars) << "\n";
   return code;
+}
+
+// An empty value (-o '', --csv '') is refused for every option: "not given" is spelled by leaving
+// the flag out, and an empty file name would otherwise be skipped silently.
+void CheckNoEmptyValues(const CLI::App& sub) {
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0 || opt->get_items_expected_min() == 0) continue;
+    for (const std::string& v : opt->results()) {
+      if (v.empty()) {
+        throw UsageError(opt->get_name() + " is empty: give a value (or leave the flag out)");
+      }
+    }
+  }
+}
+
+// The out-of-memory advice names the command's own size flags.
+std::string OutOfMemoryAdvice(const std::string& command) {
+  static const std::map<std::string, std::string> kAdvice = {
+      {"identify", "try a smaller --order or --horizon, or a shorter record"},
+      {"reduce", "try a smaller model or --order"},
+      {"bode", "try fewer --points or a smaller model"},
+      {"compare", "try fewer --points or smaller models"},
+      {"margins", "try a smaller loop model"},
+      {"tune", "try fewer --harmonics or a smaller --plant"},
+      {"analyze", "try fewer --points or a smaller --plant"},
+      {"simulate", "try a shorter --seconds or a smaller --plant"},
+      {"lift", "try a shorter lift record"},
+      {"fly", "try a shorter --seconds"},
+      {"report", "try a smaller --order, a shorter --seconds or a shorter --data record"},
+  };
+  const auto it = kAdvice.find(command);
+  return it != kAdvice.end() ? it->second : "try a smaller input";
 }
 
 }  // namespace
@@ -48,13 +83,17 @@ void RunInProcess(const std::vector<std::string>& args, std::string* out) {
     std::streambuf* old;
     ~Restore() { std::cout.rdbuf(old); }
   } restore{std::cout.rdbuf(captured.rdbuf())};
+  CheckNoEmptyValues(*root.get_subcommands().front());
+  sysid::OutputTransaction outputs;  // the stage's files, in place only when it succeeds
   const int code = commands.at(root.get_subcommands().front()->get_name()).run();
   std::cout.flush();
   *out = captured.str();
   if (code != 0) throw NumericalError("exit status " + std::to_string(code));
+  outputs.Commit();
 }
 
 int Main(int argc, char** argv) {
+  sysid::InstallSignalCleanup();
   CLI::App root(kAbout, "flapkit");
   root.set_version_flag("--version", kVersion);
   root.require_subcommand(0, 1);
@@ -105,7 +144,14 @@ int Main(int argc, char** argv) {
 
   const std::string name = root.get_subcommands().front()->get_name();
   try {
-    return commands.at(name).run();
+    CheckNoEmptyValues(*root.get_subcommands().front());
+    // No output is left behind by a command that fails (docs/reliability.md, "Output rules").
+    sysid::OutputTransaction outputs;
+    const int code = commands.at(name).run();
+    if (code == 0) outputs.Commit();
+    return code;
+  } catch (const sysid::OutputError& e) {
+    return Fail(2, e.what());
   } catch (const sysid::InputError& e) {
     return Fail(2, e.what());
   } catch (const UsageError& e) {
@@ -115,7 +161,7 @@ int Main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     return Fail(2, e.what());
   } catch (const std::bad_alloc&) {
-    return Fail(1, "out of memory (try a smaller --order or --horizon, or a shorter record)");
+    return Fail(1, "out of memory (" + OutOfMemoryAdvice(name) + ")");
   } catch (const std::exception& e) {
     return Fail(1, e.what());
   }

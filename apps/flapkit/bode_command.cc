@@ -121,6 +121,11 @@ int RunBode(const BodeFlags& f) {
   }
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  {
+    std::vector<std::string> inputs = f.overlay;
+    inputs.push_back(f.model);
+    CheckOutputs(inputs, {{"--csv", f.csv}, {"--plot", f.plot}});
+  }
   if (!f.overlay.empty() && f.plot.empty()) {
     throw UsageError("--overlay draws more models in the --plot figure: give --plot FILE.svg too");
   }
@@ -164,7 +169,7 @@ int RunBode(const BodeFlags& f) {
     try {
       sysid::WriteFileAtomic(f.csv, sysid::FrequencyResponseCsv(table));
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   if (!f.plot.empty()) {
@@ -417,6 +422,7 @@ int RunSparseBode(const BodeFlags& f) {
   }
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  CheckOutputs(SparseInputs(f.mtx), {{"--csv", f.csv}, {"--plot", f.plot}});
 
   const sysid::SparseDescriptor sys = sysid::ReadSparseDescriptor(f.mtx, fs);
   const double nyquist = 0.5 * fs;
@@ -473,7 +479,7 @@ int RunSparseBode(const BodeFlags& f) {
     try {
       sysid::WriteFileAtomic(f.csv, sysid::FrequencyResponseCsv(table));
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   if (!f.plot.empty()) {

@@ -1,5 +1,6 @@
 #include "flapkit/common.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,6 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+
+#include "sysid/error.h"
+#include "sysid/file_io.h"
+#include "sysid/text.h"
 
 namespace flapkit {
 
@@ -31,28 +36,98 @@ std::vector<CommandFactory> RegisteredCommands() {
   return out;
 }
 
-void Warn(const std::string& message) { std::cerr << "flapkit: warning: " << message << "\n"; }
+void Warn(const std::string& message) {
+  std::cerr << "flapkit: warning: " << sysid::Printable(message, kMaxMessageChars) << "\n";
+}
 
 void Progress(const std::string& message) {
   if (::isatty(STDERR_FILENO)) std::cerr << "flapkit: " << message << "\n";
 }
 
-void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
+void PrintJson(const nlohmann::json& j) { std::cout << sysid::DumpJson(j); }
+
+std::string Shown(const std::string& s) { return sysid::Printable(s, 200); }
 
 void CheckWritable(const std::string& path, const std::string& flag) {
   namespace fs = std::filesystem;
-  const fs::path p(path);
+  if (path.empty()) throw UsageError(flag + " is empty: give a file name");
   std::error_code ec;
-  if (fs::is_directory(p, ec)) {
-    throw UsageError(path + ": is a folder; " + flag + " needs a file name");
+  if (fs::is_directory(fs::path(path), ec)) {
+    throw UsageError(Shown(path) + ": is a folder; " + flag + " needs a file name");
   }
-  fs::path dir = p.parent_path();
+  sysid::OutputTarget target;
+  try {
+    target = sysid::ResolveOutput(path);
+  } catch (const sysid::OutputError& e) {
+    throw UsageError(flag + " " + e.what());
+  }
+  if (target.write_through) return;
+  fs::path dir = fs::path(target.file).parent_path();
   if (dir.empty()) dir = ".";
   if (!fs::is_directory(dir, ec)) {
-    throw UsageError(path + ": folder " + dir.string() + " does not exist (create it first)");
+    throw UsageError(Shown(path) + ": folder " + Shown(dir.string()) +
+                     " does not exist (create it first)");
   }
   if (::access(dir.c_str(), W_OK) != 0) {
-    throw UsageError(path + ": folder " + dir.string() + " is not writable");
+    throw UsageError(Shown(path) + ": folder " + Shown(dir.string()) + " is not writable");
+  }
+}
+
+namespace {
+
+// Which file `path` names: "i DEV INO" when it exists, "p PATH" (absolute, links resolved) when
+// it does not, "" for a character device (exempt from the rules).
+std::string FileIdentity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISCHR(st.st_mode)) return "";
+    return "i " + std::to_string(st.st_dev) + " " + std::to_string(st.st_ino);
+  }
+  std::string file = path;
+  try {
+    file = sysid::ResolveOutput(path).file;
+  } catch (const sysid::OutputError&) {
+  }
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(file, ec), ec);
+  return "p " + (ec ? file : p.string());
+}
+
+}  // namespace
+
+std::vector<std::string> SparseInputs(const std::string& prefix) {
+  std::vector<std::string> files;
+  for (const char* m : {"E", "A", "B", "C", "D"}) files.push_back(prefix + "_" + m + ".mtx");
+  return files;
+}
+
+void CheckOutputs(const std::vector<std::string>& inputs,
+                  const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::vector<std::pair<std::string, std::string>> input_ids;  // (identity, path)
+  for (const std::string& in : inputs) {
+    if (in.empty() || in == "-") continue;
+    const std::string id = FileIdentity(in);
+    if (!id.empty()) input_ids.emplace_back(id, in);
+  }
+  std::vector<std::pair<std::string, size_t>> output_ids;  // (identity, index in outputs)
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const auto& [flag, path] = outputs[k];
+    if (path.empty()) continue;
+    const std::string id = FileIdentity(path);
+    if (id.empty()) continue;
+    for (const auto& [in_id, in] : input_ids) {
+      if (in_id == id) {
+        throw UsageError(flag + " " + Shown(path) + " is the input " + Shown(in) +
+                         ": writing it would destroy the input (give another file name)");
+      }
+    }
+    for (const auto& [out_id, j] : output_ids) {
+      if (out_id == id) {
+        throw UsageError(outputs[j].first + " " + Shown(outputs[j].second) + " and " + flag +
+                         " " + Shown(path) + " are the same file (give each output its own name)");
+      }
+    }
+    output_ids.emplace_back(id, k);
   }
 }
 
@@ -77,6 +152,8 @@ void RenderPlot(const plot::Figure& figure, const std::string& path) {
     plot::Render(figure, path);
   } catch (const std::invalid_argument& e) {
     throw NumericalError(std::string("plot: ") + e.what());
+  } catch (const sysid::OutputError& e) {
+    throw UsageError(e.what());  // it names the reason and the fix
   } catch (const std::runtime_error& e) {
     throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
   }

@@ -4,9 +4,11 @@
 #define FLAPKIT_COMMON_H_
 
 #include <CLI/CLI.hpp>
+#include <cstddef>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,10 @@
 namespace flapkit {
 
 inline constexpr const char* kVersion = "0.1.0";
+
+/// Longest error or warning line, in characters after escaping (docs/reliability.md): longer
+/// messages are cut with "...".
+inline constexpr std::size_t kMaxMessageChars = 2000;
 
 /// Bad usage or bad input: exit 2. The message is the part after "flapkit: error: ".
 class UsageError : public std::invalid_argument {
@@ -56,9 +62,25 @@ void Progress(const std::string& message);
 /// Prints one JSON object on stdout (the `--json` contract).
 void PrintJson(const nlohmann::json& j);
 
-/// Throws UsageError unless the folder of `path` exists and is writable, so that commands fail
-/// before doing their work, not after.
+/// Throws UsageError unless `path` can be an output by the output rules (docs/reliability.md:
+/// not empty, not a folder or special file; a regular file's folder, a symbolic link's target's
+/// folder, exists and is writable), so that commands fail before doing their work, not after.
 void CheckWritable(const std::string& path, const std::string& flag);
+
+/// The output rules across a command's files, checked before any work: UsageError when an output
+/// is one of the `inputs` (the same file by device and inode, so hard links, symbolic links and
+/// "../" spellings are caught) or two outputs name one file. `outputs` are (flag, path) pairs;
+/// empty paths (flags not given) are skipped. Character devices (/dev/null, /dev/stdout on a
+/// terminal) are exempt: writing one destroys nothing.
+void CheckOutputs(const std::vector<std::string>& inputs,
+                  const std::vector<std::pair<std::string, std::string>>& outputs);
+
+/// The files of a Matrix Market descriptor PREFIX (PREFIX_{E,A,B,C,D}.mtx), for CheckOutputs.
+std::vector<std::string> SparseInputs(const std::string& prefix);
+
+/// `s` as it may appear in a one-line message: control characters, newlines and bytes that are
+/// not UTF-8 as \xNN, cut after 200 characters (sysid/text.h).
+std::string Shown(const std::string& s);
 
 /// The check of a --plot FILE before any work: UsageError unless the name ends in .svg or .png
 /// (the format follows the extension) and its folder exists and is writable.

@@ -265,6 +265,18 @@ int RunCompare(const CompareFlags& f) {
         "rate)");
   }
   if (!f.csv.empty()) CheckWritable(f.csv, "--csv");
+  {
+    std::vector<std::string> inputs;
+    for (const std::string* m : {&f.model_a, &f.model_b}) {
+      if (m->rfind("mtx:", 0) == 0) {
+        const std::vector<std::string> files = SparseInputs(m->substr(4));
+        inputs.insert(inputs.end(), files.begin(), files.end());
+      } else {
+        inputs.push_back(*m);
+      }
+    }
+    CheckOutputs(inputs, {{"--csv", f.csv}});
+  }
 
   const Model a = LoadModel(f.model_a, fs);
   const Model b = LoadModel(f.model_b, fs);
@@ -322,7 +334,7 @@ int RunCompare(const CompareFlags& f) {
     try {
       sysid::WriteFileAtomic(f.csv, CompareCsv(grid, db_a, deg_a, db_b, deg_b, rel));
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   const double seconds =

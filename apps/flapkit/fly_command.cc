@@ -175,6 +175,7 @@ int RunFly(FlyFlags& f) {
   if (!f.plot.empty() && f.plot == f.csv) {
     throw UsageError(f.plot + " is given for --csv and --plot: give each its own file");
   }
+  CheckOutputs({f.lift, f.plant, f.afc}, {{"--csv", f.csv}, {"--plot", f.plot}});
   afc::FlightOptions& o = f.o;
   o.mass_mg = *f.mass_mg;
   o.seed = static_cast<std::uint64_t>(f.seed);
@@ -268,7 +269,7 @@ int RunFly(FlyFlags& f) {
     try {
       sysid::WriteFileAtomic(f.csv, afc::FlightCsv(r, f.csv_stride));
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   const char* mode = o.mode == afc::FlightMode::kHover              ? "hover"

@@ -120,6 +120,7 @@ int RunIdentify(const IdentifyFlags& f) {
     }
   }
   if (!f.out.empty()) CheckWritable(f.out, "-o");
+  CheckOutputs({f.data, f.validate}, {{"-o", f.out}});
   const sysid::CsvOptions csv = CsvOpts(f);
 
   Progress("reading " + f.data);

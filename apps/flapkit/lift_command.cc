@@ -145,6 +145,7 @@ int RunForce(const LiftFlags& f) {
   if (!f.plot.empty() && f.plot == f.csv) {
     throw UsageError(f.plot + " is given for --csv and --plot: give each its own file");
   }
+  CheckOutputs({f.force}, {{"--csv", f.csv}, {"--plot", f.plot}});
   sysid::CsvOptions o;
   o.input_column = "1";
   o.output_column = "2";
@@ -167,7 +168,7 @@ int RunForce(const LiftFlags& f) {
     try {
       sysid::WriteFileAtomic(f.csv, s);
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   if (!f.plot.empty()) RenderPlot(ForceFigure(rec.y, avg, f.nl), f.plot);
@@ -206,6 +207,7 @@ int RunLift(const LiftFlags& f) {
   }
   if (f.wings < 1) throw UsageError("--wings is " + std::to_string(f.wings) + ": give 1 or more");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  CheckOutputs({f.lift, f.plant}, {{"--plot", f.plot}});
   const afc::LiftRecord rec = afc::ReadLiftCsv(f.lift);
   const sysid::StateSpace plant = sysid::ReadStateSpace(f.plant);
   const afc::LiftLines lines = afc::FitLiftLines(rec.points);

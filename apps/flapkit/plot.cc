@@ -6,12 +6,15 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <unistd.h>
+
+#include "sysid/file_io.h"
 
 namespace flapkit::plot {
 namespace {
@@ -295,11 +298,21 @@ void Render(const Figure& figure, const std::string& path) {
   const Format format = FormatOf(path);
   if (figure.panels.empty()) throw std::invalid_argument("plot '" + path + "' has no panels");
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  // PLplot draws into a file of its own; its bytes then go out by the output rules
+  // (sysid::WriteFileAtomic: a symlink's target replaced, a FIFO written through). The drawing
+  // file sits next to a regular target (same file system, like the final temporary) or in the
+  // temporary folder for a write-through one.
+  const sysid::OutputTarget out = sysid::ResolveOutput(path);
+  const fs::path target(out.file);
+  fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (out.write_through) {
+    const char* tmpdir = std::getenv("TMPDIR");
+    folder = tmpdir != nullptr && *tmpdir != '\0' ? fs::path(tmpdir) : fs::path("/tmp");
+  }
   const fs::path tmp =
       folder / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) +
                 target.extension().string());
+  const sysid::SignalCleanup cleanup(tmp.string());
 
   g_plplot_error.clear();
   plsexit(&OnPlplotExit);
@@ -344,11 +357,15 @@ void Render(const Figure& figure, const std::string& path) {
     fs::remove(tmp, ec);
     throw std::runtime_error("cannot write '" + path + "': PLplot produced no output");
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
+  std::string bytes;
+  try {
+    bytes = sysid::ReadFile(tmp.string());
+  } catch (const std::exception& e) {
     fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
+    throw std::runtime_error("cannot write '" + path + "': " + e.what());
   }
+  fs::remove(tmp, ec);
+  sysid::WriteFileAtomic(path, bytes);
 }
 
 }  // namespace flapkit::plot

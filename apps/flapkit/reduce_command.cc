@@ -66,6 +66,7 @@ int RunReduce(const ReduceFlags& f) {
   if (!f.band.empty()) ParseBand(f.band, &opt.band_lo_hz, &opt.band_hi_hz);
   if (!f.out.empty()) CheckWritable(f.out, "-o");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  CheckOutputs({f.model}, {{"-o", f.out}, {"--plot", f.plot}});
   const sysid::StateSpace sys = sysid::ReadStateSpace(f.model);
   if (const std::string err = opt.Validate(sys.sample_rate_hz); !err.empty()) {
     throw UsageError(err);
@@ -212,6 +213,7 @@ int RunSparseReduce(const ReduceFlags& f) {
   if (const std::string err = opt.Validate(); !err.empty()) throw UsageError(err);
   if (!f.out.empty()) CheckWritable(f.out, "-o");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
+  CheckOutputs(SparseInputs(f.mtx), {{"-o", f.out}, {"--plot", f.plot}});
 
   const sysid::SparseDescriptor sys = sysid::ReadSparseDescriptor(f.mtx, fs);
   if (f.order >= sys.order()) {

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -22,6 +23,7 @@
 
 #include "flapkit/app.h"
 #include "flapkit/common.h"
+#include "sysid/csv.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 
@@ -125,9 +127,10 @@ class StagingDir {
     std::error_code ec;
     fs::remove_all(path_, ec);
     if (!fs::create_directory(path_, ec)) {
-      throw UsageError("--out " + target.string() + ": cannot create a folder in " +
-                       target.parent_path().string() + " (" + ec.message() + ")");
+      throw UsageError("--out " + Shown(target.string()) + ": cannot create a folder in " +
+                       Shown(target.parent_path().string()) + " (" + ec.message() + ")");
     }
+    cleanup_ = std::make_unique<sysid::SignalCleanup>(path_.string(), /*tree=*/true);
   }
   ~StagingDir() {
     if (!released_) {
@@ -139,11 +142,16 @@ class StagingDir {
   StagingDir& operator=(const StagingDir&) = delete;
   const fs::path& path() const { return path_; }
   std::string File(const std::string& name) const { return (path_ / name).string(); }
-  void Release() { released_ = true; }
+  void Release() {
+    released_ = true;
+    cleanup_.reset();
+  }
 
  private:
   fs::path path_;
   bool released_ = false;
+  // Removes the folder if SIGINT, SIGTERM or SIGHUP ends the report (sysid/file_io.h).
+  std::unique_ptr<sysid::SignalCleanup> cleanup_;
 };
 
 class Pipeline {
@@ -158,6 +166,8 @@ class Pipeline {
     try {
       RunInProcess(args, &out);
     } catch (const sysid::InputError& e) {
+      throw UsageError("report: stage '" + name + "' failed: " + e.what());
+    } catch (const sysid::OutputError& e) {
       throw UsageError("report: stage '" + name + "' failed: " + e.what());
     } catch (const UsageError& e) {
       throw UsageError("report: stage '" + name + "' failed: " + e.what());
@@ -232,6 +242,92 @@ window.addEventListener('load', function () {
 });
 )";
 
+// Writes a file of the staging folder at once (not at the end of the command, as the command's
+// output transaction would): later stages read it, and the folder moves into place as a whole.
+void WriteNow(const std::string& path, const std::string& contents) {
+  sysid::OutputTransaction now;
+  sysid::WriteFileAtomic(path, contents);
+  now.Commit();
+}
+
+// The name of the list of files a report wrote, kept in its folder: --force deletes only these.
+constexpr const char* kManifest = ".flapkit-report-manifest";
+
+// Whether `inner` is `outer` or inside it (both absolute and normal, links resolved).
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  auto o = outer.begin(), i = inner.begin();
+  for (; o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+fs::path Resolved(const fs::path& p) {
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(p), ec);
+  return ec ? fs::absolute(p).lexically_normal() : r;
+}
+
+// --out DIR before any work: not the working folder or one of its ancestors (replacing it would
+// delete the folder the user stands in), not holding an input, and with --force only a folder a
+// previous report wrote (every file in it listed in its manifest): foreign files are never
+// deleted.
+void CheckReportFolder(const ReportFlags& f, const fs::path& target) {
+  std::error_code ec;
+  const fs::path dir = Resolved(target);
+  if (IsWithin(Resolved(fs::current_path(ec)), dir)) {
+    throw UsageError("--out " + Shown(f.out) +
+                     " is the working folder or contains it: give a new folder for the report");
+  }
+  std::vector<std::string> inputs;
+  for (const std::string* in : {&f.data, &f.validate, &f.lift, &f.lift_plant}) {
+    if (in->empty()) continue;
+    inputs.push_back(*in);
+    if (IsWithin(Resolved(*in), dir)) {
+      throw UsageError("--out " + Shown(f.out) + " contains the input " + Shown(*in) +
+                       ": replacing the folder would delete it (give another folder)");
+    }
+  }
+  if (!fs::exists(target, ec)) return;
+  if (!fs::is_directory(target, ec)) {
+    throw UsageError("--out " + Shown(f.out) + " exists and is not a folder");
+  }
+  if (fs::is_empty(target, ec)) return;
+  if (!f.force) {
+    throw UsageError("--out " + Shown(f.out) +
+                     " exists and is not empty: give --force to replace it, or another folder");
+  }
+  if (::access(target.c_str(), W_OK) != 0) {
+    throw UsageError("--out " + Shown(f.out) + " is not writable");
+  }
+  std::set<std::string> listed;
+  {
+    std::ifstream manifest(target / kManifest);
+    if (!manifest) {
+      throw UsageError("--out " + Shown(f.out) + " was not written by flapkit report (it has no " +
+                       kManifest + "): --force replaces only a report's folder; give another "
+                       "folder or empty this one yourself");
+    }
+    for (std::string line; std::getline(manifest, line);) listed.insert(line);
+  }
+  for (const fs::directory_entry& e : fs::directory_iterator(target, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name == kManifest) continue;
+    if (!listed.count(name) || !e.is_regular_file(ec) || e.is_symlink(ec)) {
+      throw UsageError("--out " + Shown(f.out) + " holds " + Shown(name) +
+                       ", which flapkit report did not write: --force deletes only a report's "
+                       "own files (move it away, or give another folder)");
+    }
+  }
+  // An input hard-linked into the folder is caught by its identity.
+  CheckOutputs(inputs, [&] {
+    std::vector<std::pair<std::string, std::string>> outs;
+    for (const std::string& name : listed) outs.emplace_back("--out", (target / name).string());
+    return outs;
+  }());
+}
+
 int RunReport(const ReportFlags& f) {
   if (f.data.empty()) throw UsageError("--data is required (the identification record, CSV)");
   if (f.out.empty()) throw UsageError("--out is required (the report folder)");
@@ -260,6 +356,7 @@ int RunReport(const ReportFlags& f) {
   const fs::path target = fs::absolute(fs::path(f.out)).lexically_normal();
   const fs::path target_clean =
       target.filename().empty() ? target.parent_path() : target;  // "dir/" -> "dir"
+  CheckReportFolder(f, target_clean);
   const fs::path parent = target_clean.parent_path();
   std::error_code ec;
   if (!fs::is_directory(parent, ec)) {
@@ -269,18 +366,27 @@ int RunReport(const ReportFlags& f) {
   if (::access(parent.c_str(), W_OK) != 0) {
     throw UsageError("--out " + f.out + ": folder " + parent.string() + " is not writable");
   }
-  if (fs::exists(target_clean, ec)) {
-    if (!fs::is_directory(target_clean, ec)) {
-      throw UsageError("--out " + f.out + " exists and is not a folder");
-    }
-    if (!fs::is_empty(target_clean, ec) && !f.force) {
-      throw UsageError("--out " + f.out +
-                       " exists and is not empty: give --force to replace it, or another folder");
-    }
-    if (::access(target_clean.c_str(), W_OK) != 0) {
-      throw UsageError("--out " + f.out + " is not writable");
-    }
+
+  // The later stages' parameters that depend on the record's sample rate, checked before the
+  // first stage runs (issue 16: --seconds 0.5 failed at the simulation, after every other stage,
+  // advising --psd-segment, which report does not have). The simulation's PSD segment follows
+  // the run's length: the default 8192 samples, halved until it fits.
+  double fs = 0;
+  try {
+    fs = sysid::ReadIoCsv(f.data).sample_rate_hz;
+  } catch (const sysid::InputError& e) {
+    throw UsageError("report: stage 'identify' failed: " + std::string(e.what()));
   }
+  const double samples = f.seconds * fs;
+  constexpr double kMinSimulationSamples = 16;  // simulate's shortest PSD segment
+  if (!(samples >= kMinSimulationSamples)) {
+    throw UsageError("--seconds " + Shortest(f.seconds) + " is " + Fmt(samples, 6) +
+                     " samples at the record's " + Shortest(fs) + " Hz; the simulation needs " +
+                     "at least 16: give --seconds " + Fmt(kMinSimulationSamples / fs, 3) +
+                     " or more");
+  }
+  long psd_segment = 8192;
+  while (psd_segment > samples) psd_segment /= 2;
 
   StagingDir dir(target_clean);
   Pipeline p(f.quiet);
@@ -343,7 +449,7 @@ int RunReport(const ReportFlags& f) {
   const json sim = p.Stage(
       "simulate", {"simulate", "--plant", dir.File(full), "--afc", dir.File("controller.json"),
                    "--seconds", Fmt(f.seconds, 17), "--plot-prefix", dir.File("simulate_"),
-                   "--json"});
+                   "--psd-segment", std::to_string(psd_segment), "--json"});
 
   // Table I's case 4: the same gains in the model-based scheme (Fig. 6), the law driven by each
   // reduced model instead of the measured y, on the identified model: the error left is the
@@ -351,7 +457,7 @@ int RunReport(const ReportFlags& f) {
   json tuned = json::parse(sysid::ReadFile(dir.File("controller.json")));
   tuned["scheme"] = "model-based";
   tuned.erase("predicted");
-  sysid::WriteFileAtomic(dir.File("controller_model_based.json"), sysid::DumpJson(tuned));
+  WriteNow(dir.File("controller_model_based.json"), sysid::DumpJson(tuned));
   std::vector<json> sims_model_based;
   for (int r : orders) {
     const std::string rs = std::to_string(r);
@@ -514,7 +620,15 @@ int RunReport(const ReportFlags& f) {
   for (const auto& [name, s] : p.timings()) h << Row({HtmlEscape(name), Fmt(s, 3)});
   h << "</table>\n<p class=\"note\">Generated by <code>flapkit report</code>. The sample record in "
        "data/ is synthetic (data/PROVENANCE.md), not measured.</p>\n</body></html>\n";
-  sysid::WriteFileAtomic(dir.File("index.html"), h.str());
+  WriteNow(dir.File("index.html"), h.str());
+  {
+    // The manifest: what this report wrote, so that a later --force deletes nothing else.
+    std::string names;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir.path(), ec)) {
+      names += e.path().filename().string() + "\n";
+    }
+    WriteNow(dir.File(kManifest), names);
+  }
 
   // Into place.
   if (fs::exists(target_clean, ec)) {

@@ -295,6 +295,10 @@ int RunSimulate(const SimulateFlags& f) {
           throw UsageError(outs[a] + " is given for two outputs (--csv, --psd, --params-csv, "
                            "--plot-prefix): give each its own file");
         }
+    std::vector<std::pair<std::string, std::string>> named = {
+        {"--csv", f.csv}, {"--psd", f.psd}, {"--params-csv", f.params_csv}};
+    for (const std::string& p : plots) named.emplace_back("--plot-prefix", p);
+    CheckOutputs({f.plant, f.afc, f.model}, named);
   }
   if (f.psd_segment < 16 || f.psd_segment > (1 << 24)) {
     throw UsageError("--psd-segment is " + std::to_string(f.psd_segment) + ": give 16 to 16777216");
@@ -453,7 +457,7 @@ int RunSimulate(const SimulateFlags& f) {
     try {
       sysid::WriteFileAtomic(name, text);
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
   for (const auto& [name, figure] : figures) RenderPlot(figure, name);

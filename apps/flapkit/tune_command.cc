@@ -142,6 +142,11 @@ int RunTune(const TuneFlags& f) {
   if (!f.output.empty() && !f.header.empty() && SameFile(f.output, f.header)) {
     throw UsageError(f.output + " is given for both -o and --header: give each its own file");
   }
+  {
+    std::vector<std::string> inputs = f.plants;
+    inputs.push_back(f.compare);
+    CheckOutputs(inputs, {{"-o", f.output}, {"--header", f.header}});
+  }
 
   std::vector<sysid::StateSpace> plants;
   for (const std::string& p : f.plants) plants.push_back(sysid::ReadStateSpace(p));
@@ -260,7 +265,7 @@ int RunTune(const TuneFlags& f) {
     try {
       sysid::WriteFileAtomic(name, text);
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
     }
   }
 

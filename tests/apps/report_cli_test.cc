@@ -209,7 +209,9 @@ class ReportInputTest : public ::testing::Test {
   }
   std::string Args(const std::string& out) const {
     return "report --data " + Quote(dir_.File("rec.csv")) +
-           " --order 4 --reduce 2 --reference-hz 105 --harmonics 1 --seconds 1 --out " +
+           // 0.5 s: 5000 samples, fewer than the simulation's default PSD segment (8192), which
+           // failed the report's last stages before issue 16.
+           " --order 4 --reduce 2 --reference-hz 105 --harmonics 1 --seconds 0.5 --out " +
            Quote(out);
   }
   TempDir dir_;
@@ -221,16 +223,54 @@ TEST_F(ReportInputTest, NonEmptyFolderNeedsForce) {
   WriteText(out + "/old.txt", "x");
   ExpectOneLineError(RunFlapkit(Args(out)), "--out", {"not empty", "--force"});
   EXPECT_TRUE(fs::exists(out + "/old.txt"));
-  const CommandResult r = RunFlapkit(Args(out) + " --force --quiet");
-  ASSERT_EQ(r.exit_code, 0) << Show(r);
-  EXPECT_FALSE(fs::exists(out + "/old.txt")) << "--force replaces the folder";
-  EXPECT_TRUE(fs::exists(out + "/index.html"));
-  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"out", "rec.csv"}));
+  // Issue 16: --force deleted foreign files. It replaces only a folder a report wrote (its
+  // manifest lists every file in it).
+  ExpectOneLineError(RunFlapkit(Args(out) + " --force --quiet"), "--out",
+                     {"was not written by flapkit report", ".flapkit-report-manifest"});
+  EXPECT_TRUE(fs::exists(out + "/old.txt"));
   // An empty existing folder is fine without --force.
   const std::string empty = dir_.File("empty");
   fs::create_directory(empty);
-  EXPECT_EQ(RunFlapkit(Args(empty) + " --quiet").exit_code, 0);
+  ASSERT_EQ(RunFlapkit(Args(empty) + " --quiet").exit_code, 0);
   EXPECT_TRUE(fs::exists(empty + "/index.html"));
+  EXPECT_TRUE(fs::exists(empty + "/.flapkit-report-manifest"));
+  // A report's folder is replaced with --force ...
+  const CommandResult r = RunFlapkit(Args(empty) + " --force --quiet");
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  EXPECT_TRUE(fs::exists(empty + "/index.html"));
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"empty", "out", "rec.csv"}));
+  // ... but not once a foreign file is in it (nothing runs: the check comes first).
+  WriteText(empty + "/notes.txt", "mine");
+  ExpectOneLineError(RunFlapkit(Args(empty) + " --force --quiet"), "--out",
+                     {"notes.txt", "did not write"});
+  EXPECT_TRUE(fs::exists(empty + "/notes.txt"));
+}
+
+// Issue 16: report checks its stages' parameters before the first stage runs.
+TEST_F(ReportInputTest, TooShortASimulationIsRefusedBeforeAnyStage) {
+  const CommandResult r = RunFlapkit("report --data " + Quote(dir_.File("rec.csv")) +
+                                     " --order 4 --reduce 2 --reference-hz 105 --harmonics 1 "
+                                     "--seconds 0.001 --out " + Quote(dir_.File("out")));
+  ExpectOneLineError(r, "--seconds 0.001 is 10 samples", {"at least 16", "--seconds 0.0016"});
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"rec.csv"}));
+}
+
+// Issue 16: --out . --force deleted the working folder's contents, and --out DIR --force the
+// record DIR held.
+TEST_F(ReportInputTest, OutNeverHoldsAnInputOrTheWorkingFolder) {
+  const std::string cd = "cd " + Quote(dir_.path()) + " && " + FlapkitBinary() + " ";
+  for (const char* out : {".", "..", "./"}) {
+    const CommandResult r = flapkit_test::Run(cd + Args(out) + " --force --quiet");
+    ExpectOneLineError(r, "--out", {"working folder"});
+  }
+  fs::create_directory(dir_.File("sub"));
+  WriteText(dir_.File("sub/rec.csv"), "t,u,y\n0,1,2\n");
+  const CommandResult r = RunFlapkit("report --data " + Quote(dir_.File("sub/rec.csv")) +
+                                     " --order 4 --reduce 2 --reference-hz 105 --harmonics 1 "
+                                     "--force --out " + Quote(dir_.File("sub")));
+  ExpectOneLineError(r, "--out", {"contains the input", "rec.csv"});
+  EXPECT_TRUE(fs::exists(dir_.File("sub/rec.csv")));
+  EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"rec.csv", "sub"}));
 }
 
 TEST_F(ReportInputTest, MissingOrUnwritableParentIsRejected) {
