@@ -4,6 +4,9 @@
 #       benchmarks; the benchmarks are compiled, not run) and the whole test suite;
 #   (b) ASan + UBSan build in build-asan/ with Clang, warnings as errors, and the whole test
 #       suite again.
+# Both suites include the input readers' fuzz corpora (tests/fuzz/, docs/reliability.md): (a)
+# replays every seed once, (b) runs the libFuzzer targets on the seeds and then a fixed number
+# of mutated inputs (FLAPKIT_FUZZ_RUNS per target, a count, not a time).
 # Both builds go through ccache when it is installed (install_deps.sh installs it); docs/build.md
 # says where the time goes and why each setting is safe.
 # Exits non-zero if any build or test fails. ctest's summary line

@@ -37,3 +37,8 @@ foreach(dir sysid afc apps)
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The readers' fuzz targets and their corpora (tests/fuzz/CMakeLists.txt).
+if(TARGET afc)
+  add_subdirectory(fuzz)
+endif()
