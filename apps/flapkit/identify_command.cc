@@ -10,6 +10,7 @@
 #include "sysid/arx.h"
 #include "sysid/bode.h"
 #include "sysid/csv.h"
+#include "sysid/data_scale.h"
 #include "sysid/subspace.h"
 #include "sysid/validation.h"
 
@@ -74,9 +75,10 @@ sysid::CsvOptions CsvOpts(const IdentifyFlags& f) {
   return o;
 }
 
-// The identifiers throw std::invalid_argument for problems of the record itself (too few samples
-// for the order and horizon, an input that is not persistently exciting); the contract's error
-// line names the file then: "DATA.csv: the record has 50 samples; ...".
+// The identifiers and ValidateModel throw std::invalid_argument for problems of the record itself
+// (too few samples for the order and horizon, an input that is not persistently exciting, a
+// sample beyond the dynamic range of double precision); the contract's error line names the file
+// then: "DATA.csv: the record has 50 samples; ...".
 template <typename Identify>
 auto NameTheData(const std::string& data, Identify identify) {
   try {
@@ -134,6 +136,17 @@ int RunIdentify(const IdentifyFlags& f) {
     }
   }
 
+  // A sample beyond double precision's dynamic range (data_scale.h) is bad input: said before
+  // any work, for the validation record too.
+  const sysid::IoRecord* const records[] = {&rec, &val};
+  for (const sysid::IoRecord* r : records) {
+    if (r->size() == 0) continue;
+    NameTheData(r == &rec ? f.data : f.validate, [&] {
+      sysid::CheckDynamicRange(r->u, "u");
+      sysid::CheckDynamicRange(r->y, "y");
+    });
+  }
+
   Progress("identifying");
   sysid::StateSpace model;
   nlohmann::json result;
@@ -185,8 +198,9 @@ int RunIdentify(const IdentifyFlags& f) {
 
   const bool has_val = !f.validate.empty();
   const sysid::IoRecord& check = has_val ? val : rec;
-  const sysid::ValidationReport report = sysid::ValidateModel(model, check.u, check.y,
-                                                              !f.no_detrend);
+  const sysid::ValidationReport report = NameTheData(has_val ? f.validate : f.data, [&] {
+    return sysid::ValidateModel(model, check.u, check.y, !f.no_detrend);
+  });
   const double radius = model.MaxPoleRadius();
   const bool stable = radius < 1.0;
 
@@ -195,8 +209,8 @@ int RunIdentify(const IdentifyFlags& f) {
                          {"samples", rec.size()},
                          {"source", f.data},
                          {"detrend", !f.no_detrend},
-                         {"input_mean", f.no_detrend ? 0.0 : rec.u.mean()},
-                         {"output_mean", f.no_detrend ? 0.0 : rec.y.mean()},
+                         {"input_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.u)},
+                         {"output_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.y)},
                          {"stabilized", stabilized},
                          {"fit_percent", report.fit_percent},
                          {"fit_on", has_val ? f.validate : f.data},

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "internal/hankel_gram.h"
+#include "sysid/data_scale.h"
 #include "sysid/input_matrices.h"
 
 namespace sysid {
@@ -66,7 +67,11 @@ ArxResult IdentifyArx(const VectorXd& u_in, const VectorXd& y_in, double fs,
                                 " needs at least " + std::to_string(k0 + 4 * p + 10) +
                                 " (record longer data or lower the orders)");
   }
-  VectorXd u = u_in, y = y_in;
+  CheckDynamicRange(u_in, "u");
+  CheckDynamicRange(y_in, "y");
+  // Fit on u / s_u and y / s_y (exact powers of two); the numerator is scaled back at the end.
+  const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
+  VectorXd u = u_in / su, y = y_in / sy;
   if (options.detrend) {
     u.array() -= u.mean();
     y.array() -= y.mean();
@@ -149,6 +154,13 @@ ArxResult IdentifyArx(const VectorXd& u_in, const VectorXd& y_in, double fs,
           "numerator re-fitted by least squares on the simulation error; --allow-unstable keeps "
           "them");
     }
+  }
+  {
+    const double gain = sy / su;
+    result.b *= gain;
+    result.model.B *= gain;
+    result.model.D *= gain;
+    result.rms_residual *= sy;
   }
   if (!result.model.A.allFinite() || !result.model.B.allFinite()) {
     result.success = false;

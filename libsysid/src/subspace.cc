@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "internal/hankel_gram.h"
+#include "sysid/data_scale.h"
 #include "sysid/input_matrices.h"
 
 namespace sysid {
@@ -26,6 +28,14 @@ std::string Str(double v) {
 }
 
 }  // namespace
+
+void UnscaleModel(double su, double sy, StateSpace* model) {
+  // G = (s_y / s_u) G_s, split evenly between B and C so that a balanced realisation stays so.
+  const double g = sy / su, half = std::sqrt(g);
+  model->B *= half;
+  model->C *= half;
+  model->D *= g;
+}
 
 const char* ToString(SubspaceWeighting w) {
   switch (w) {
@@ -108,7 +118,12 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
         std::to_string(needed) + " (record longer data or give a smaller --order/--horizon)");
   }
 
-  VectorXd u = u_in, y = y_in;
+  CheckDynamicRange(u_in, "u");
+  CheckDynamicRange(y_in, "y");
+  // Identify on u / s_u and y / s_y (powers of two: exact), whatever the record's scale; the
+  // model is scaled back at the end (data_scale.h).
+  const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
+  VectorXd u = u_in / su, y = y_in / sy;
   if (options.detrend) {
     u.array() -= u.mean();
     y.array() -= y.mean();
@@ -320,6 +335,8 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     result.model.D = fit.D;
   }
   result.model.sample_rate_hz = fs;
+  UnscaleModel(su, sy, &result.model);
+  result.rms_residual *= sy;
   if (result.reflected_poles > 0) {
     result.stabilized = true;
     result.warnings.push_back(

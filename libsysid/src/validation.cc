@@ -4,15 +4,20 @@
 #include <stdexcept>
 #include <string>
 
+#include "sysid/data_scale.h"
+
 namespace sysid {
 
 double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat) {
   if (y.size() != y_hat.size() || y.size() == 0) {
     throw std::invalid_argument("FitPercent: y and y_hat must have the same, non-zero length");
   }
-  const double den = (y.array() - y.mean()).matrix().norm();
+  // On y / s (a power of two), so that the sums of squares cannot overflow (data_scale.h).
+  const double s = PowerOfTwoScale(y);
+  const Eigen::VectorXd ys = y / s;
+  const double den = (ys.array() - ys.mean()).matrix().norm();
   if (!(den > 0)) return y == y_hat ? 100.0 : -INFINITY;
-  return 100.0 * (1.0 - (y - y_hat).norm() / den);
+  return 100.0 * (1.0 - (ys - y_hat / s).norm() / den);
 }
 
 double NormalQuantileTwoSided(double confidence) {
@@ -80,17 +85,26 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   if (u_in.size() != y_in.size()) {
     throw std::invalid_argument("ValidateModel: u and y must have the same length");
   }
-  Eigen::VectorXd u = u_in, y = y_in;
+  // Everything on u / s_u and y / s_y (exact powers of two) with the model scaled to match, so
+  // that no record's scale overflows a sum of squares (data_scale.h).
+  CheckDynamicRange(u_in, "u");
+  CheckDynamicRange(y_in, "y");
+  const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
+  Eigen::VectorXd u = u_in / su, y = y_in / sy;
   if (detrend) {
     u.array() -= u.mean();
     y.array() -= y.mean();
   }
-  const Eigen::VectorXd y_hat = Simulate(model, u);
+  StateSpace scaled = model;
+  scaled.B *= su;
+  scaled.C /= sy;
+  scaled.D = model.D * su / sy;
+  const Eigen::VectorXd y_hat = Simulate(scaled, u);
   const Eigen::VectorXd e = y - y_hat;
   ValidationReport r;
   r.samples = y.size();
   r.fit_percent = FitPercent(y, y_hat);
-  r.rms_error = std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
+  r.rms_error = sy * std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
   r.whiteness = WhitenessTest(e, max_lag);
   r.input_correlation = InputCorrelationTest(e, u, max_lag);
   return r;

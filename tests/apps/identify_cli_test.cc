@@ -292,6 +292,44 @@ TEST_F(IdentifyCliTest, ConstantInputIsNotPersistentlyExciting) {
                  {"not persistently exciting"});
 }
 
+// Regressions (issue 16's huge-sample item): one u of 1e300 was reported as "the input is
+// constant", one y of 1e300 as "eigen-decomposition did not converge" (exit 1). Now the error
+// names the data row and says that the data's scale overflows; in a validation record too.
+TEST_F(IdentifyCliTest, OneHugeSampleIsNamedWithItsRow) {
+  const std::string good = Write("good.csv", Csv(WhiteRecord(2000)));
+  for (const std::string column : {"u", "y"}) {
+    SCOPED_TRACE("huge " + column);
+    Record r = WhiteRecord(2000);
+    (column == "u" ? r.u : r.y)(999) = 1e300;  // data row 1000
+    const std::string data = Write("data.csv", Csv(r));
+    const std::vector<std::string> what = {"times the median magnitude",
+                                           "overflow double precision", "fix or remove this row"};
+    ExpectBadInput(Quote(data) + " --order 4", data + ": " + column + " = 1e+300 in data row 1000",
+                   what);
+    ExpectBadInput(Quote(data) + " --method arx --na 4 --nb 4",
+                   data + ": " + column + " = 1e+300 in data row 1000", what);
+    ExpectBadInput(Quote(good) + " --order 4 --validate " + Quote(data),
+                   data + ": " + column + " = 1e+300 in data row 1000", what);
+  }
+}
+
+// Regression: a record scaled by 1e154 gave "... (its covariance matrix has condition nan)".
+// It is identified as the same record unscaled, with the same fit.
+TEST_F(IdentifyCliTest, RecordScaledBy1e154IsIdentifiedLikeTheUnscaledOne) {
+  Record r = WhiteRecord(3000);
+  r.y += WhiteNoise(3000, 0.01, 77);
+  const std::string plain = Write("plain.csv", Csv(r));
+  Record big = r;
+  big.u *= 1e154;
+  big.y *= 1e154;
+  const std::string huge = Write("huge.csv", Csv(big));
+  const std::string mp = File("mp.json"), mh = File("mh.json");
+  const json jp = IdentifyJson(Quote(plain) + " --order 4 -o " + Quote(mp));
+  const json jh = IdentifyJson(Quote(huge) + " --order 4 -o " + Quote(mh));
+  EXPECT_NEAR(jh.at("fit_percent").get<double>(), jp.at("fit_percent").get<double>(), 1e-6);
+  EXPECT_LT(ResponseError(sysid::ReadStateSpace(mh), sysid::ReadStateSpace(mp)), 1e-8);
+}
+
 TEST_F(IdentifyCliTest, BadOrder) {
   const std::string data = Write("data.csv", Csv(WhiteRecord(2000)));
   for (const std::string order : {"0", "-3", "abc", "4.5", "1e3x", "1001"}) {

@@ -76,6 +76,10 @@ struct IdentifyResult {
   double seconds = 0;                 ///< wall time of the identification itself
 };
 
+/// The model identified on u / su, y / sy, made the model of u, y: G = (sy / su) G_s (B and C
+/// each scaled by sqrt(sy / su), D by sy / su).
+void UnscaleModel(double su, double sy, StateSpace* model);
+
 /// Default horizon for an order (see SubspaceOptions::horizon).
 int DefaultHorizon(int order);
 
