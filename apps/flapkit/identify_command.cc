@@ -317,7 +317,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
   sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
   sub->add_option("--horizon", flags->horizon,
-                  "Block rows i of past and future (default max(N+1, 1.25 N, 10))");
+                  "Block rows i of past and future (default max(N+1, 1.25 N, 30), shorter for short records)");
   sub->add_option("--na", flags->na, "ARX: number of poles");
   sub->add_option("--nb", flags->nb, "ARX: number of numerator coefficients");
   sub->add_option("--nk", flags->nk, "ARX: input delay in samples (default 1)");

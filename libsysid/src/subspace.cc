@@ -21,10 +21,26 @@ using Eigen::VectorXd;
 // 4i x 4i Gram matrix is a well-averaged estimate and not merely full rank.
 constexpr Index kColumnsPerRow = 2;
 
+// Shortest default horizon: lightly damped plants sampled well above their modes need a future
+// that sees a good part of a period (docs/identification.md, "Default method and horizon").
+constexpr int kMinDefaultHorizon = 30;
+
 std::string Str(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
+}
+
+// Numerical rank of a Gram (covariance) matrix: eigenvalues above tol times the largest.
+int NumericalRank(const MatrixXd& G, double tol, double* condition = nullptr) {
+  Eigen::SelfAdjointEigenSolver<MatrixXd> eig(G, Eigen::EigenvaluesOnly);
+  const VectorXd& lam = eig.eigenvalues();
+  const Index m = lam.size();
+  int rank = 0;
+  for (Index k = 0; k < m; ++k)
+    if (lam(k) > tol * lam(m - 1)) ++rank;
+  if (condition) *condition = lam(0) > 0 ? lam(m - 1) / lam(0) : INFINITY;
+  return rank;
 }
 
 }  // namespace
@@ -64,8 +80,16 @@ std::string SubspaceOptions::Validate() const {
 }
 
 int DefaultHorizon(int order) {
-  if (order <= 0) return 20;
-  return std::max({order + 1, static_cast<int>(std::lround(1.25 * order)), 10});
+  if (order <= 0) return kMinDefaultHorizon;
+  return std::max({order + 1, static_cast<int>(std::lround(1.25 * order)), kMinDefaultHorizon});
+}
+
+int DefaultHorizon(int order, long samples) {
+  // The record must hold 2i - 1 + kColumnsPerRow 4i samples.
+  const long longest = (samples + 1) / (2 + 4 * kColumnsPerRow);
+  const int i = DefaultHorizon(order);
+  if (i <= longest) return i;
+  return std::max<int>(order + 1, static_cast<int>(std::max(2L, longest)));
 }
 
 int OrderFromLargestGap(const VectorXd& s, int max_order) {
@@ -88,6 +112,69 @@ int OrderFromLargestGap(const VectorXd& s, int max_order) {
   return best;
 }
 
+namespace {
+
+// Persistent excitation (docs/identification.md, "Persistent excitation"). The numerical rank r
+// of the input's 2i-row Hankel matrix (its Gram Guu) below 2i means one of two things. A
+// band-limited or coloured input (a sweep, filtered noise): the rank grows with the number of
+// rows, every direction above the tolerance still carries information, and the projections
+// simply leave out the others. An input with a line spectrum (a sum of about r/2 sinusoids):
+// the rank stays r however many rows, and a model has 2n + 1 parameters (n without D) to be
+// determined by r numbers, so order n needs r >= 2n + 1. The two are told apart by the rank at
+// 4i rows. Throws when the order cannot be supported; otherwise one warning.
+void CheckExcitation(const VectorXd& u, const MatrixXd& Guu, const SubspaceOptions& options,
+                     IdentifyResult* result) {
+  const int rows = static_cast<int>(Guu.rows());
+  double condition = 0;
+  const int r = NumericalRank(Guu, options.rank_tolerance, &condition);
+  result->input_rank = r;
+  result->input_pe_order = 0;
+  if (r == rows) return;
+  const Index cols4 = u.size() - 2 * rows + 1;
+  int r4 = rows;  // too short a record for 4i rows: take the rank as growing
+  if (cols4 >= 2 * rows) {
+    const MatrixXd G4 = internal::HankelGram(u, u, 2 * rows, cols4, true) *
+                        (1.0 / static_cast<double>(cols4));
+    r4 = NumericalRank(G4, options.rank_tolerance);
+  }
+  const std::string rank_text =
+      "the input's " + std::to_string(rows) + "-row Hankel matrix has numerical rank " +
+      std::to_string(r) + " (condition " + Str(condition) + ", relative tolerance " +
+      Str(options.rank_tolerance) + " on its eigenvalues)";
+  const int n = options.order;
+  if (r4 <= r + 1) {
+    // Saturated: a line spectrum of about r / 2 sinusoids (or a constant).
+    const int max_order = options.estimate_d ? (r - 1) / 2 : r / 2;
+    result->input_pe_order = r;
+    const std::string what =
+        "persistently exciting of order " + std::to_string(r) + " only (" + rank_text + ", and " +
+        std::to_string(r4) + " at " + std::to_string(2 * rows) + " rows: a sum of about " +
+        std::to_string((r + 1) / 2) + " sinusoid(s)); a model of order n has " +
+        (options.estimate_d ? "2n + 1" : "2n") + " parameters, so it supports order " +
+        std::to_string(max_order) + " at most";
+    if (std::max(n, 1) > max_order) {
+      throw std::invalid_argument(
+          "the input is not persistently exciting enough for order " + std::to_string(std::max(n, 1)) +
+          ": it is " + what +
+          (max_order >= 1 ? " (give --order " + std::to_string(max_order) + " or less"
+                          : " (none") +
+          ", or excite more frequencies: white noise, a sweep, a multisine with more lines)");
+    }
+    result->warnings.push_back("the input is " + what + "; identified on its " +
+                               std::to_string(r) + " significant directions");
+    return;
+  }
+  const int full = r / 2;
+  result->warnings.push_back(
+      rank_text + " (" + std::to_string(r4) + " at " + std::to_string(2 * rows) +
+      " rows: a band-limited or coloured input): it has full rank up to horizon " +
+      std::to_string(full) + " (order " + std::to_string(std::max(full - 1, 0)) +
+      "); identified at horizon " + std::to_string(rows / 2) + " on its " + std::to_string(r) +
+      " significant directions");
+}
+
+}  // namespace
+
 IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
                                 const SubspaceOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -105,16 +192,17 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     throw std::invalid_argument("IdentifySubspace: sample rate must be positive");
   }
   const Index N = u_in.size();
-  const int i = options.horizon > 0 ? options.horizon : DefaultHorizon(options.order);
-  if (options.order > 0 && i <= options.order) {
-    throw std::invalid_argument("horizon " + std::to_string(i) + " must exceed the order " +
+  const int i0 =
+      options.horizon > 0 ? options.horizon : DefaultHorizon(options.order, u_in.size());
+  if (options.order > 0 && i0 <= options.order) {
+    throw std::invalid_argument("horizon " + std::to_string(i0) + " must exceed the order " +
                                 std::to_string(options.order));
   }
-  const Index needed = 2 * i - 1 + kColumnsPerRow * 4 * i;
+  const Index needed = 2 * i0 - 1 + kColumnsPerRow * 4 * i0;
   if (N < needed) {
     throw std::invalid_argument(
         "the record has " + std::to_string(N) + " samples; order " +
-        std::to_string(options.order) + " with horizon " + std::to_string(i) + " needs at least " +
+        std::to_string(options.order) + " with horizon " + std::to_string(i0) + " needs at least " +
         std::to_string(needed) + " (record longer data or give a smaller --order/--horizon)");
   }
 
@@ -136,28 +224,17 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   }
 
   IdentifyResult result;
-  result.horizon = i;
-  result.samples = N;
+  const int i = i0;
   const Index j = N - 2 * i + 1;
   const double inv_j = 1.0 / static_cast<double>(j);
-
-  // Gram matrix of [U; Y] (each 2i rows: past then future), scaled by 1/j.
   const MatrixXd Guu = internal::HankelGram(u, u, 2 * i, j, true) * inv_j;
+  CheckExcitation(u, Guu, options, &result);
+  result.horizon = i;
+  result.samples = N;
+
+  // Gram matrix of [U; Y] (each 2i rows: past then future), scaled by 1/j; Guu is above.
   const MatrixXd Gyy = internal::HankelGram(y, y, 2 * i, j, true) * inv_j;
   const MatrixXd Guy = internal::HankelGram(u, y, 2 * i, j, false) * inv_j;
-
-  // Persistent excitation of order 2i: the input Gram must be well conditioned.
-  {
-    Eigen::SelfAdjointEigenSolver<MatrixXd> eu(Guu, Eigen::EigenvaluesOnly);
-    const double lmin = eu.eigenvalues()(0), lmax = eu.eigenvalues()(2 * i - 1);
-    if (eu.info() != Eigen::Success || !(lmin > 1e-10 * lmax)) {
-      throw std::invalid_argument(
-          "the input is not persistently exciting of order " + std::to_string(2 * i) +
-          " (its covariance matrix has condition " + Str(lmax / std::max(lmin, 1e-300)) +
-          "); record the response to white noise or another broadband input, or give a smaller "
-          "--horizon");
-    }
-  }
 
   // Reorder to z = [U_f; U_p; Y_p; Y_f] = [U_f; W_p; Y_f].
   const Index m4 = 4 * i;
@@ -179,15 +256,38 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
       for (Index b = 0; b < m4; ++b) G(a, b) = full(p[a], p[b]);
   }
 
-  // Condition on U_f: the Schur complement S = G_rest - G_rest,f G_ff^{-1} G_f,rest is the Gram
-  // of [W_p; Y_f] Pi_{U_f^perp}; T = L11^{-1} G_f,rest gives L21, L31 of the LQ factor.
-  Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
-  if (l11.info() != Eigen::Success) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "Cholesky factorisation of the future-input covariance failed";
-    return result;
+  // Condition on U_f: the Schur complement S = G_rest - G_rest,f G_ff^+ G_f,rest is the Gram
+  // of [W_p; Y_f] Pi_{U_f^perp}; T (T^T T = G_rest,f G_ff^+ G_f,rest) gives L21, L31 of the LQ
+  // factor. A full-rank input: T = L11^{-1} G_f,rest with the Cholesky factor L11; else the
+  // pseudo-inverse on the significant eigenvectors of G_ff (T = Lambda_r^{-1/2} V_r^T G_f,rest).
+  MatrixXd T;
+  if (result.input_rank == 2 * i) {
+    Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
+    if (l11.info() != Eigen::Success) {
+      result.status = IdentifyStatus::kNumericalFailure;
+      result.message = "Cholesky factorisation of the future-input covariance failed";
+      return result;
+    }
+    T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
+  } else {
+    Eigen::SelfAdjointEigenSolver<MatrixXd> eff(G.topLeftCorner(i, i));
+    if (eff.info() != Eigen::Success) {
+      result.status = IdentifyStatus::kNumericalFailure;
+      result.message = "eigen-decomposition of the future-input covariance did not converge";
+      return result;
+    }
+    const double fmax = eff.eigenvalues().maxCoeff();
+    std::vector<Index> kept;
+    for (Index k = 0; k < i; ++k)
+      if (eff.eigenvalues()(k) > options.rank_tolerance * fmax) kept.push_back(k);
+    T.resize(static_cast<Index>(kept.size()), 3 * i);
+    for (size_t k = 0; k < kept.size(); ++k) {
+      T.row(static_cast<Index>(k)) = eff.eigenvectors().col(kept[k]).transpose() *
+                                     G.topRightCorner(i, 3 * i) /
+                                     std::sqrt(eff.eigenvalues()(kept[k]));
+    }
   }
-  const MatrixXd T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
+  const Index rf = T.rows();
   const MatrixXd S = G.bottomRightCorner(3 * i, 3 * i) - T.transpose() * T;
   const MatrixXd Sww = S.topLeftCorner(2 * i, 2 * i);
   const MatrixXd Syw = S.bottomLeftCorner(i, 2 * i);
@@ -223,9 +323,9 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
         return true;
       case SubspaceWeighting::kN4sid: {
         // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
-        const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x i)
-        M->resize(i, i + r);
-        M->leftCols(i) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
+        const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x rf)
+        M->resize(i, rf + r);
+        M->leftCols(rf) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
         M->rightCols(r) = L32;
         return true;
       }
@@ -261,7 +361,15 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     return result;
   }
   result.singular_values = svd.singularValues();
-  int n = options.order > 0 ? options.order : OrderFromLargestGap(result.singular_values, i - 1);
+  // --order auto searches the orders the input supports (all below i, for an input whose
+  // Hankel matrix does not saturate).
+  const int max_auto =
+      result.input_pe_order > 0
+          ? std::max(1, std::min(i - 1, options.estimate_d ? (result.input_pe_order - 1) / 2
+                                                           : result.input_pe_order / 2))
+          : i - 1;
+  int n = options.order > 0 ? options.order
+                            : OrderFromLargestGap(result.singular_values, max_auto);
   result.order = n;
   // CVA's singular values are canonical correlations (at most 1); on (nearly) noise-free data
   // every deterministic direction has correlation 1, and a cut that drops one of them picks an

@@ -200,7 +200,9 @@ class ReportInputTest : public ::testing::Test {
   void SetUp() override {
     const sysid::StateSpace p = AppendixPlant();
     const Eigen::VectorXd u = WhiteNoise(20000, 0.3, 7);
-    const Eigen::VectorXd y = sysid::Simulate(p, u);
+    // A little output noise: on noise-free, detrended data CVA warns of a tie at the cut
+    // (subspace.h), and the failing-stage test wants the error line alone on stderr.
+    const Eigen::VectorXd y = sysid::Simulate(p, u) + WhiteNoise(20000, 1e-4, 8);
     std::string csv = "t,u,y\n";
     for (Eigen::Index k = 0; k < u.size(); ++k) {
       csv += Fmt(k * 1e-4, 10) + "," + Fmt(u(k), 17) + "," + Fmt(y(k), 17) + "\n";

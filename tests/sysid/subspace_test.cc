@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "util/test_util.h"
 
 namespace sysid {
@@ -81,6 +85,99 @@ TEST(SubspaceTest, CvaTieAtTheCutOnNoiseFreeDetrendedDataFallsBackToMoesp) {
   EXPECT_NE(r.warnings.front().find("MOESP"), std::string::npos);
   // The offset is not part of the model, so the fit is not exact, but close (n4sid: 99.3%).
   EXPECT_LT(flapkit_test::MaxRelativeResponseError(r.model, truth, 10.0, 4000.0), 0.05);
+}
+
+}  // namespace
+}  // namespace subspace_test
+}  // namespace sysid
+
+namespace sysid {
+namespace subspace_test {  // one per file: tests/CMakeLists.txt compiles unity batches
+namespace {
+
+bool Contains(const std::vector<std::string>& v, const std::string& needle) {
+  for (const std::string& s : v)
+    if (s.find(needle) != std::string::npos) return true;
+  return false;
+}
+
+// Regression (issue 15, item 1): an input through a DAQ-like anti-aliasing filter (6th-order
+// Butterworth at 10 % of Nyquist) was refused at every order: "the input is not persistently
+// exciting of order 20 (its covariance matrix has condition 2.6e300)". Its Hankel matrix is
+// numerically rank-deficient but not saturated: the identification goes on, on the
+// significant directions, says so once, and is exact in the band the input excites.
+TEST(SubspaceTest, BandLimitedInputIsIdentifiedOnItsSignificantDirections) {
+  const StateSpace truth = flapkit_test::AppendixPlant();
+  const Eigen::VectorXd u = flapkit_test::LowPassNoise(5000, 0.1, 6, 3);
+  const Eigen::VectorXd y = Simulate(truth, u);
+  for (SubspaceWeighting w :
+       {SubspaceWeighting::kN4sid, SubspaceWeighting::kMoesp, SubspaceWeighting::kCva}) {
+    SCOPED_TRACE(ToString(w));
+    SubspaceOptions opt;
+    opt.order = 4;
+    opt.weighting = w;
+    opt.detrend = false;
+    const IdentifyResult r = IdentifySubspace(u, y, 10000.0, opt);
+    ASSERT_EQ(r.status, IdentifyStatus::kSuccess) << r.message;
+    EXPECT_LT(r.input_rank, 2 * r.horizon);
+    EXPECT_EQ(r.input_pe_order, 0);  // not a line spectrum
+    EXPECT_TRUE(Contains(r.warnings, "band-limited or coloured input")) << r.warnings.size();
+    EXPECT_TRUE(Contains(r.warnings, "numerical rank " + std::to_string(r.input_rank)));
+    // Noise-free: the response in the band the input carries (its corner is 500 Hz).
+    EXPECT_LT(flapkit_test::MaxNormalizedResponseError(r.model, truth, 10.0, 500.0), 1e-4);
+  }
+}
+
+// An input of three sinusoids determines six numbers of the response: a model of order n has
+// 2n + 1 parameters, so order 2 is the most it supports, whatever the horizon. That is the one
+// refusal left, and it names the largest order; order 2 goes on with a warning.
+TEST(SubspaceTest, ThreeSinusoidsSupportOrderTwoAtMost) {
+  const long n = 4000;
+  Eigen::VectorXd u(n);
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / 10000.0;
+    u(k) = std::sin(2 * M_PI * 100 * t) + 0.7 * std::sin(2 * M_PI * 350 * t + 1) +
+           0.5 * std::sin(2 * M_PI * 1200 * t + 2);
+  }
+  const Eigen::VectorXd y = Simulate(flapkit_test::AppendixPlant(), u);
+  SubspaceOptions opt;
+  opt.detrend = false;
+  for (int order : {3, 4, 12}) {
+    opt.order = order;
+    try {
+      IdentifySubspace(u, y, 10000.0, opt);
+      ADD_FAILURE() << "order " << order << " accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("not persistently exciting enough for order " + std::to_string(order)),
+                std::string::npos)
+          << what;
+      EXPECT_NE(what.find("supports order 2 at most (give --order 2 or less"), std::string::npos)
+          << what;
+      EXPECT_NE(what.find("numerical rank 6"), std::string::npos) << what;
+    }
+  }
+  opt.order = 2;
+  const IdentifyResult r = IdentifySubspace(u, y, 10000.0, opt);
+  ASSERT_EQ(r.status, IdentifyStatus::kSuccess) << r.message;
+  EXPECT_EQ(r.input_pe_order, 6);
+  EXPECT_TRUE(Contains(r.warnings, "persistently exciting of order 6 only"));
+  // Without D a model of order 3 has 6 parameters: supported.
+  opt.order = 3;
+  opt.estimate_d = false;
+  EXPECT_EQ(IdentifySubspace(u, y, 10000.0, opt).status, IdentifyStatus::kSuccess);
+}
+
+// A white input has full rank: no warning, nothing dropped.
+TEST(SubspaceTest, WhiteInputHasFullRankAndNoWarning) {
+  const Eigen::VectorXd u = flapkit_test::WhiteNoise(4000, 1.0, 9);
+  const Eigen::VectorXd y = Simulate(flapkit_test::AppendixPlant(), u);
+  SubspaceOptions opt;
+  opt.order = 4;
+  opt.detrend = false;
+  const IdentifyResult r = IdentifySubspace(u, y, 10000.0, opt);
+  EXPECT_EQ(r.input_rank, 2 * r.horizon);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
 }
 
 }  // namespace

@@ -58,6 +58,41 @@ double MaxRelativeResponseError(const sysid::StateSpace& G, const sysid::StateSp
   return worst;
 }
 
+Eigen::VectorXd LowPassNoise(long n, double corner, int order, uint64_t seed) {
+  constexpr long kDiscard = 1000;
+  Eigen::VectorXd x = WhiteNoise(n + kDiscard, 1.0, seed);
+  const double w0 = M_PI * corner;
+  for (int k = 0; k < order / 2; ++k) {
+    const double q = 1.0 / (2.0 * std::sin((2 * k + 1) * M_PI / (2 * order)));
+    const double alpha = std::sin(w0) / (2.0 * q), cw = std::cos(w0), a0 = 1.0 + alpha;
+    const double b0 = (1.0 - cw) / 2.0 / a0, b1 = (1.0 - cw) / a0, b2 = b0;
+    const double a1 = -2.0 * cw / a0, a2 = (1.0 - alpha) / a0;
+    double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
+    for (long t = 0; t < x.size(); ++t) {
+      const double y = b0 * x(t) + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+      x2 = x1;
+      x1 = x(t);
+      y2 = y1;
+      y1 = y;
+      x(t) = y;
+    }
+  }
+  Eigen::VectorXd out = x.tail(n);
+  return out / std::sqrt(out.squaredNorm() / static_cast<double>(n));
+}
+
+double MaxNormalizedResponseError(const sysid::StateSpace& G, const sysid::StateSpace& H,
+                                  double lo_hz, double hi_hz, int points) {
+  double worst = 0.0, peak = 0.0;
+  for (int k = 0; k < points; ++k) {
+    const double f = lo_hz * std::pow(hi_hz / lo_hz, k / double(points - 1));
+    const std::complex<double> h = H.Evaluate(f);
+    worst = std::max(worst, std::abs(G.Evaluate(f) - h));
+    peak = std::max(peak, std::abs(h));
+  }
+  return worst / peak;
+}
+
 TempDir::TempDir() {
   std::string tmpl = (std::filesystem::temp_directory_path() / "flapkit_test_XXXXXX").string();
   if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");

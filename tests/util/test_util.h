@@ -25,6 +25,17 @@ sysid::StateSpace AppendixPlant();
 /// Gaussian white noise, standard deviation `std`, from a fixed-seed std::mt19937_64.
 Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed);
 
+/// White Gaussian noise (seed) through a digital Butterworth low-pass of even `order` with its
+/// corner at `corner` times the Nyquist frequency (cascaded RBJ biquads: bilinear, prewarped),
+/// as a DAQ's anti-aliasing filter makes it; the filter's first 1000 outputs are dropped, and
+/// the result is scaled to unit RMS.
+Eigen::VectorXd LowPassNoise(long n, double corner, int order, uint64_t seed);
+
+/// max over a log grid of `points` frequencies in [lo_hz, hi_hz] of |G(f) - H(f)|, divided by
+/// the largest |H(f)| on the grid: an error that anti-resonances do not blow up.
+double MaxNormalizedResponseError(const sysid::StateSpace& G, const sysid::StateSpace& H,
+                                  double lo_hz, double hi_hz, int points = 400);
+
 /// max over a log grid of `points` frequencies in [lo_hz, hi_hz] of |G(f) - H(f)| / |H(f)|.
 double MaxRelativeResponseError(const sysid::StateSpace& G, const sysid::StateSpace& H,
                                 double lo_hz, double hi_hz, int points = 400);

@@ -36,9 +36,11 @@ const char* ToString(SubspaceWeighting w);
 struct SubspaceOptions {
   /// Model order n >= 1; 0 chooses the order at the largest gap of the singular values.
   int order = 0;
-  /// Block rows i of past and future, > n. 0: the default max(n + 1, round(1.25 n), 10) (with
-  /// order 0: 20), 60 for order 48: with CVA it had the smallest median error in the study of
-  /// bench/identify_study.cc (docs/identification.md). Cost grows as O(N i).
+  /// Block rows i of past and future, > n. 0: the default max(n + 1, round(1.25 n), 30) (with
+  /// order 0: 30), shortened to what a short record holds; 60 for order 48: with CVA it had the
+  /// smallest median error in the study of bench/identify_study.cc, and 30 below order 24 had
+  /// the best fits on the short lab-like records of scripts/gen_lab_records.py
+  /// (docs/identification.md). Cost grows as O(N i).
   int horizon = 0;
   /// CVA by default: at order 48 it had the smallest median worst-case frequency-response error
   /// and needed the fewest pole reflections (docs/identification.md, bench/identify_study.cc).
@@ -51,7 +53,11 @@ struct SubspaceOptions {
   bool stabilize = true;
   /// Largest pole radius accepted as stable when stabilising.
   double max_pole_radius = 1.0 - 1e-6;
-  /// Singular values below this fraction of the largest are treated as zero (noise-free data).
+  /// Relative tolerance of every rank decision, on variances: eigenvalues of the data's
+  /// covariance (Gram) matrices, i.e. squared singular values of its Hankel matrices, below
+  /// this fraction of the largest are treated as zero (1e-11: 3.2e-6 on amplitudes). Noise-
+  /// free data; the insignificant directions of a band-limited input; an input of a few
+  /// sinusoids (docs/identification.md).
   double rank_tolerance = 1e-11;
 
   /// Empty when valid, else what is wrong.
@@ -69,6 +75,10 @@ struct IdentifyResult {
   int order = 0;
   int horizon = 0;
   long samples = 0;
+  int input_rank = 0;                 ///< numerical rank of the input's 2i-row Hankel matrix
+  /// The rank at which the input's Hankel matrix saturates (a line spectrum: its PE order),
+  /// 0 when it has full rank or its rank grows with the rows (band-limited, coloured).
+  int input_pe_order = 0;
   bool stabilized = false;            ///< poles were reflected
   int reflected_poles = 0;
   double max_pole_radius_before = 0;  ///< of the raw estimate
@@ -83,12 +93,17 @@ void UnscaleModel(double su, double sy, StateSpace* model);
 /// Default horizon for an order (see SubspaceOptions::horizon).
 int DefaultHorizon(int order);
 
+/// The default horizon for a record of `samples` samples: DefaultHorizon(order), shortened (not
+/// below order + 1) when the record cannot hold it.
+int DefaultHorizon(int order, long samples);
+
 /// Order at the largest gap log(s_k / s_{k+1}), k = 1..max_order.
 int OrderFromLargestGap(const Eigen::VectorXd& singular_values, int max_order);
 
 /// Identifies a model from u, y sampled at fs. Throws std::invalid_argument for invalid options
-/// or data that cannot identify the requested model (too short, input not persistently
-/// exciting, non-finite samples); numerical failures are reported in the status.
+/// or data that cannot identify the requested model (too short, an input whose PE order cannot
+/// support the order at any horizon, non-finite samples); numerical failures are reported in
+/// the status. A band-limited input's insignificant directions are dropped (with a warning).
 IdentifyResult IdentifySubspace(const Eigen::VectorXd& u, const Eigen::VectorXd& y,
                                 double sample_rate_hz, const SubspaceOptions& options);
 

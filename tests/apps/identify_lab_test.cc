@@ -1,0 +1,96 @@
+// `flapkit identify` on short records of the kinds laboratories write (issue 15), made by
+// scripts/gen_lab_records.py with the truth known: a lightly damped 6-state plant (modes at 20,
+// 55 and 110 Hz, fs 1 kHz) under (a) a linear sine sweep, (b) noise through a 6th-order
+// Butterworth low-pass at 10 % of Nyquist, (c) a 20-line multisine in steady state, (d) 1,000
+// samples of white noise at 10 dB SNR; each with an independent validation record.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sysid/csv.h"
+#include "sysid/state_space.h"
+#include "sysid/validation.h"
+#include "util/test_util.h"
+
+namespace flapkit_test {
+namespace identify_lab_test {  // one per file: tests/CMakeLists.txt compiles unity batches
+namespace {
+
+using nlohmann::json;
+
+// What each case is held to. `band` is where the input carries the response (the low-pass
+// input has little above its 50 Hz corner: the 110 Hz mode is 41 dB down there). `fit_margin`:
+// how far the validation fit may fall below the truth's own fit on that record (the noise sets
+// what any model can reach). `response`: the largest |G - G_truth| over the band relative to
+// the peak of |G_truth| (measured values in the comments).
+struct Case {
+  const char* name;
+  double band_lo, band_hi;
+  double fit_margin;
+  double response;
+};
+const Case kCases[] = {
+    {"sweep", 5.0, 200.0, 1.0, 0.02},      // fit 96.59 (truth 96.67), response 0.0056
+    {"lowpass", 5.0, 60.0, 1.0, 0.04},     // fit 96.34 (truth 96.81), response 0.0205
+    {"multisine", 7.0, 156.0, 1.0, 0.15},  // fit 77.99 (truth 77.66), response 0.085
+    {"white", 5.0, 200.0, 2.0, 0.20},      // fit 69.41 (truth 70.00), response 0.137
+};
+
+class IdentifyLabTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const CommandResult r = flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) +
+                                " --out " + Quote(dir_->path()));
+    ASSERT_EQ(r.exit_code, 0) << Show(r);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Path(const std::string& name) { return dir_->File(name); }
+  static std::string Est(const Case& c) { return Path(std::string(c.name) + "_est.csv"); }
+  static std::string Val(const Case& c) { return Path(std::string(c.name) + "_val.csv"); }
+  static sysid::StateSpace Truth() { return sysid::ReadStateSpace(Path("truth.json")); }
+
+  // The truth's zero-state fit on a record (as flapkit computes fit_percent).
+  static double TruthFit(const std::string& record) {
+    sysid::CsvOptions o;
+    const sysid::IoRecord r = sysid::ReadIoCsv(record, o);
+    return sysid::ValidateModel(Truth(), r.u, r.y).fit_percent;
+  }
+
+  static TempDir* dir_;
+};
+TempDir* IdentifyLabTest::dir_ = nullptr;
+
+// No refusal at the true order, with the default flags; the fit and the response are close to
+// the truth's. (Before issue 15 the sweep, the low-pass and the multisine were refused: "the
+// input is not persistently exciting of order 20", and the white record at horizon 10 fitted
+// 4 %.)
+TEST_F(IdentifyLabTest, EachCaseIsIdentifiedAtTheTrueOrderWithoutRefusal) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(c.name);
+    const std::string model = Path(std::string(c.name) + "_6.json");
+    const CommandResult r = RunFlapkit("identify " + Quote(Est(c)) + " --order 6 --validate " +
+                                       Quote(Val(c)) + " --json -o " + Quote(model));
+    const json j = JsonOutput(r);
+    ASSERT_TRUE(j.is_object());
+    const double fit = j.at("fit_percent").get<double>();
+    const double truth_fit = TruthFit(Val(c));
+    EXPECT_GT(fit, truth_fit - c.fit_margin) << "truth " << truth_fit;
+    EXPECT_TRUE(j.at("stable").get<bool>());
+    const double err =
+        MaxNormalizedResponseError(sysid::ReadStateSpace(model), Truth(), c.band_lo, c.band_hi);
+    EXPECT_LT(err, c.response);
+  }
+}
+
+}  // namespace
+}  // namespace identify_lab_test
+}  // namespace flapkit_test
