@@ -137,40 +137,40 @@ void CheckExcitation(const VectorXd& u, const MatrixXd& Guu, const SubspaceOptio
                         (1.0 / static_cast<double>(cols4));
     r4 = NumericalRank(G4, options.rank_tolerance);
   }
-  const std::string rank_text =
-      "the input's " + std::to_string(rows) + "-row Hankel matrix has numerical rank " +
-      std::to_string(r) + " (condition " + Str(condition) + ", relative tolerance " +
-      Str(options.rank_tolerance) + " on its eigenvalues)";
+  const std::string tol = "relative tolerance " + Str(options.rank_tolerance) +
+                          " on its eigenvalues";
   const int n = options.order;
   if (r4 <= r + 1) {
     // Saturated: a line spectrum of about r / 2 sinusoids (or a constant).
     const int max_order = options.estimate_d ? (r - 1) / 2 : r / 2;
     result->input_pe_order = r;
     const std::string what =
-        "persistently exciting of order " + std::to_string(r) + " only (" + rank_text + ", and " +
-        std::to_string(r4) + " at " + std::to_string(2 * rows) + " rows: a sum of about " +
-        std::to_string((r + 1) / 2) + " sinusoid(s)); a model of order n has " +
-        (options.estimate_d ? "2n + 1" : "2n") + " parameters, so it supports order " +
-        std::to_string(max_order) + " at most";
+        "its Hankel matrix has numerical rank " + std::to_string(r) + " at " +
+        std::to_string(rows) + " rows and " + std::to_string(r4) + " at " +
+        std::to_string(2 * rows) + " (" + tol + "), as a sum of " + std::to_string((r + 1) / 2) +
+        " sinusoid(s) has; a model of order n has " + (options.estimate_d ? "2n + 1" : "2n") +
+        " parameters, so the record supports order " + std::to_string(max_order) + " at most";
     if (std::max(n, 1) > max_order) {
       throw std::invalid_argument(
-          "the input is not persistently exciting enough for order " + std::to_string(std::max(n, 1)) +
-          ": it is " + what +
+          "the input is not persistently exciting enough for order " +
+          std::to_string(std::max(n, 1)) + ": " + what +
           (max_order >= 1 ? " (give --order " + std::to_string(max_order) + " or less"
                           : " (none") +
           ", or excite more frequencies: white noise, a sweep, a multisine with more lines)");
     }
-    result->warnings.push_back("the input is " + what + "; identified on its " +
+    result->warnings.push_back("the input is persistently exciting of order " +
+                               std::to_string(r) + " only: " + what + "; identified on its " +
                                std::to_string(r) + " significant directions");
     return;
   }
   const int full = r / 2;
   result->warnings.push_back(
-      rank_text + " (" + std::to_string(r4) + " at " + std::to_string(2 * rows) +
-      " rows: a band-limited or coloured input): it has full rank up to horizon " +
-      std::to_string(full) + " (order " + std::to_string(std::max(full - 1, 0)) +
-      "); identified at horizon " + std::to_string(rows / 2) + " on its " + std::to_string(r) +
-      " significant directions");
+      "the input's " + std::to_string(rows) + "-row Hankel matrix has numerical rank " +
+      std::to_string(r) + " (" + std::to_string(r4) + " at " + std::to_string(2 * rows) +
+      " rows; " + tol + ", condition " + Str(condition) +
+      "): a band-limited or coloured input, full rank up to horizon " + std::to_string(full) +
+      " (order " + std::to_string(std::max(full - 1, 0)) + "); identified at horizon " +
+      std::to_string(rows / 2) + " on its " + std::to_string(r) + " significant directions");
 }
 
 }  // namespace

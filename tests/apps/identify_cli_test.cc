@@ -292,6 +292,31 @@ TEST_F(IdentifyCliTest, ConstantInputIsNotPersistentlyExciting) {
                  {"not persistently exciting"});
 }
 
+// Issue 15, item 1: the one refusal left is an input too poor for the order at any horizon (a
+// sum of three sinusoids supports order 2 at most); the message names the largest order. With
+// the default mean removal too (the record's mean is below the tolerance).
+TEST_F(IdentifyCliTest, FewSinusoidsNameTheLargestOrderTheySupport) {
+  Record r;
+  r.u.resize(4000);
+  for (Eigen::Index k = 0; k < r.u.size(); ++k) {
+    const double t = static_cast<double>(k) / 10000.0;
+    r.u(k) = std::sin(2 * M_PI * 100 * t) + 0.7 * std::sin(2 * M_PI * 350 * t + 1) +
+             0.5 * std::sin(2 * M_PI * 1200 * t + 2);
+  }
+  r.y = sysid::Simulate(AppendixPlant(), r.u);
+  const std::string data = Write("data.csv", Csv(r));
+  ExpectBadInput(Quote(data) + " --order 4 --no-detrend", data + ": ",
+                 {"not persistently exciting enough for order 4", "numerical rank 6",
+                  "supports order 2 at most (give --order 2 or less"});
+  ExpectBadInput(Quote(data) + " --order 4", data + ": ",
+                 {"supports order 2 at most (give --order 2 or less"});
+  const CommandResult ok = RunFlapkit("identify " + Quote(data) + " --order 2 --no-detrend");
+  EXPECT_EQ(ok.exit_code, 0) << Show(ok);
+  EXPECT_NE(ok.err.find("warning: the input is persistently exciting of order 6 only"),
+            std::string::npos)
+      << ok.err;
+}
+
 // Regressions (issue 16's huge-sample item): one u of 1e300 was reported as "the input is
 // constant", one y of 1e300 as "eigen-decomposition did not converge" (exit 1). Now the error
 // names the data row and says that the data's scale overflows; in a validation record too.
