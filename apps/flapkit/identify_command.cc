@@ -71,6 +71,7 @@ sysid::CsvOptions CsvOpts(const IdentifyFlags& f) {
   o.output_column = f.output_column;
   o.time_column = f.time_column;
   o.fs_hz = f.fs;
+  o.check_time_against_fs = true;
   if (const std::string err = o.Validate(); !err.empty()) throw UsageError(err);
   return o;
 }
@@ -136,6 +137,8 @@ int RunIdentify(const IdentifyFlags& f) {
     }
   }
 
+  for (const std::string& w : rec.warnings) Warn(w);
+  for (const std::string& w : val.warnings) Warn(w);
   // A sample beyond double precision's dynamic range (data_scale.h) is bad input: said before
   // any work, for the validation record too.
   const sysid::IoRecord* const records[] = {&rec, &val};

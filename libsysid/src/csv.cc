@@ -285,6 +285,9 @@ class Parser {
   void ParseRow(const Line& line, long row);
   [[noreturn]] void FailCell(const Line& line, const char* cell, long column) const;
   [[noreturn]] void FailFieldCount(const Line& line, long fields) const;
+  bool EndsWithDelimiter(const Line& line) const;
+  void CheckTimeAgainstFs() const;
+  std::string TimeUnitWarning(double fs) const;
   double SampleRateFromTime() const;
   Field LocateCell(long row, long column, Line* line) const;
 
@@ -344,6 +347,22 @@ void Parser::ReadFirstLine(const Line& line) {
   const std::string_view view = View(line.begin, line.end);
   if (view.find('\t') != std::string_view::npos) {
     layout_.delimiter = '\t';
+    // Numbers separated by runs of tabs and spaces (a .dat file): when the tabs do not split
+    // the line into numbers (an empty field between two tabs, "1 2" in one field) but blanks
+    // do, it is whitespace-delimited.
+    auto numbers = [&](const std::vector<Field>& f, bool allow_trailing_empty) {
+      for (std::size_t k = 0; k < f.size(); ++k) {
+        const bool last_empty = allow_trailing_empty && k + 1 == f.size() && k > 0 &&
+                                f[k].begin == f[k].end;
+        if (!last_empty && !IsNumber(f[k])) return false;
+      }
+      return true;
+    };
+    const std::vector<Field> by_blanks = SplitFields(line, ' ');
+    if (!numbers(SplitFields(line, '\t'), true) && by_blanks.size() >= 2 &&
+        numbers(by_blanks, false)) {
+      layout_.delimiter = ' ';
+    }
   } else if (view.find(';') != std::string_view::npos) {
     layout_.delimiter = ';';
   } else if (view.find(',') != std::string_view::npos) {
@@ -351,7 +370,10 @@ void Parser::ReadFirstLine(const Line& line) {
   } else {
     layout_.delimiter = ' ';
   }
-  const std::vector<Field> fields = SplitFields(line, layout_.delimiter);
+  std::vector<Field> fields = SplitFields(line, layout_.delimiter);
+  // A delimiter at the end of the line (as some loggers write every line) ends the last field;
+  // it does not start another one.
+  if (fields.size() > 1 && fields.back().begin == fields.back().end) fields.pop_back();
   layout_.columns = static_cast<long>(fields.size());
   // A header iff some field is not a number; empty fields do not count (they are an error in a
   // data row only when selected).
@@ -435,7 +457,12 @@ void Parser::ChooseColumns() {
   int* index = layout_.index;
   index[kInput] = pick(options_.input_column, kInput, "u", n == 3 ? 2 : 1);
   index[kOutput] = pick(options_.output_column, kOutput, "y", n == 3 ? 3 : 2);
-  if (options_.fs_hz <= 0.0) {
+  if (options_.fs_hz > 0.0 && options_.check_time_against_fs && layout_.has_header) {
+    // Read only to be checked against fs (Run); a `t` chosen as input or output is not a time.
+    int t = FindName("t");
+    if (t == 0) t = FindName("time");
+    if (t != index[kInput] && t != index[kOutput]) index[kTime] = t;
+  } else if (options_.fs_hz <= 0.0) {
     if (!options_.time_column.empty()) {
       index[kTime] = ResolveColumn(options_.time_column, kTime);
     } else if (layout_.has_header) {
@@ -580,7 +607,15 @@ void Parser::ParseRow(const Line& line, long row) {
     }
     ++column;
   }
-  if (column != n) FailFieldCount(line, column);
+  if (column != n && !(column == n + 1 && EndsWithDelimiter(line))) FailFieldCount(line, column);
+}
+
+// The line's last non-blank character is the delimiter: an empty last field, ignored.
+bool Parser::EndsWithDelimiter(const Line& line) const {
+  if (layout_.delimiter == ' ') return false;
+  const char* e = line.end;
+  while (e > line.begin && IsBlank(e[-1]) && e[-1] != layout_.delimiter) --e;
+  return e > line.begin && e[-1] == layout_.delimiter;
 }
 
 // Finds the line of data row `row` (0-based) and the extent of its 1-based `column`; only used
@@ -652,6 +687,38 @@ double Parser::SampleRateFromTime() const {
   return fs;
 }
 
+// With fs_hz given, a time column must agree with it (the mean step, first to last row).
+void Parser::CheckTimeAgainstFs() const {
+  const long rows = static_cast<long>(t_.size());
+  if (rows < 2) return;
+  const double step = (t_.back() - t_.front()) / static_cast<double>(rows - 1);
+  const double rate = 1.0 / step;
+  const double fs = options_.fs_hz;
+  if (std::isfinite(rate) && rate > 0.0 && std::fabs(rate - fs) <= 1e-3 * fs) return;
+  std::string what = "--fs " + FormatDouble(fs) + " Hz disagrees with the time in " +
+                     layout_.FieldName(layout_.index[kTime]) + ": its mean step " +
+                     FormatDouble(step, 6) + " gives " +
+                     (std::isfinite(rate) && rate > 0.0 ? FormatDouble(rate, 6) + " Hz"
+                                                        : std::string("no sample rate")) +
+                     " (";
+  // A ratio near a power of 1000: the time is in ms, us or ks, not seconds.
+  const double decades = std::log10(fs / rate) / 3.0;
+  if (std::isfinite(decades) && std::lround(decades) != 0 &&
+      std::fabs(decades - static_cast<double>(std::lround(decades))) < 0.005) {
+    what += "its unit may not be seconds; ";
+  }
+  Fail(0, 0, what + "give the right --fs, or leave --fs out to take the rate from the time)");
+}
+
+// A rate from the time column outside 1 Hz .. 10 MHz: the column is probably not in seconds.
+std::string Parser::TimeUnitWarning(double fs) const {
+  if (fs >= 1.0 && fs <= 1e7) return {};
+  return source_ + ": the time in " + layout_.FieldName(layout_.index[kTime]) +
+         " gives a sample rate of " + FormatDouble(fs, 6) + " Hz, " +
+         (fs < 1.0 ? "below 1 Hz" : "above 10 MHz") +
+         ": its unit may not be seconds (give the time in seconds, or --fs HZ)";
+}
+
 IoRecord Parser::Run() {
   if (const std::string e = options_.Validate(); !e.empty()) {
     throw std::invalid_argument("CsvOptions: " + e);
@@ -710,14 +777,22 @@ IoRecord Parser::Run() {
   u_.conservativeResize(rows);
   y_.conservativeResize(rows);
   t_.resize(layout_.index[kTime] != 0 ? static_cast<std::size_t>(rows) : 0);
-  record.sample_rate_hz = options_.fs_hz > 0.0 ? options_.fs_hz : SampleRateFromTime();
+  if (options_.fs_hz > 0.0) {
+    record.sample_rate_hz = options_.fs_hz;
+    if (layout_.index[kTime] != 0) CheckTimeAgainstFs();
+  } else {
+    record.sample_rate_hz = SampleRateFromTime();
+    if (std::string w = TimeUnitWarning(record.sample_rate_hz); !w.empty()) {
+      record.warnings.push_back(std::move(w));
+    }
+  }
   record.u = std::move(u_);
   record.y = std::move(y_);
   record.source = source_;
   record.header = std::move(layout_.header);
   record.input_index = layout_.index[kInput];
   record.output_index = layout_.index[kOutput];
-  record.time_index = layout_.index[kTime];
+  record.time_index = options_.fs_hz > 0.0 ? 0 : layout_.index[kTime];
   record.delimiter = layout_.delimiter;
   return record;
 }

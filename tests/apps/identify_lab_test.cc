@@ -91,6 +91,48 @@ TEST_F(IdentifyLabTest, EachCaseIsIdentifiedAtTheTrueOrderWithoutRefusal) {
   }
 }
 
+// Item 6: the same record as labs also write it gives the same model: a delimiter at the end
+// of every line, a whitespace .dat file (tabs and spaces, no header) with --fs. --fs that
+// disagrees with the time column is an error naming both rates; a time column in us a warning.
+TEST_F(IdentifyLabTest, RecordsAsLabsWriteThem) {
+  const Case& c = kCases[0];
+  const sysid::IoRecord rec = sysid::ReadIoCsv(Est(c));
+  std::string trailing = "t;u;y;\n", dat, ms = "t,u,y\n";
+  char buf[160];
+  for (Eigen::Index k = 0; k < rec.u.size(); ++k) {
+    const double tk = static_cast<double>(k) / 1000.0, u = rec.u(k), y = rec.y(k);
+    std::snprintf(buf, sizeof buf, "%.17g;%.17g;%.17g;\n", tk, u, y);
+    trailing += buf;
+    std::snprintf(buf, sizeof buf, "  %.17g\t \t%.17g\n", u, y);
+    dat += buf;
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g\n", 1e6 * tk, u, y);  // us
+    ms += buf;
+  }
+  WriteText(Path("trailing.csv"), trailing);
+  WriteText(Path("record.dat"), dat);
+  WriteText(Path("ms.csv"), ms);
+  const json ref = JsonOutput(RunFlapkit("identify " + Quote(Est(c)) + " --order 6 --json"));
+  const std::vector<std::string> variants = {Quote(Path("trailing.csv")),
+                                             Quote(Path("record.dat")) + " --fs 1000",
+                                             Quote(Est(c)) + " --fs 1000"};
+  for (const std::string& args : variants) {
+    SCOPED_TRACE(args);
+    const json j = JsonOutput(RunFlapkit("identify " + args + " --order 6 --json"));
+    ASSERT_TRUE(j.is_object());
+    EXPECT_EQ(j.at("samples"), ref.at("samples"));
+    EXPECT_NEAR(j.at("fit_percent").get<double>(), ref.at("fit_percent").get<double>(), 1e-9);
+  }
+  ExpectOneLineError(RunFlapkit("identify " + Quote(Est(c)) + " --order 6 --fs 2000"),
+                     Est(c) + ": --fs 2000 Hz disagrees with the time in field 1 ('t')",
+                     {"gives 1000 Hz", "leave --fs out"});
+  const CommandResult r = RunFlapkit("identify " + Quote(Path("ms.csv")) + " --order 6");
+  EXPECT_EQ(r.exit_code, 0) << Show(r);
+  EXPECT_NE(r.err.find("flapkit: warning: " + Path("ms.csv") +
+                       ": the time in field 1 ('t') gives a sample rate of 0.001 Hz, below 1 Hz"),
+            std::string::npos)
+      << r.err;
+}
+
 }  // namespace
 }  // namespace identify_lab_test
 }  // namespace flapkit_test

@@ -2,12 +2,18 @@
 // records: CSV") says:
 //  - header line optional (a first non-comment line with any non-numeric field is a header);
 //    names are matched case-sensitively;
-//  - delimiter `,`, `;`, tab or runs of spaces, detected from the first non-comment line;
+//  - delimiter `,`, `;`, tab or runs of blanks, detected from the first non-comment line; a
+//    numeric first line that the tabs would split into empty fields is whitespace-delimited
+//    (runs of spaces and tabs: the .dat files of benchmark collections); a delimiter at the end
+//    of a line (an empty last field beyond the first line's columns) is ignored;
 //  - `#` starts a comment line; CRLF accepted; empty trailing lines ignored;
 //  - columns chosen by name or 1-based index (defaults: the columns named `u` and `y`, else
 //    columns 2 and 3 when there are 3 columns, else 1 and 2);
 //  - sample rate from `fs_hz`, or from a time column (the default when a column named `t` or
-//    `time` exists), which must be uniform to 1e-6 relative;
+//    `time` exists), which must be uniform to 1e-6 relative; with `check_time_against_fs`, a
+//    time column named `t` or `time` is read even when fs_hz is given and must agree with it
+//    (0.1 %); a time step giving a rate below 1 Hz or above 10 MHz is a warning (its unit may
+//    not be seconds);
 //  - every selected cell must be a finite number.
 // Any violation throws InputError with the file, the 1-based line and column (character
 // position of the offending cell) and what to do.
@@ -30,6 +36,10 @@ struct CsvOptions {
   /// Relative tolerance on the spacing of the time column (contract: 1e-6).
   double time_tolerance = 1e-6;
 
+  /// With fs_hz > 0: still read a column named `t` or `time` (when it is not the input or the
+  /// output) and fail when its mean step gives a rate more than 0.1 % from fs_hz.
+  bool check_time_against_fs = false;
+
   /// Empty when valid, else what is wrong (fs_hz negative or not finite, both fs_hz and
   /// time_column given).
   std::string Validate() const;
@@ -46,6 +56,7 @@ struct IoRecord {
   int output_index = 0;          ///< 1-based column of y
   int time_index = 0;            ///< 1-based column of t, 0 when fs_hz was used
   char delimiter = ',';          ///< detected delimiter (' ' for runs of spaces)
+  std::vector<std::string> warnings;  ///< e.g. a time column whose unit may not be seconds
 
   long size() const { return static_cast<long>(u.size()); }
 };
