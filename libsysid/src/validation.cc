@@ -31,6 +31,18 @@ double NormalQuantileTwoSided(double confidence) {
   return z;
 }
 
+namespace {
+// The band half-width for m lags at family-wise `confidence`: each lag two-sided at
+// 1 - (1 - confidence) / m, over sqrt(N) (the standard deviation of a white sequence's
+// normalised correlation estimate).
+double BonferroniBound(double confidence, int m, Eigen::Index N) {
+  if (!(confidence > 0 && confidence < 1)) {
+    throw std::invalid_argument("confidence must be in (0, 1)");
+  }
+  return NormalQuantileTwoSided(1.0 - (1.0 - confidence) / m) / std::sqrt(static_cast<double>(N));
+}
+}  // namespace
+
 CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag, double confidence) {
   const Eigen::Index N = e.size();
   if (max_lag < 1 || N <= max_lag) {
@@ -40,7 +52,8 @@ CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag, double conf
   const Eigen::VectorXd x = e.array() - e.mean();
   const double r0 = x.squaredNorm();
   CorrelationTest t;
-  t.bound = NormalQuantileTwoSided(confidence) / std::sqrt(static_cast<double>(N));
+  t.bound = BonferroniBound(confidence, max_lag, N);
+  t.false_alarm_rate = 1.0 - confidence;
   for (int tau = 1; tau <= max_lag; ++tau) {
     const double r = r0 > 0 ? x.head(N - tau).dot(x.tail(N - tau)) / r0 : 0.0;
     t.lags.push_back(tau);
@@ -61,7 +74,8 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
   const Eigen::VectorXd v = u.array() - u.mean();
   const double norm = std::sqrt(x.squaredNorm() * v.squaredNorm());
   CorrelationTest t;
-  t.bound = NormalQuantileTwoSided(confidence) / std::sqrt(static_cast<double>(N));
+  t.bound = BonferroniBound(confidence, 2 * max_lag + 1, N);
+  t.false_alarm_rate = 1.0 - confidence;
   for (int tau = -max_lag; tau <= max_lag; ++tau) {
     // sum_k e(k) u(k - tau)
     const Eigen::Index len = N - std::abs(tau);

@@ -4,8 +4,15 @@
 //   fit = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)   [percent]
 // y_hat is the model's simulated output from zero initial state. Residuals e = y - y_hat.
 // Whiteness: normalised autocorrelation r_e(tau) / r_e(0), tau = 1..lags, inside the band
-// +-z / sqrt(N) (z = 2.576 for 99%). Independence from the input: the normalised cross-
-// correlation r_eu(tau), tau = -lags..lags, against the same band. For an output-error model
+// +-z / sqrt(N). Independence from the input: the normalised cross-correlation r_eu(tau),
+// tau = -lags..lags, against the same kind of band. Each test has a stated false-alarm rate
+// over all its lags: `confidence` is the probability that a white residual (independent of u)
+// passes at every lag, at least. With m lags tested, each lag gets the Bonferroni band
+// z = z_{1 - (1 - confidence) / (2 m)} (two-sided): 3.54 for 25 lags and 3.72 for 51 at 99 %,
+// so that a correct model is called "not white" or "correlated" at most 1 % of the time. (The
+// per-lag 99 % band, 2.576, calls a correct model "correlated" whenever 1 of 51 lags is
+// outside, which chance alone does in 40 % of the records: 1 - 0.99^51.) The union bound holds
+// whatever the correlation between the lags' estimates. For an output-error model
 // (no noise model, as the subspace and B, D fits here) coloured output noise makes the
 // residuals coloured even when the plant model is right; the input test is then the one that
 // tells whether the plant dynamics are captured.
@@ -25,17 +32,20 @@ double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat);
 struct CorrelationTest {
   std::vector<int> lags;             ///< the lags tested
   std::vector<double> correlation;   ///< normalised correlation at each lag
-  double bound = 0;                  ///< the confidence band half-width z / sqrt(N)
+  double bound = 0;                  ///< the band half-width z / sqrt(N) (Bonferroni z)
+  double false_alarm_rate = 0;       ///< 1 - confidence: over all lags, for a white residual
   int outside = 0;                   ///< lags outside the band
   double max_abs = 0;                ///< largest |correlation|
   bool passed() const { return outside == 0; }
 };
 
-/// Autocorrelation of e at lags 1..max_lag against the `confidence` band.
+/// Autocorrelation of e at lags 1..max_lag against the Bonferroni band of family-wise
+/// `confidence` (each of the max_lag lags at 1 - (1 - confidence) / max_lag).
 CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag = 25,
                               double confidence = 0.99);
 
-/// Cross-correlation of e with u at lags -max_lag..max_lag (e(k) against u(k - tau)).
+/// Cross-correlation of e with u at lags -max_lag..max_lag (e(k) against u(k - tau)), against
+/// the Bonferroni band of family-wise `confidence` over its 2 max_lag + 1 lags.
 CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                                      int max_lag = 25, double confidence = 0.99);
 
