@@ -1,5 +1,7 @@
 // flapkit analyze --plant MODEL.json --afc CONFIG.json [--model MODEL_HAT.json] [--band-hz B]
 //                 [--csv-prefix PREFIX] [--loop-out L.json] [-o CONFIG_OUT.json] [--json]
+// (--notch-half-width-hz B is --band-hz's clearer name; without either, the band the config
+// was tuned with, predicted.tuned.band_hz, else the default f_r / 210.)
 //
 // The LTI-equivalent analysis of an AFC/HRS design (Section IV-B of [PerezArancibia2011]):
 // Q(z), L(z) = -P Q, S_e = 1/(1 + L), margins, notch depths, time constants. docs/analysis.md.
@@ -27,7 +29,7 @@ namespace {
 struct AnalyzeFlags {
   std::string plant, afc, model, csv_prefix, loop_out, output;
   std::string plot_prefix, plot_format = "svg";  // --plot-prefix P: P + "sensitivity.svg", "loop.svg"
-  double band_hz = 0.5;
+  std::optional<double> band_hz;  // --notch-half-width-hz / --band-hz
   int points = 4000;
   bool json = false;
 };
@@ -61,8 +63,9 @@ std::string TauText(double tau) {
 
 int RunAnalyze(const AnalyzeFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!(f.band_hz > 0) || !std::isfinite(f.band_hz)) {
-    throw UsageError("--band-hz is " + Shortest(f.band_hz) + ": give a positive half-width in Hz");
+  if (f.band_hz && (!(*f.band_hz > 0) || !std::isfinite(*f.band_hz))) {
+    throw UsageError("--band-hz is " + Shortest(*f.band_hz) +
+                     ": give a positive notch half-width in Hz (--notch-half-width-hz)");
   }
   if (f.points < 16 || f.points > 1000000) {
     throw UsageError("--points is " + std::to_string(f.points) + ": give 16 to 1000000");
@@ -115,8 +118,28 @@ int RunAnalyze(const AnalyzeFlags& f) {
   check_rate(plant, f.plant);
   if (model) check_rate(*model, f.model);
 
+  // The notch half-width: the flag; else the band the config was tuned with (tune writes it to
+  // predicted.tuned.band_hz), so that analyze reports the notches tune reported; else the
+  // default, which scales with f_r.
   afc::AnalyzeOptions options;
-  options.band_hz = f.band_hz;
+  std::string band_source;
+  const nlohmann::json* tuned_band = nullptr;
+  if (config.predicted.is_object() && config.predicted.contains("tuned") &&
+      config.predicted["tuned"].is_object() && config.predicted["tuned"].contains("band_hz") &&
+      config.predicted["tuned"]["band_hz"].is_number()) {
+    tuned_band = &config.predicted["tuned"]["band_hz"];
+  }
+  if (f.band_hz) {
+    options.band_hz = *f.band_hz;
+    band_source = "flag";
+  } else if (tuned_band && tuned_band->get<double>() > 0 &&
+             std::isfinite(tuned_band->get<double>())) {
+    options.band_hz = tuned_band->get<double>();
+    band_source = "tuned";
+  } else {
+    options.band_hz = afc::DefaultBandHz(config.reference_hz());
+    band_source = "default";
+  }
   const afc::Analysis a = afc::Analyze(plant, config, options, model ? &*model : nullptr);
   for (const std::string& w : a.warnings) Warn(w);
   if (a.margins.status != sysid::MarginsStatus::kSuccess) {
@@ -157,7 +180,12 @@ int RunAnalyze(const AnalyzeFlags& f) {
     files.emplace_back(f.loop_out, sysid::DumpJson(sysid::ToJson(loop)));
   }
   if (!f.output.empty()) {
+    // The predictions replace the old ones; what the design was tuned for stays.
+    const nlohmann::json tuned =
+        config.predicted.is_object() && config.predicted.contains("tuned") ? config.predicted["tuned"]
+                                                                           : nlohmann::json();
     config.predicted = afc::PredictedJson(a);
+    if (!tuned.is_null()) config.predicted["tuned"] = tuned;
     files.emplace_back(f.output, sysid::DumpJson(afc::ToJson(config)));
   }
   // The figures are built before anything is written (building evaluates the models).
@@ -165,7 +193,8 @@ int RunAnalyze(const AnalyzeFlags& f) {
   if (!plot_names.empty()) {
     const std::string what = afc::ToString(config.scheme) + std::string(" ") +
                              std::filesystem::path(f.afc).filename().string();
-    figures.push_back(SensitivityFigure(a, config, "|S_e| and |Q| of " + what));
+    figures.push_back(
+        SensitivityFigure(a, config, "|S#de#u| and |Q| of " + what, options.band_hz));
     figures.push_back(LoopFigure(a, config, "loop gain L = -P Q of " + what));
   }
   for (const auto& [name, text] : files) {
@@ -205,7 +234,8 @@ int RunAnalyze(const AnalyzeFlags& f) {
     j["notch_depth_db"] = depth;
     j["time_constant_s"] = tau;
     j["harmonics"] = hs;
-    j["band_hz"] = f.band_hz;
+    j["band_hz"] = options.band_hz;
+    j["band_source"] = band_source;
     j["peak_sensitivity_db"] = a.peak_sensitivity_db;
     j["peak_sensitivity_hz"] = a.peak_sensitivity_hz;
     j["scheme"] = afc::ToString(config.scheme);
@@ -234,7 +264,11 @@ int RunAnalyze(const AnalyzeFlags& f) {
   o << MarginsText(a.margins, a.loop, "loop L = -P Q");
   o << "peak |S_e|: " << Fmt(a.peak_sensitivity_db, 6) << " dB at " << Fmt(a.peak_sensitivity_hz, 8)
     << " Hz\n";
-  o << "per harmonic (notch: largest |S_e| within +-" << Fmt(f.band_hz) << " Hz):\n";
+  o << "per harmonic (notch: largest |S_e| within +-" << Fmt(options.band_hz) << " Hz, "
+    << (band_source == "flag"    ? std::string("as given")
+        : band_source == "tuned" ? "the band " + f.afc + " was tuned with"
+                                 : std::string("the default f_r / 210"))
+    << "):\n";
   char buf[256];
   for (size_t i = 0; i < a.harmonics.size(); ++i) {
     const afc::HarmonicAnalysis& h = a.harmonics[i];
@@ -262,8 +296,10 @@ Command AddAnalyzeCommand(CLI::App& root) {
   sub->add_option("--afc", flags->afc, "Controller (flapkit.afc/1 JSON)")->required();
   sub->add_option("--model", flags->model,
                   "Model P_hat that drives the law (scheme model-based, Fig. 6)");
-  sub->add_option("--band-hz", flags->band_hz,
-                  "Half-width of the notch band around each harmonic, Hz (default 0.5)");
+  sub->add_option("--notch-half-width-hz", flags->band_hz,
+                  "Half-width B of the notch band |f - i f_r| <= B, Hz (default: the config's "
+                  "tuned band, predicted.tuned.band_hz, else f_r / 210, 0.5 Hz at 105 Hz)");
+  sub->add_option("--band-hz", flags->band_hz, "Alias of --notch-half-width-hz");
   sub->add_option("--csv-prefix", flags->csv_prefix,
                   "Write PREFIXq.csv, PREFIXse.csv, PREFIXl.csv: Q, S_e, L on a grid "
                   "(columns hz,magnitude_db,phase_deg,re,im)");

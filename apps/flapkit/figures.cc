@@ -49,6 +49,30 @@ void ClampY(plot::Panel* p, double bottom, double top) {
   p->y_max = hi + pad;
 }
 
+// A phase panel: limits at multiples of 90 degrees around the data, ticks at multiples of 90
+// (PhaseTick), and the -180 + 360 k lines within it (where the phase margin reads off).
+void PhaseAxis(plot::Panel* p, bool minus_180_lines) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const plot::Series& s : p->series) {
+    for (double v : s.y) {
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  if (!(lo <= hi)) return;
+  p->y_min = 90.0 * std::floor(lo / 90.0 - 1e-9);
+  p->y_max = 90.0 * std::ceil(hi / 90.0 + 1e-9);
+  p->y_tick = plot::PhaseTick(p->y_min, p->y_max);
+  if (minus_180_lines) {
+    for (double v = -180.0 + 360.0 * std::ceil((p->y_min + 180.0) / 360.0); v <= p->y_max;
+         v += 360.0) {
+      p->hlines.push_back({v, Fmt(v, 6) + " deg", 9});
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
@@ -96,6 +120,7 @@ plot::Figure BodeFigure(const std::vector<LabelledResponse>& curves, const std::
     ++color;
   }
   ClampY(&mag, -200.0, 200.0);
+  PhaseAxis(&phase, false);
   plot::Figure f;
   f.panels = {mag, phase};
   return f;
@@ -105,7 +130,7 @@ plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::strin
   plot::Panel p;
   p.title = title;
   p.x_label = "index i";
-  p.y_label = "Hankel singular value sigma_i";
+  p.y_label = "Hankel singular value #gs#di#u";
   p.y_scale = plot::Scale::kLog;
   plot::Series kept, dropped;
   kept.label = "kept (" + std::to_string(std::min<Eigen::Index>(keep, hsv.size())) + ")";
@@ -131,7 +156,7 @@ plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::strin
 }
 
 plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
-                               const std::string& title) {
+                               const std::string& title, double band_hz) {
   const std::vector<double> hz = HarmonicGrid(c, 10.0, 2000);
   const sysid::FrequencyResponseTable q = sysid::BodeResponse(a.q, hz);
   const sysid::FrequencyResponseTable se = sysid::BodeResponse(a.sensitivity, hz);
@@ -140,25 +165,31 @@ plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
   wide.x_label = "frequency (Hz)";
   wide.y_label = "magnitude (dB)";
   wide.x_scale = plot::Scale::kLog;
-  wide.series = {Curve("|S_e|", hz, se.magnitude_db, 1), Curve("|Q|", hz, q.magnitude_db, 2)};
+  wide.series = {Curve("|S#de#u|", hz, se.magnitude_db, 1),
+                 Curve("|Q|", hz, q.magnitude_db, 2)};
   HarmonicLines(c, &wide);
   wide.hlines.push_back({0.0, "0 dB", 9});
   ClampY(&wide, -80.0, 40.0);
 
-  // The notch of the fundamental, +-3 Hz on a linear axis (Figs. 12 and 14 zoomed).
+  // The notch of the first harmonic on a linear axis (Figs. 12 and 14 zoomed): a window of 6
+  // notch half-widths either side, so that it scales with the band, and the band of the notch
+  // depth shaded. Its own grid: 1200 points, the harmonic itself left out (a zero of S_e).
   const double f1 = c.harmonics.front().index * c.reference_hz();
-  std::vector<double> zx, zy;
-  for (size_t k = 0; k < hz.size(); ++k) {
-    if (std::abs(hz[k] - f1) <= 3.0) {
-      zx.push_back(hz[k]);
-      zy.push_back(se.magnitude_db[k]);
-    }
+  const double window = 6.0 * band_hz;
+  std::vector<double> zx;
+  for (int k = -600; k <= 600; ++k) {
+    const double x = f1 + window * k / 600.0;
+    if (k != 0 && x > 0 && x < c.sample_rate_hz / 2) zx.push_back(x);
   }
+  const std::vector<double> zy = sysid::BodeResponse(a.sensitivity, zx).magnitude_db;
   plot::Panel zoom;
-  zoom.title = "notch of |S_e| at " + Fmt(f1, 6) + " Hz (the band of the notch depth shaded by lines)";
+  zoom.title = "notch of |S#de#u| at " + Fmt(f1, 6) + " Hz; shaded: the band +-" +
+               Fmt(band_hz, 3) + " Hz of the notch depth";
   zoom.x_label = "frequency (Hz)";
-  zoom.y_label = "|S_e| (dB)";
-  zoom.series = {Curve("|S_e|", zx, zy, 1)};
+  zoom.y_label = "|S#de#u| (dB)";
+  zoom.series = {Curve("|S#de#u|", zx, zy, 1)};
+  zoom.vbands.push_back({f1 - band_hz, f1 + band_hz, ""});
+  zoom.legend = false;
   zoom.hlines.push_back({0.0, "0 dB", 9});
   if (!a.harmonics.empty()) {
     zoom.hlines.push_back({a.harmonics.front().notch_depth_db,
@@ -180,27 +211,12 @@ plot::Figure LoopFigure(const afc::Analysis& a, const afc::AfcConfig& c, const s
   phase.y_label = "arg L (degrees)";
   mag.x_scale = phase.x_scale = plot::Scale::kLog;
   mag.series = {Curve("L = -P Q", hz, l.magnitude_db, 1)};
-  // Phase wrapped to (-360, 0], the line broken at each wrap, so the phase margin reads off
-  // against the -180 degree line.
-  std::vector<double> wrapped(hz.size());
-  for (size_t k = 0; k < hz.size(); ++k) {
-    wrapped[k] = l.phase_deg[k] - 360.0 * std::ceil(l.phase_deg[k] / 360.0);
-    if (wrapped[k] <= -360.0) wrapped[k] += 360.0;
-  }
-  std::vector<double> px, py;
-  for (size_t k = 0; k < hz.size(); ++k) {
-    if (k > 0 && std::abs(wrapped[k] - wrapped[k - 1]) > 180.0) {
-      px.push_back(hz[k]);
-      py.push_back(NAN);
-    }
-    px.push_back(hz[k]);
-    py.push_back(wrapped[k]);
-  }
-  phase.series = {Curve("L = -P Q", px, py, 1)};
-  phase.hlines.push_back({-180.0, "-180 deg", 9});
-  phase.y_min = -360.0;
-  phase.y_max = 0.0;
+  // Phase unwrapped along the grid as in bode (sysid::BodeResponse), ticks at multiples of 90
+  // and the -180 + 360 k lines, against which the phase margin reads off.
+  const std::vector<double>& unwrapped = l.phase_deg;
+  phase.series = {Curve("L = -P Q", hz, unwrapped, 1)};
   phase.legend = false;
+  PhaseAxis(&phase, true);
   mag.hlines.push_back({0.0, "0 dB", 9});
   HarmonicLines(c, &mag);
   ClampY(&mag, -100.0, 40.0);
@@ -218,7 +234,7 @@ plot::Figure LoopFigure(const afc::Analysis& a, const afc::AfcConfig& c, const s
     // sits on the plotted line.
     const auto it = std::lower_bound(hz.begin(), hz.end(), *m.phase_margin_hz);
     const size_t k = std::min<size_t>(it - hz.begin(), hz.size() - 1);
-    phase.markers.push_back({*m.phase_margin_hz, wrapped[k],
+    phase.markers.push_back({*m.phase_margin_hz, unwrapped[k],
                              "PM " + Fmt(*m.phase_margin_deg, 4) + " deg at " +
                                  Fmt(*m.phase_margin_hz, 5) + " Hz",
                              3});

@@ -31,8 +31,10 @@ plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::strin
 /// over the whole band; and the loop gain L (magnitude and phase) with the gain and phase
 /// margins marked. S_e is the analysis's map r -> e_y (model mismatch included for the model-based
 /// scheme of Fig. 6).
+/// `band_hz` is the notch half-width of the depths: shaded in the zoom of the first harmonic,
+/// whose window is 6 half-widths either side.
 plot::Figure SensitivityFigure(const afc::Analysis& analysis, const afc::AfcConfig& config,
-                               const std::string& title);
+                               const std::string& title, double band_hz);
 plot::Figure LoopFigure(const afc::Analysis& analysis, const afc::AfcConfig& config,
                         const std::string& title);
 

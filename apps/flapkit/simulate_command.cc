@@ -27,10 +27,11 @@ struct SimulateFlags {
   std::optional<double> amplitude, seconds, noise_std;
   std::optional<long long> seed;
   std::vector<std::string> amplitude_steps, frequency_steps, disturbance;
-  int psd_segment = 8192;
+  std::optional<int> psd_segment;  // unset: 8192, or the largest power of 2 the run holds
+  std::string scheme;              // --scheme: overrides the config's
   int params_stride = 10;
   bool lti = false;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 // "a:b[:c]" -> numbers; `what` names the flag and the expected form.
@@ -102,8 +103,7 @@ plot::Series TimeSeries(const std::string& label, const Eigen::VectorXd& t,
   return s;
 }
 
-// The y range from the data, with the fraction `top` of the height left free above it for the
-// legend (which sits at the top right, over the end of the run).
+// The y range from the data, with the fraction `top` of the height left free above it.
 void LeaveRoomAtTop(plot::Panel* p, double top) {
   double lo = INFINITY, hi = -INFINITY;
   for (const plot::Series& s : p->series) {
@@ -137,24 +137,55 @@ std::string HarmonicName(const afc::AfcConfig& c, size_t i) {
   return name + ")";
 }
 
-// y_d and y (top), e (bottom) over the whole run (Figs. 7-10, 19 and 23 of [PerezArancibia2011]).
-plot::Figure TimeFigure(const afc::SimulationResult& res, const std::string& loop) {
-  plot::Panel top, bottom;
+// Three panels (Figs. 7-10, 19 and 23 of [PerezArancibia2011]): y_d and y over the whole run
+// (at this width a 105 Hz sine fills a band: its envelope); the last 5 reference cycles, where
+// the sine itself reads; and the envelope of the error e = y - y_d, the largest |e| in each
+// reference cycle on a log axis, on which the exponential transient is a straight line over
+// the whole run instead of a spike in its first tenth of a second.
+plot::Figure TimeFigure(const afc::SimulationResult& res, const std::string& loop,
+                        double samples_per_cycle) {
+  plot::Panel top, zoom, bottom;
   top.title = "Reference y#dd#u and output y (" + loop + ")";
-  top.x_label = bottom.x_label = "time (s)";
-  top.y_label = "displacement (y units)";
+  top.x_label = zoom.x_label = bottom.x_label = "time (s)";
+  top.y_label = zoom.y_label = "displacement (y units)";
   // y first, y_d over it in black: where the output departs from the reference (the transient,
   // a clipped input) the blue shows. Both solid: PLplot dashes a line of thousands of points
   // into one SVG element per dash.
   top.series.push_back(TimeSeries("y (output)", res.t, res.y, 1));
-  top.series.push_back(TimeSeries("y_d (reference)", res.t, res.y_d, 9));
-  LeaveRoomAtTop(&top, 0.22);
-  bottom.title = "Tracking error e = y - y#dd#u";
-  bottom.y_label = "e (y units)";
-  bottom.series.push_back(TimeSeries("e", res.t, res.e, 2));
-  bottom.legend = false;
+  top.series.push_back(TimeSeries("y#dd#u (reference)", res.t, res.y_d, 9));
+  const long n = res.t.size();
+  const long cycle = std::max<long>(2, static_cast<long>(std::ceil(samples_per_cycle)));
+  const long from = std::max<long>(0, n - 5 * cycle);
+  if (n - from >= 2) {
+    zoom.title = "The last 5 reference cycles";
+    zoom.series.push_back(TimeSeries("y (output)", res.t.segment(from, n - from),
+                                     res.y.segment(from, n - from), 1));
+    zoom.series.push_back(TimeSeries("y#dd#u (reference)", res.t.segment(from, n - from),
+                                     res.y_d.segment(from, n - from), 9));
+  }
+  bottom.title = "Tracking error e = y - y#dd#u: envelope (largest |e| per reference cycle)";
+  bottom.y_label = "max |e| (y units)";
+  bottom.y_scale = plot::Scale::kLog;
+  plot::Series env;
+  env.label = "max |e| per cycle";
+  env.color = 2;
+  env.style = plot::Style::kLinePoints;
+  for (long b = 0; b < n; b += cycle) {
+    const long e = std::min(n, b + cycle);
+    double m = 0.0;
+    for (long k = b; k < e; ++k) m = std::max(m, std::abs(res.e(k)));
+    if (m > 0.0) {
+      env.x.push_back(0.5 * (res.t(b) + res.t(e - 1)));
+      env.y.push_back(m);
+    }
+  }
+  if (env.x.size() > 60) env.style = plot::Style::kLine;  // points would merge into a bar
+  bottom.series.push_back(env);
+  zoom.legend = bottom.legend = false;
   plot::Figure fig;
-  fig.panels = {top, bottom};
+  fig.panels = {top};
+  if (!zoom.series.empty()) fig.panels.push_back(zoom);
+  fig.panels.push_back(bottom);
   return fig;
 }
 
@@ -172,9 +203,10 @@ plot::Figure ParamsFigure(const afc::SimulationResult& res, const afc::AfcConfig
     a.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.alpha.col(col), color));
     b.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.beta.col(col), color));
   }
-  const double room = std::min(0.4, 0.06 + 0.07 * static_cast<double>(a.series.size()));
-  LeaveRoomAtTop(&a, room);
-  LeaveRoomAtTop(&b, room);
+  // The legends sit outside the frame (plot.h): only a little room above the data.
+  LeaveRoomAtTop(&a, 0.04);
+  LeaveRoomAtTop(&b, 0.04);
+  b.legend = false;  // the same lines as above
   plot::Figure fig;
   fig.panels = {a, b};
   return fig;
@@ -194,10 +226,10 @@ std::vector<double> Decibels(const std::vector<double>& density) {
 plot::Figure PsdFigure(const afc::Psd& with, const afc::Psd& without, const afc::AfcConfig& c,
                        const std::string& loop) {
   plot::Panel p;
-  p.title = "PSD of y, " + loop + "; without controller = Case 1, u = y#dd#u (Welch, " +
-            Fmt(with.hz.size() > 1 ? with.hz[1] : 0.0, 3) + " Hz resolution)";
+  p.title = "PSD of the error e, " + loop + "; without controller = Case 1, u = y#dd#u; " +
+            Fmt(with.hz.size() > 1 ? with.hz[1] : 0.0, 3) + " Hz bins";
   p.x_label = "frequency (Hz)";
-  p.y_label = "PSD of y (dB re 1 unit#u2#d/Hz)";
+  p.y_label = "PSD of e (dB re 1 unit#u2#d/Hz)";
   p.x_scale = plot::Scale::kLog;
   plot::Series open, closed;
   open.label = "without controller";
@@ -222,7 +254,7 @@ plot::Figure PsdFigure(const afc::Psd& with, const afc::Psd& without, const afc:
     lo = std::max(lo, hi - 160.0);
     const double pad = 0.05 * std::max(hi - lo, 10.0);
     p.y_min = lo - pad;
-    p.y_max = hi + 4.0 * pad;  // room for the legend and the labels above the peaks
+    p.y_max = hi + 3.0 * pad;  // room for the harmonics' labels above the peaks
   }
   if (with.hz.size() > 1) {
     p.x_min = with.hz[1];
@@ -296,8 +328,9 @@ int RunSimulate(const SimulateFlags& f) {
                            "--plot-prefix): give each its own file");
         }
   }
-  if (f.psd_segment < 16 || f.psd_segment > (1 << 24)) {
-    throw UsageError("--psd-segment is " + std::to_string(f.psd_segment) + ": give 16 to 16777216");
+  if (f.psd_segment && (*f.psd_segment < 16 || *f.psd_segment > (1 << 24))) {
+    throw UsageError("--psd-segment is " + std::to_string(*f.psd_segment) +
+                     ": give 16 to 16777216");
   }
   if (f.params_stride < 1) throw UsageError("--params-stride must be >= 1");
 
@@ -356,6 +389,17 @@ int RunSimulate(const SimulateFlags& f) {
       config.u_limit = SplitNumbers(f.u_limit, 1, 1, "--u-limit expects a number or \"none\"")[0];
     }
   }
+  if (!f.scheme.empty()) {
+    if (f.scheme == "afc") {
+      config.scheme = afc::Scheme::kAfc;
+    } else if (f.scheme == "hrs") {
+      config.scheme = afc::Scheme::kHrs;
+    } else if (f.scheme == "model-based") {
+      config.scheme = afc::Scheme::kModelBased;
+    } else {
+      throw UsageError("--scheme is '" + f.scheme + "': give afc, hrs or model-based");
+    }
+  }
   if (const std::string problem = config.Validate(); !problem.empty()) {
     throw UsageError(f.afc + " with the flags given: " + problem);
   }
@@ -390,9 +434,17 @@ int RunSimulate(const SimulateFlags& f) {
   }
 
   const long requested = static_cast<long>(std::llround(sim.seconds * config.sample_rate_hz));
-  if (!plots.empty() && requested < f.psd_segment) {
+  // The Welch segment: given, or 8192 samples, halved until the run holds one (a 2 s run at
+  // 1 kHz gets 1024: 1 Hz resolution), not below 16.
+  int psd_segment = 8192;
+  if (f.psd_segment) {
+    psd_segment = *f.psd_segment;
+  } else {
+    while (psd_segment > 16 && psd_segment > requested) psd_segment /= 2;
+  }
+  if (!plots.empty() && requested < psd_segment) {
     throw UsageError("--plot-prefix: the PSD plot needs one Welch segment (" +
-                     std::to_string(f.psd_segment) + " samples) but the run has " +
+                     std::to_string(psd_segment) + " samples) but the run has " +
                      std::to_string(requested) + "; lengthen --seconds or lower --psd-segment");
   }
 
@@ -402,6 +454,11 @@ int RunSimulate(const SimulateFlags& f) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(f.afc + ": " + e.what());
   }
+  // About a second of work: a million samples of a small loop.
+  if (!f.quiet && requested * (plant.order() + 2 * static_cast<long>(config.harmonics.size())) >
+                      20000000L) {
+    Progress("simulate: " + std::to_string(requested) + " samples (--quiet hides this) ...");
+  }
   const afc::SimulationResult res =
       f.lti ? afc::SimulateLti(plant, config, scenario)
             : afc::SimulateAdaptive(plant, config, scenario, model ? &*model : nullptr);
@@ -410,12 +467,12 @@ int RunSimulate(const SimulateFlags& f) {
   const long K = static_cast<long>(res.t.size());
   std::optional<afc::Psd> psd;
   if (!f.psd.empty()) {
-    if (K < f.psd_segment) {
+    if (K < psd_segment) {
       throw UsageError("--psd: the run has " + std::to_string(K) + " samples, fewer than one "
-                       "segment (" + std::to_string(f.psd_segment) +
+                       "segment (" + std::to_string(psd_segment) +
                        "); lengthen --seconds or lower --psd-segment");
     }
-    psd = afc::WelchPsd(res.y, config.sample_rate_hz, f.psd_segment);
+    psd = afc::WelchPsd(res.y, config.sample_rate_hz, psd_segment);
   }
   std::vector<std::pair<std::string, std::string>> files;
   if (!f.csv.empty()) files.emplace_back(f.csv, afc::TimeSeriesCsv(res));
@@ -430,18 +487,20 @@ int RunSimulate(const SimulateFlags& f) {
   if (!plots.empty()) {
     const std::string loop = f.lti ? std::string("LTI loop with Q(z)")
                                    : std::string("scheme ") + afc::ToString(config.scheme);
-    figures.emplace_back(plot_time, TimeFigure(res, loop));
+    figures.emplace_back(plot_time, TimeFigure(res, loop, config.samples_per_cycle));
     if (!plot_params.empty()) figures.emplace_back(plot_params, ParamsFigure(res, config));
     // "Without the controller" is the paper's Case 1 (Fig. 7): the same scenario in open loop
     // with u = y_d, i.e. y = P y_d + v from zero state (no clipping, as in the experiment).
     // It is not the loop with the gains zeroed: that has u = 0 and y = v, without the
     // fundamental, which is what rms_error_without_control measures.
     const Eigen::VectorXd y_open = sysid::Simulate(plant, scenario.y_d) + scenario.v;
+    // The PSD plot is of the error e = y - y_d (what the controller cancels), with and without.
+    const Eigen::VectorXd e_open = y_open - scenario.y_d;
     // A diverged run is shorter than requested: the segment shrinks to fit (K >= 1 always).
-    const int segment = static_cast<int>(std::min<long>(f.psd_segment, std::max<long>(K, 16)));
+    const int segment = static_cast<int>(std::min<long>(psd_segment, std::max<long>(K, 16)));
     if (K >= 16) {
-      const afc::Psd with = afc::WelchPsd(res.y, config.sample_rate_hz, segment);
-      const afc::Psd without = afc::WelchPsd(y_open, config.sample_rate_hz, segment);
+      const afc::Psd with = afc::WelchPsd(res.e, config.sample_rate_hz, segment);
+      const afc::Psd without = afc::WelchPsd(e_open, config.sample_rate_hz, segment);
       figures.emplace_back(plot_psd, PsdFigure(with, without, config, loop));
     } else {
       plots.erase(std::remove(plots.begin(), plots.end(), plot_psd), plots.end());
@@ -506,7 +565,7 @@ int RunSimulate(const SimulateFlags& f) {
       for (size_t k = 1; k < psd->density.size(); ++k)
         if (psd->density[k] > psd->density[kmax]) kmax = k;
       j["psd_peak_hz"] = psd->hz[kmax];
-      j["psd_resolution_hz"] = fs / f.psd_segment;
+      j["psd_resolution_hz"] = fs / psd_segment;
     }
     PrintJson(j);
     return 0;
@@ -567,9 +626,13 @@ Command AddSimulateCommand(CLI::App& root) {
                   "FROM:TO seconds for the RMS values (default: the last half after the last "
                   "schedule change)");
   sub->add_option("--csv", flags->csv, "Write the time series (columns t,y_d,r,u,y,e)");
+  sub->add_option("-o,--out", flags->csv, "Alias of --csv (the result table)");
   sub->add_option("--psd", flags->psd, "Write the Welch PSD of y (columns hz,density)");
   sub->add_option("--psd-segment", flags->psd_segment,
-                  "Welch segment length in samples (default 8192, Hann, 50 % overlap)");
+                  "Welch segment length in samples (default 8192, halved until the run holds "
+                  "one; Hann, 50 % overlap)");
+  sub->add_option("--scheme", flags->scheme,
+                  "afc, hrs or model-based (Fig. 6, with --model): overrides the config's scheme");
   sub->add_option("--params-csv", flags->params_csv,
                   "Write alpha_i, beta_i (columns t,alpha_1,beta_1,...)");
   sub->add_option("--params-stride", flags->params_stride,
@@ -584,6 +647,8 @@ Command AddSimulateCommand(CLI::App& root) {
   sub->add_flag("--lti", flags->lti,
                 "Simulate the LTI equivalent loop with Q(z) instead of the adaptive law");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  sub->add_flag("--quiet", flags->quiet,
+                "No progress lines on stderr (shown only on a terminal, for long runs)");
   return {sub, [flags]() { return RunSimulate(*flags); }};
 }
 

@@ -1,6 +1,7 @@
 // flapkit tune --plant MODEL.json [--plant MODEL2.json ...] (--reference-hz F | --samples-per-cycle N)
 //              (--harmonics n | --indices 1,2,3) [--min-gm-db 6] [--min-pm-deg 45]
-//              [--min-modulus-margin M] [--band-hz 0.5] [--weights w1,w2,...] [-o CONFIG.json]
+//              [--min-modulus-margin M] [--notch-half-width-hz B] [--weights w1,w2,...]
+//              [-o CONFIG.json]
 //              [--header FILE.h] [--compare CONFIG.json] [--json]
 //
 // Chooses gamma_i and phi_i of the AFC/HRS law under margin constraints (afc/tune.h,
@@ -30,12 +31,13 @@ struct TuneFlags {
   std::optional<int> harmonics;
   std::string indices, weights, output, header, compare, scheme;
   std::string header_prefix = "flapkit_afc";
-  double min_gm_db = 6, min_pm_deg = 45, band_hz = 0.5;
+  double min_gm_db = 6, min_pm_deg = 45;
+  std::optional<double> band_hz;  // --notch-half-width-hz (alias --band-hz); unset: f_r / 210
   std::optional<double> min_modulus_margin, max_pole_radius, gamma_min, gamma_max;
   std::string max_notch_db = "-3";
   std::string u_limit = "1";
   int max_evaluations = 400;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 std::vector<double> NumberList(const std::string& s, const std::string& flag) {
@@ -119,6 +121,95 @@ std::string Table(const std::string& title, const afc::AfcConfig& c,
   return o.str();
 }
 
+// What binds at the best design of an infeasible search, each with the value of its flag that
+// would accept that design where one is known: the margins it misses or meets with almost
+// nothing to spare, the notch requirement (and the notch half-width at which the best design's
+// notches would meet it, afc::LargestBandMeeting), the gamma bounds it sits on.
+std::vector<std::string> BindingConstraints(const afc::TuneResult& r, const afc::TuneOptions& o,
+                                            const std::vector<sysid::StateSpace>& plants,
+                                            const std::string& band_origin) {
+  std::vector<std::string> out;
+  if (r.analyses.empty()) return out;
+  // Worst over the plants (a missing margin is infinite).
+  double gm = INFINITY, pm = INFINITY, mm = INFINITY, radius = 0;
+  bool stable = true;
+  for (const afc::Analysis& a : r.analyses) {
+    const sysid::Margins& m = a.margins;
+    if (m.gain_margin_db) gm = std::min(gm, *m.gain_margin_db);
+    if (m.phase_margin_deg) pm = std::min(pm, *m.phase_margin_deg);
+    mm = std::min(mm, m.modulus_margin);
+    radius = std::max(radius, m.max_pole_radius);
+    stable = stable && m.closed_loop_stable;
+  }
+  // "At its limit": within 1 dB, 2 degrees, 0.02 (the search stops on the constraint it
+  // presses against; a constraint met by more than that did not stop it).
+  auto limit = [&](const std::string& name, double value, double min, double slack,
+                   const std::string& unit, const std::string& flag) {
+    if (!std::isfinite(value)) return;
+    if (value < min) {
+      out.push_back(name + " " + Fmt(value, 4) + unit + " < " + Fmt(min, 4) + unit + " (" + flag +
+                    " " + Fmt(std::floor(value * 100) / 100, 4) + " would accept the best found)");
+    } else if (value < min + slack) {
+      out.push_back(name + " " + Fmt(value, 4) + unit + " at its limit " + Fmt(min, 4) + unit +
+                    " (" + flag + ")");
+    }
+  };
+  if (!stable) {
+    out.push_back("closed loop unstable (largest pole radius " + Fmt(radius, 10) +
+                  "): no flag value makes the best found acceptable");
+  } else if (radius > o.max_pole_radius) {
+    out.push_back("largest closed-loop pole radius " + Fmt(radius, 10) + " > " +
+                  Fmt(o.max_pole_radius, 10) + " (--max-pole-radius " + Fmt(radius, 10) +
+                  " would accept the best found)");
+  }
+  limit("gain margin", gm, o.min_gm_db, 1.0, " dB", "--min-gm-db");
+  limit("phase margin", pm, o.min_pm_deg, 2.0, " deg", "--min-pm-deg");
+  if (o.min_modulus_margin) {
+    limit("modulus margin", mm, *o.min_modulus_margin, 0.02, "", "--min-modulus-margin");
+  }
+  const bool margins_missed = !stable || radius > o.max_pole_radius || gm < o.min_gm_db ||
+                              pm < o.min_pm_deg ||
+                              (o.min_modulus_margin && mm < *o.min_modulus_margin);
+  if (o.max_notch_db && margins_missed) {
+    // The notch requirement over the band is what pushes the poles out: a band half as wide
+    // asks for poles about half as far from the unit circle.
+    const double fr = o.sample_rate_hz / o.samples_per_cycle;
+    const double fallback = afc::DefaultBandHz(fr);
+    out.push_back("the notches <= " + Fmt(*o.max_notch_db, 4) + " dB over the notch half-width +-" +
+                  Fmt(o.band_hz, 4) + " Hz (" + band_origin +
+                  ") need poles about that far from the unit circle, which the margins do not "
+                  "allow here (" +
+                  (o.band_hz > 1.01 * fallback
+                       ? "try --notch-half-width-hz " + Fmt(fallback, 3) + ", the default f_r / 210"
+                       : std::string("a narrower --notch-half-width-hz or --max-notch-db none")) +
+                  ")");
+  }
+  if (o.max_notch_db && r.worst_notch_db > *o.max_notch_db) {
+    std::string s = "notch depth " + Fmt(r.worst_notch_db, 4) + " dB > " +
+                    Fmt(*o.max_notch_db, 4) + " dB over the notch half-width +-" +
+                    Fmt(o.band_hz, 4) + " Hz (" + band_origin + ") (--max-notch-db " +
+                    Fmt(std::ceil(r.worst_notch_db * 100) / 100, 4);
+    if (stable) {
+      const std::optional<double> b =
+          afc::LargestBandMeeting(plants, r.config, *o.max_notch_db, o.band_hz);
+      if (b) s += ", or --notch-half-width-hz " + Fmt(*b, 2);
+    }
+    out.push_back(s + " would accept the best found)");
+  }
+  for (const afc::Harmonic& h : r.config.harmonics) {
+    const double g = std::abs(h.gamma);
+    if (g >= 0.95 * o.gamma_max) {
+      out.push_back("gamma_" + std::to_string(h.index) + " at its upper bound " +
+                    Fmt(o.gamma_max) + " (--gamma-max)");
+    } else if (g <= 1.05 * o.gamma_min) {
+      out.push_back("gamma_" + std::to_string(h.index) + " at its lower bound " +
+                    Fmt(o.gamma_min) + " (--gamma-min)");
+    }
+  }
+  if (out.empty()) out.push_back("none identified (see the violations)");
+  return out;
+}
+
 int RunTune(const TuneFlags& f) {
   if (f.plants.empty()) throw UsageError("give at least one --plant MODEL.json");
   if (f.reference_hz.has_value() == f.samples_per_cycle.has_value()) {
@@ -186,7 +277,9 @@ int RunTune(const TuneFlags& f) {
     if (v.size() != 1) throw UsageError("--max-notch-db: give one number (dB) or none");
     o.max_notch_db = v[0];
   }
-  o.band_hz = f.band_hz;
+  // The notch half-width: given, or the default that scales with f_r (0.5 Hz at 105 Hz).
+  o.band_hz = f.band_hz ? *f.band_hz : afc::DefaultBandHz(fs / o.samples_per_cycle);
+  const std::string band_origin = f.band_hz ? "given" : "the default f_r / 210";
   if (f.max_pole_radius) o.max_pole_radius = *f.max_pole_radius;
   if (f.gamma_min) o.gamma_min = *f.gamma_min;
   if (f.gamma_max) o.gamma_max = *f.gamma_max;
@@ -200,6 +293,7 @@ int RunTune(const TuneFlags& f) {
     o.u_limit = v[0];
   }
   if (const std::string err = o.Validate(); !err.empty()) throw UsageError(err);
+  if (!f.quiet) o.progress = [](const std::string& m) { Progress("tune: " + m); };
 
   std::optional<afc::AfcConfig> compare;
   std::vector<afc::Analysis> compare_analyses;
@@ -227,13 +321,30 @@ int RunTune(const TuneFlags& f) {
     }
     std::string what;
     for (const std::string& v : r.violations) what += (what.empty() ? "" : "; ") + v;
-    throw NumericalError("no design meets the constraints (GM >= " + Fmt(o.min_gm_db) +
-                         " dB, PM >= " + Fmt(o.min_pm_deg) + " deg" +
-                         (o.min_modulus_margin ? ", modulus margin >= " + Fmt(*o.min_modulus_margin) : "") +
-                         (o.max_notch_db ? ", notches <= " + Fmt(*o.max_notch_db) + " dB" : "") +
-                         "); the best found (" + best + ", worst notch " +
-                         Fmt(r.worst_notch_db, 4) + " dB) has: " + what +
-                         " (relax the constraints, or tune fewer harmonics); nothing written");
+    std::string binding;
+    for (const std::string& b : BindingConstraints(r, o, plants, band_origin)) {
+      binding += (binding.empty() ? "" : "; ") + b;
+    }
+    const std::string message =
+        "no design meets the constraints (GM >= " + Fmt(o.min_gm_db) + " dB, PM >= " +
+        Fmt(o.min_pm_deg) + " deg" +
+        (o.min_modulus_margin ? ", modulus margin >= " + Fmt(*o.min_modulus_margin) : "") +
+        (o.max_notch_db ? ", notches <= " + Fmt(*o.max_notch_db) + " dB" : "") +
+        " over +-" + Fmt(o.band_hz, 4) + " Hz); the best found (" + best + ", worst notch " +
+        Fmt(r.worst_notch_db, 4) + " dB) has: " + what + "; binding: " + binding +
+        " (relax one of these, or tune fewer harmonics); nothing written";
+    nlohmann::json details;
+    details["feasible"] = false;
+    details["violations"] = r.violations;
+    details["binding"] = BindingConstraints(r, o, plants, band_origin);
+    details["band_hz"] = o.band_hz;
+    details["best"] = DesignJson(r.config, r.analyses, f.plants);
+    details["best"]["config"] = afc::ToJson(r.config);
+    details["worst_notch_db"] = r.worst_notch_db;
+    details["evaluations"] = r.evaluations;
+    details["warnings"] = r.warnings;
+    details["seconds"] = r.seconds;
+    throw DetailedError(1, message, details);
   }
 
   afc::AfcConfig config = r.config;
@@ -292,7 +403,8 @@ int RunTune(const TuneFlags& f) {
   out << "tuned " << o.harmonics.size() << " harmonic(s) at N = " << Fmt(o.samples_per_cycle, 10)
       << " (f_r = " << Fmt(fs / o.samples_per_cycle, 10) << " Hz) for " << plants.size()
       << " plant(s): GM >= " << Fmt(o.min_gm_db) << " dB, PM >= " << Fmt(o.min_pm_deg)
-      << " deg, notch band +-" << Fmt(o.band_hz) << " Hz; " << r.evaluations << " evaluations, "
+      << " deg, notch half-width +-" << Fmt(o.band_hz, 4) << " Hz (" << band_origin << "); "
+      << r.evaluations << " evaluations, "
       << Fmt(r.seconds, 3) << " s\n";
   out << Table("tuned design (checked by the analyzer):", config, r.analyses, f.plants);
   if (compare) out << Table("compared with " + f.compare + ":", *compare, compare_analyses, f.plants);
@@ -321,8 +433,10 @@ Command AddTuneCommand(CLI::App& root) {
   sub->add_option("--max-notch-db", flags->max_notch_db,
                   "Require every notch depth at or below this, dB (default -3; none: no "
                   "requirement, margins only)");
-  sub->add_option("--band-hz", flags->band_hz,
-                  "Half-width of each notch band, Hz (default 0.5)");
+  sub->add_option("--notch-half-width-hz", flags->band_hz,
+                  "Half-width B of each notch band |f - i f_r| <= B, Hz (default f_r / 210: "
+                  "0.5 Hz at 105 Hz)");
+  sub->add_option("--band-hz", flags->band_hz, "Alias of --notch-half-width-hz");
   sub->add_option("--weights", flags->weights, "Per-harmonic weights of the notch depths, w1,w2,...");
   sub->add_option("--max-pole-radius", flags->max_pole_radius,
                   "Closed-loop poles must lie within this radius (default 1 - 1e-6)");
@@ -340,6 +454,7 @@ Command AddTuneCommand(CLI::App& root) {
   sub->add_option("--compare", flags->compare,
                   "Show a given design (flapkit.afc/1) beside the tuned one");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  sub->add_flag("--quiet", flags->quiet, "No progress lines on stderr (shown only on a terminal)");
   return {sub, [flags]() { return RunTune(*flags); }};
 }
 

@@ -196,6 +196,8 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
   return a;
 }
 
+double DefaultBandHz(double reference_hz) { return 0.5 * reference_hz / 105.0; }
+
 nlohmann::json PredictedJson(const Analysis& a) {
   using nlohmann::json;
   auto opt = [](const std::optional<double>& v) -> json {

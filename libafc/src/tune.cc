@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "afc/lti_equivalent.h"
 #include "sysid/frequency_response.h"
 
 namespace afc {
@@ -207,6 +208,11 @@ struct Problem {
   // The best feasible point seen (by the grid estimate), in case COBYLA ends elsewhere.
   std::vector<double> best_x;
   double best_t = kInf;
+  // The point that meets the margins (by the grid estimate) with the deepest worst notch, met
+  // or not: when no point meets the notch requirement, the design to report (a stable one,
+  // whose notches the caller can set against the band; afc::LargestBandMeeting).
+  std::vector<double> margin_x;
+  double margin_t = kInf;
 };
 
 void Unpack(const double* x, int m, std::vector<double>* gamma, std::vector<double>* phi) {
@@ -264,6 +270,10 @@ void Constraints(unsigned mc, double* result, unsigned n, const double* x, doubl
       for (int h = 0; h < p.m; ++h) {
         true_t = std::max(true_t, result[static_cast<int>(l) * per_plant + h] + t);
       }
+    }
+    if (true_t < p.margin_t) {
+      p.margin_t = true_t;
+      p.margin_x.assign(x, x + 2 * p.m);
     }
     if (p.o->max_notch_db && true_t > *p.o->max_notch_db) return;
     if (true_t < p.best_t) {
@@ -461,6 +471,9 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
       (*hi)[2 * h + 1] = x0[2 * h + 1] + M_PI;
     }
   };
+  int searches = 0;
+  std::vector<double> margin_x;  // over all searches: Problem::margin_x with the least margin_t
+  double margin_t = kInf;
   for (int round = 0; round < 4; ++round) {
     result.rounds = round + 1;
     auto start_at = [&](double scale) {
@@ -480,6 +493,8 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
       bounds(x0, &lo, &hi);
       prob.best_x.clear();
       prob.best_t = kInf;
+      prob.margin_x.clear();
+      prob.margin_t = kInf;
       RunCobyla(prob, x0, lo, hi);
       if (!prob.best_x.empty() && prob.best_t < best_t) {
         best_t = prob.best_t;
@@ -487,6 +502,17 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
         found = true;
       } else if (best_x.empty() && prob.best_x.empty()) {
         best_x = x0;  // nothing feasible yet: keep where the search ended
+      }
+      if (!prob.margin_x.empty() && prob.margin_t < margin_t) {
+        margin_t = prob.margin_t;
+        margin_x = prob.margin_x;
+      }
+      if (o.progress) {
+        o.progress("round " + std::to_string(round + 1) + ", search " +
+                   std::to_string(++searches) + ": " + std::to_string(prob.evaluations) +
+                   " evaluations, " +
+                   (std::isfinite(best_t) ? "best worst notch " + Num(best_t) + " dB"
+                                          : std::string("nothing feasible yet")));
       }
     };
     if (round == 0) {
@@ -498,6 +524,9 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
         if (found) break;
         search_from(start_at(scale));
       }
+      // Still nothing meets every constraint: report the design that meets the margins with
+      // the deepest notches, if any did, rather than where the last search ended.
+      if (!found && !margin_x.empty()) best_x = margin_x;
     } else {
       search_from(best_x);
     }
@@ -554,6 +583,42 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
   result.config = config;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+std::optional<double> LargestBandMeeting(const std::vector<sysid::StateSpace>& plants,
+                                         const AfcConfig& config, double max_notch_db,
+                                         double band_hz) {
+  if (plants.empty()) throw std::invalid_argument("LargestBandMeeting: give at least one plant");
+  if (!(band_hz > 0) || !std::isfinite(band_hz)) {
+    throw std::invalid_argument("LargestBandMeeting: the band half-width must be positive");
+  }
+  constexpr int kOffsets = 400;
+  const double limit = std::pow(10.0, max_notch_db / 20.0);
+  const double to_w = 2 * M_PI / config.sample_rate_hz;
+  // passing[k]: offset k and every smaller one meet the requirement at every harmonic and plant.
+  int passing = kOffsets;
+  for (const sysid::StateSpace& plant : plants) {
+    const sysid::FrequencyEvaluator p(plant);
+    for (const Harmonic& h : config.harmonics) {
+      const double centre = h.index * config.reference_hz();
+      for (int k = 0; k < passing; ++k) {
+        const double d = band_hz * std::pow(1e-4, 1.0 - k / (kOffsets - 1.0));
+        bool ok = true;
+        for (double f : {centre - d, centre + d}) {
+          if (f <= 0 || f >= config.sample_rate_hz / 2) continue;
+          const cd z = std::polar(1.0, f * to_w);
+          const double se = 1.0 / std::abs(1.0 - p.AtZ(z) * EquivalentQAt(config, z));
+          ok = ok && std::isfinite(se) && se <= limit;
+        }
+        if (!ok) {
+          passing = k;
+          break;
+        }
+      }
+    }
+  }
+  if (passing == 0) return std::nullopt;
+  return band_hz * std::pow(1e-4, 1.0 - (passing - 1) / (kOffsets - 1.0));
 }
 
 }  // namespace afc

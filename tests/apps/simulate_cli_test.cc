@@ -368,7 +368,14 @@ TEST_F(SimulateCliTest, SteadyWindowBeyondTheRun) {
 }
 
 TEST_F(SimulateCliTest, PsdShorterThanOneSegment) {
-  ExpectCase2Rejected("--seconds 0.5", "--psd", {"5000 samples", "8192"});
+  ExpectCase2Rejected("--seconds 0.5 --psd-segment 8192", "--psd", {"5000 samples", "8192"});
+}
+
+// Without --psd-segment the segment halves from 8192 until the run holds one: 5000 samples at
+// 10 kHz get 4096, so the bins are 10000 / 4096 Hz apart.
+TEST_F(SimulateCliTest, PsdDefaultSegmentHalvesToFitTheRun) {
+  const json j = SimulateJson("--seconds 0.5 --psd " + Quote(File("p.csv")));
+  EXPECT_DOUBLE_EQ(j.at("psd_resolution_hz").get<double>(), 10000.0 / 4096.0);
 }
 
 TEST_F(SimulateCliTest, LtiWithFrequencyStep) {
@@ -439,7 +446,7 @@ TEST_F(SimulateCliTest, PlotPrefixWritesTimeParamsAndPsdSvg) {
     svg.push_back(SvgText(bytes));
   }
   // Axis labels with units and the legend entries, as PLplot's svg driver writes them.
-  for (const char* text : {"time (s)", "y_d (reference)", "y (output)", "Tracking error"})
+  for (const char* text : {"time (s)", "yd (reference)", "y (output)", "Tracking error"})
     EXPECT_NE(svg[0].find(text), std::string::npos) << text;
   for (const char* text : {"time (s)", "harmonic 1 (105 Hz)", "(u units)"})
     EXPECT_NE(svg[1].find(text), std::string::npos) << text;
@@ -502,7 +509,8 @@ TEST_F(SimulateCliTest, PlotPrefixFolderDoesNotExist) {
 }
 
 TEST_F(SimulateCliTest, PlotPrefixRunTooShortForThePsd) {
-  ExpectCase2Rejected("--seconds 0.5 --plot-prefix " + Quote(File("out") + "/p_"),
+  // The default segment halves to fit the run; a segment given must fit.
+  ExpectCase2Rejected("--seconds 0.5 --psd-segment 8192 --plot-prefix " + Quote(File("out") + "/p_"),
                       "--plot-prefix: the PSD plot needs one Welch segment (8192 samples)",
                       {"5000", "--psd-segment"});
 }

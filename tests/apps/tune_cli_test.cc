@@ -338,7 +338,22 @@ TEST_F(TuneCliTest, InfeasibleConstraintsExitOneAndWriteNothing) {
                 r.err.find("notch at harmonic") != std::string::npos)
         << Show(r);
     EXPECT_NE(r.err.find("best found"), std::string::npos) << Show(r);
+    // What binds is named, with the flag that would accept the best design.
+    EXPECT_NE(r.err.find("binding: "), std::string::npos) << Show(r);
+    EXPECT_NE(r.err.find("would accept the best found"), std::string::npos) << Show(r);
     EXPECT_EQ(ListFolder(out), std::vector<std::string>{}) << "output created on failure";
+    if (!extra.empty()) {
+      // --json on failure: one JSON object with the error and the best design found.
+      const json j = json::parse(r.out);
+      EXPECT_EQ(j.at("exit_code"), 1);
+      EXPECT_EQ(j.at("feasible"), false);
+      EXPECT_EQ(j.at("best").at("harmonics").size(), 8u) << j.dump(2);
+      EXPECT_EQ(j.at("best").at("config").at("format"), "flapkit.afc/1");
+      EXPECT_FALSE(j.at("binding").empty());
+      EXPECT_FALSE(j.at("violations").empty());
+    } else {
+      EXPECT_EQ(r.out, "");
+    }
   }
   // An existing -o stays as it was.
   const std::string sentinel = "{\"format\": \"flapkit.afc/1\", \"note\": \"before\"}\n";

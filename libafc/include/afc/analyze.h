@@ -19,8 +19,17 @@
 
 namespace afc {
 
+/// The default half-width of the notch band at reference frequency f_r (Hz): 0.5 Hz at the
+/// paper's 105 Hz drive, proportional to f_r (f_r / 210), so that the band is the same fraction
+/// of the harmonic spacing, and the same number of cycles of the error envelope, at every drive
+/// frequency. An absolute 0.5 Hz asks a 25 Hz design for a pole 4 times farther from the circle
+/// relative to f_r than at 105 Hz, which the margins of a plain plant forbid (docs/tuning.md).
+double DefaultBandHz(double reference_hz);
+
 struct AnalyzeOptions {
-  double band_hz = 0.5;  ///< half-width of the notch band, Hz, > 0
+  /// Half-width of the notch band, Hz, > 0. The library's default is the paper's 0.5 Hz; the
+  /// flapkit commands default to DefaultBandHz(f_r) (or the band a config was tuned with).
+  double band_hz = 0.5;
   /// Grid points per notch band for the search of the largest |S_e| (then refined). >= 8.
   int band_points = 64;
   sysid::MarginsOptions margins;

@@ -16,6 +16,7 @@
 #ifndef AFC_TUNE_H_
 #define AFC_TUNE_H_
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,6 +51,9 @@ struct TuneOptions {
   int max_evaluations = 400;  ///< per start and round
   std::string scheme;         ///< "afc" or "hrs"; empty: afc for one harmonic, hrs otherwise
   std::optional<double> u_limit = 1.0;
+  /// Called after each local search with a one-line note (which start or round, the best
+  /// notch so far); empty: nothing. The library never prints: the app shows these as progress.
+  std::function<void(const std::string&)> progress;
 
   /// Empty when valid; otherwise what is wrong.
   std::string Validate() const;
@@ -79,6 +83,17 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
 
 /// The constraint violations of `analysis` against `options` (empty when all are met).
 std::vector<std::string> Violations(const Analysis& analysis, const TuneOptions& options);
+
+/// The largest notch half-width b <= band_hz (Hz) for which every notch of `config` on every
+/// plant, max |S_e(e^{jw})| over |f - i f_r| <= b, is at or below `max_notch_db`: the band at
+/// which a design that misses the notch requirement would meet it. Searched on 400 offsets
+/// spaced geometrically from 1e-4 band_hz to band_hz (2.3 % apart; the value returned is the
+/// largest offset that passes, so it errs on the safe side). nullopt when even the smallest
+/// offset fails (a pole on or outside the circle next to the harmonic). Throws
+/// std::invalid_argument for an empty plant list or band_hz <= 0.
+std::optional<double> LargestBandMeeting(const std::vector<sysid::StateSpace>& plants,
+                                         const AfcConfig& config, double max_notch_db,
+                                         double band_hz);
 
 }  // namespace afc
 
