@@ -40,7 +40,7 @@ struct BodeFlags {
   std::vector<std::string> overlay;  // --overlay MODEL.json (repeatable): more curves in the plot
   bool normalize_dc = false;
   double damping_threshold = sysid::BodeSummaryOptions{}.damping_threshold;
-  bool json = false;
+  bool json = false, quiet = false;
   // Sparse descriptor models (--mtx PREFIX, issue 8).
   std::string mtx, fs, peak_points;
   bool damping_given = false;
@@ -433,6 +433,10 @@ int RunSparseBode(const BodeFlags& f) {
                      (has_to ? f.to : Shortest(to)) + " Hz" +
                      (has_to ? "" : ", the Nyquist frequency") + ")");
   }
+  if (!f.quiet) {
+    Progress("bode: sparse LU solves on " + std::to_string(sys.order()) +
+             " states (--quiet hides this) ...");
+  }
   const sysid::SparseFrequencyEvaluator ev(sys);
 
   // DC gain G(1): one solve with E - A, singular when there is a pole at z = 1.
@@ -584,6 +588,7 @@ Command AddBodeCommand(CLI::App& root) {
   sub->add_option("--points", flags->points, "Points of the --csv log grid (default 1000)");
   sub->add_option("--csv", flags->csv,
                   "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
+  sub->add_option("-o,--out", flags->csv, "Alias of --csv (the result table)");
   sub->add_option("--plot", flags->plot,
                   "Draw magnitude and phase here (.svg or .png, by the extension)");
   sub->add_option("--overlay", flags->overlay,
@@ -595,6 +600,8 @@ Command AddBodeCommand(CLI::App& root) {
                   "Pole pairs with damping ratio below this are lightly damped (default 0.3)")
       ->each([flags](const std::string&) { flags->damping_given = true; });
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  sub->add_flag("--quiet", flags->quiet,
+                "No progress lines on stderr (shown only on a terminal, for --mtx)");
   sub->add_option("--mtx", flags->mtx,
                   "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
                   "PREFIX_{E,A,B,C,D}.mtx (E, D optional), evaluated by sparse LU solves");

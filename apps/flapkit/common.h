@@ -7,6 +7,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +28,21 @@ class UsageError : public std::invalid_argument {
 class NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A failure (exit `code`: 1 numerical, 2 usage) that also has results to show: with --json,
+/// the error object on stdout carries `details`' keys beside "error" (tune: the best design
+/// found). The message is the part after "flapkit: error: ".
+class DetailedError : public std::runtime_error {
+ public:
+  DetailedError(int code, const std::string& message, nlohmann::json details)
+      : std::runtime_error(message), code_(code), details_(std::move(details)) {}
+  int code() const { return code_; }
+  const nlohmann::json& details() const { return details_; }
+
+ private:
+  int code_;
+  nlohmann::json details_;
 };
 
 /// A subcommand: its CLI11 node and the function that runs it after parsing.

@@ -52,7 +52,7 @@ struct CompareFlags {
   std::string from, to, points;
   std::string fs;
   std::string csv;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 // One side of the comparison: where it came from and how to evaluate it.
@@ -305,6 +305,10 @@ int RunCompare(const CompareFlags& f) {
   for (const std::string& w : warnings) Warn(w);
 
   const std::vector<double> grid = sysid::LogGrid(from, to, static_cast<int>(points));
+  if (!f.quiet && (a.kind == "sparse" || b.kind == "sparse")) {
+    Progress("compare: sparse LU solves on " + std::to_string(grid.size()) +
+             " frequencies (--quiet hides this) ...");
+  }
   const Eigen::VectorXcd ga = a.at_hz(grid), gb = b.at_hz(grid);
   std::vector<double> rel;
   const Worst all = WorstOf(grid, ga, gb, &rel);
@@ -393,7 +397,10 @@ Command AddCompareCommand(CLI::App& root) {
   sub->add_option("--fs", flags->fs, "Sample rate of the mtx:PREFIX models, Hz");
   sub->add_option("--csv", flags->csv,
                   "Write hz,magnitude_db_a,phase_deg_a,magnitude_db_b,phase_deg_b,relative_error");
+  sub->add_option("-o,--out", flags->csv, "Alias of --csv (the result table)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  sub->add_flag("--quiet", flags->quiet,
+                "No progress lines on stderr (shown only on a terminal, for mtx: models)");
   return {sub, [flags]() { return RunCompare(*flags); }};
 }
 

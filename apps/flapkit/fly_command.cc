@@ -358,6 +358,7 @@ Command AddFlyCommand(CLI::App& root) {
   sub->add_option("--settle-band-m", f->o.settle_band_m, "Settling band, m (default 1e-3)");
   sub->add_option("--csv", f->csv,
                   "Write t,x,x_dot,F_L_star,F_L,amplitude,x_d,x_measured");
+  sub->add_option("-o,--out", f->csv, "Alias of --csv (the result table)");
   sub->add_option("--csv-stride", f->csv_stride, "Keep every STRIDE-th step (default 10)");
   sub->add_option("--plot", f->plot,
                   "Draw FILE.svg or FILE.png: altitude (mm) with the planned path or setpoint, "

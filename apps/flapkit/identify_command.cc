@@ -47,6 +47,7 @@ int ParseOrder(const std::string& s) {
 nlohmann::json TestJson(const sysid::CorrelationTest& t) {
   return {{"lags", t.lags.size()},
           {"bound", t.bound},
+          {"false_alarm_rate", t.false_alarm_rate},
           {"outside", t.outside},
           {"max_abs", t.max_abs},
           {"passed", t.passed()},
@@ -268,11 +269,13 @@ int RunIdentify(const IdentifyFlags& f) {
   o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
     << Fmt(report.fit_percent, 5) << " %\n";
   const auto& w = report.whiteness;
-  o << "residual whiteness (lags 1-25, 99% band +-" << Fmt(w.bound, 3) << "): "
+  o << "residual whiteness (lags 1-25, band +-" << Fmt(w.bound, 3) << ": "
+    << Fmt(100 * w.false_alarm_rate, 2) << "% false alarms over all lags): "
     << (w.passed() ? "white" : "not white") << ", " << w.outside << " of 25 lags outside, max |r| "
     << Fmt(w.max_abs, 3) << "\n";
   const auto& c = report.input_correlation;
-  o << "residual-input correlation (lags -25..25): "
+  o << "residual-input correlation (lags -25..25, band +-" << Fmt(c.bound, 3) << ": "
+    << Fmt(100 * c.false_alarm_rate, 2) << "% false alarms over all lags): "
     << (c.passed() ? "independent" : "correlated") << ", " << c.outside << " of 51 outside, max |r| "
     << Fmt(c.max_abs, 3) << "\n";
   if (!w.passed() && c.passed()) {
@@ -308,10 +311,14 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--nb", flags->nb, "ARX: number of numerator coefficients");
   sub->add_option("--nk", flags->nk, "ARX: input delay in samples (default 1)");
   sub->add_option("--validate", flags->validate, "Validation record: fit percent and residual tests");
-  sub->add_option("-o", flags->out, "Write the model (flapkit.statespace/1 JSON) here");
-  sub->add_option("--input", flags->input_column, "Input column: name or 1-based index (default u)");
-  sub->add_option("--output", flags->output_column,
+  sub->add_option("-o,--out", flags->out, "Write the model (flapkit.statespace/1 JSON) here");
+  sub->add_option("--input-column", flags->input_column,
+                  "Input column: name or 1-based index (default u)");
+  sub->add_option("--input", flags->input_column, "Alias of --input-column");
+  sub->add_option("--output-column", flags->output_column,
                   "Output column: name or 1-based index (default y)");
+  sub->add_option("--output", flags->output_column,
+                  "Alias of --output-column (the output *column*; the model file is -o/--out)");
   sub->add_option("--time", flags->time_column, "Time column: name or 1-based index (default t/time)");
   sub->add_option("--fs", flags->fs, "Sample rate in Hz (instead of a time column)");
   sub->add_flag("--no-detrend", flags->no_detrend, "Keep the means of u and y");

@@ -291,6 +291,7 @@ Command AddLiftCommand(CLI::App& root) {
                   "Raw force record (columns t,force_mg: force in column 2): eq. (2)");
   sub->add_option("--nl", flags->nl, "N_L of eq. (2), samples (default 1000)");
   sub->add_option("--csv", flags->csv, "With --force: write k,force_mg,average_mg");
+  sub->add_option("-o,--out", flags->csv, "Alias of --csv (the result table)");
   sub->add_option("--plot", flags->plot,
                   "Draw FILE.svg or FILE.png: the points and fitted lines per frequency with the "
                   "target (Fig. 17); with --force the record and its moving average");

@@ -24,9 +24,11 @@ struct Rgb {
 constexpr Rgb kPalette[10] = {{0, 0, 0},       {0, 114, 178},  {213, 94, 0},  {0, 158, 115},
                               {204, 121, 167}, {230, 159, 0},  {86, 180, 233}, {240, 228, 66},
                               {120, 60, 20},   {140, 140, 140}};
-// cmap0 slots: 0 background (white), 1 axes (black), 2.. the palette.
+// cmap0 slots: 0 background (white), 1 axes (black), 2..11 the palette, 12 the band tint.
 constexpr int kBackground = 0;
 constexpr int kAxes = 1;
+constexpr int kBandSlot = 12;
+constexpr Rgb kBandTint = {214, 232, 246};
 int Slot(int palette_index) { return 2 + std::clamp(palette_index, 0, 9); }
 
 // PLplot reports a failure through plexit, which calls exit() unless a handler returns 0; the
@@ -138,25 +140,47 @@ void DrawLine(const std::vector<double>& x, const std::vector<double>& y, double
   flush();
 }
 
-void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
+void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
   double x0, x1, y0, y1;
   Limits(p, true, &x0, &x1);
   Limits(p, false, &y0, &y1);
-  plvpor(0.09, 0.97, vp_bottom, vp_top);
+  plvpor(0.09, vp_right, vp_bottom, vp_top);
   plwind(x0, x1, y0, y1);
+  // Labels as plain numbers: never a "(x10^3)" scaled axis.
+  plsxax(10, 0);
+  plsyax(10, 0);
+
+  // Shaded bands under everything else.
+  for (const Band& b : p.vbands) {
+    const double lo = std::max(x0, Transform(b.lo, p.x_scale));
+    const double hi = std::min(x1, Transform(b.hi, p.x_scale));
+    if (!(lo < hi)) continue;
+    plcol0(kBandSlot);
+    PLFLT bx[4] = {lo, hi, hi, lo}, by[4] = {y0, y0, y1, y1};
+    plfill(4, bx, by);
+    if (!b.label.empty()) {
+      plcol0(kAxes);
+      CharHeight(0.65);
+      plptex(0.5 * (lo + hi), y0 + 0.04 * (y1 - y0), 1.0, 0.0, 0.5, b.label.c_str());
+      CharHeight(0.85);
+    }
+  }
 
   // Grid first, in light grey, then the frame and labels in black.
   plcol0(Slot(9));
   plwidth(0.5);
   // Log axes: a grid line per decade, and per minor tick as well when the axis spans few
   // decades; a label every decade up to 8 decades, every 2 or more beyond (no crowding).
-  auto log_opts = [](double span, double* step) {
-    *step = span > 8.0 ? std::ceil(span / 8.0) : 0.0;
+  // A y axis gets at most 6 decade labels (its labels are one text line high each and must
+  // not touch: a panel is about 10 lines high).
+  auto log_opts = [](double span, double max_labels, double* step) {
+    *step = span > max_labels ? std::ceil(span / max_labels) : 0.0;
     return std::string(span <= 4.0 ? "lh" : "l");
   };
   double xstep = 0.0, ystep = 0.0;
-  const std::string xl = p.x_scale == Scale::kLog ? log_opts(x1 - x0, &xstep) : "";
-  const std::string yl = p.y_scale == Scale::kLog ? log_opts(y1 - y0, &ystep) : "";
+  const std::string xl = p.x_scale == Scale::kLog ? log_opts(x1 - x0, 8.0, &xstep) : "";
+  const std::string yl = p.y_scale == Scale::kLog ? log_opts(y1 - y0, 6.0, &ystep) : "";
+  if (p.y_scale == Scale::kLinear && p.y_tick > 0.0) ystep = p.y_tick;
   const std::string xg = "g" + xl, yg = "g" + yl;
   plbox(xg.c_str(), xstep, 0, yg.c_str(), ystep, 0);
   plcol0(kAxes);
@@ -165,7 +189,18 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
   const std::string yo = std::string("bcnstv") + (p.y_scale == Scale::kLog ? "l" : "");
   plbox(xo.c_str(), xstep, 0, yo.c_str(), ystep, 0);
   plmtex("b", 2.6, 0.5, 0.5, p.x_label.c_str());
-  plmtex("l", 4.2, 0.5, 0.5, p.y_label.c_str());
+  // Decade labels (10 with a superscript, up to 4 characters wide) need more room than plain
+  // numbers: the axis title moves out so that they do not collide.
+  double title_offset = 5.4;
+  if (p.y_scale == Scale::kLinear) {
+    // Plain numbers: as many characters as the longest end of the axis (a sign and up to 5
+    // digits), about 0.8 character heights each, and a gap.
+    char buf[32];
+    const double big = std::max(std::abs(y0), std::abs(y1));
+    const int chars = std::snprintf(buf, sizeof buf, "%.0f", big) + (std::min(y0, y1) < 0 ? 1 : 0);
+    title_offset = std::max(4.2, 1.2 + 0.8 * chars);
+  }
+  plmtex("l", title_offset, 0.5, 0.5, p.y_label.c_str());
   plmtex("t", 0.8, 0.5, 0.5, p.title.c_str());
 
   // Reference lines: dashed, grey, labelled at the top (vertical) or the right (horizontal).
@@ -242,6 +277,16 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
   }
   plwidth(1.0);
 
+  // Marker labels: above and to the right of the point, to its left near the right edge, and
+  // moved down a line while they would overprint a label already placed (boxes estimated from
+  // the character count: about 0.55 character heights per character).
+  struct Box {
+    double x0, x1, y0, y1;
+  };
+  std::vector<Box> placed;
+  const double vp_width = vp_right - 0.09;
+  const double char_w = 0.0075 / vp_width * (x1 - x0) * g_char_scale / 0.9;
+  const double line_h = 0.09 * (y1 - y0) * g_char_scale / 0.9;
   for (const Marker& m : p.markers) {
     const PLFLT mx = Transform(m.x, p.x_scale), my = Transform(m.y, p.y_scale);
     if (!std::isfinite(mx) || !std::isfinite(my)) continue;
@@ -250,7 +295,21 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
     plstring(1, &mx, &my, "#(841)");
     CharHeight(0.7);
     if (!m.label.empty()) {
-      plptex(mx + 0.012 * (x1 - x0), my + 0.035 * (y1 - y0), 1.0, 0.0, 0.0, m.label.c_str());
+      const double w = char_w * static_cast<double>(m.label.size());
+      const bool left = mx + 0.012 * (x1 - x0) + w > x1;
+      double lx = left ? mx - 0.012 * (x1 - x0) : mx + 0.012 * (x1 - x0);
+      double ly = my + 0.035 * (y1 - y0);
+      if (ly + line_h > y1) ly = my - 0.035 * (y1 - y0) - 0.6 * line_h;
+      auto overlaps = [&](double yy) {
+        const Box b{left ? lx - w : lx, left ? lx : lx + w, yy, yy + line_h};
+        for (const Box& o : placed) {
+          if (b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1) return true;
+        }
+        return false;
+      };
+      for (int tries = 0; tries < 6 && overlaps(ly); ++tries) ly -= 1.2 * line_h;
+      placed.push_back({left ? lx - w : lx, left ? lx : lx + w, ly, ly + line_h});
+      plptex(lx, ly, 1.0, 0.0, left ? 1.0 : 0.0, m.label.c_str());
     }
     CharHeight(0.85);
   }
@@ -259,8 +318,10 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, int width_px) {
     for (const std::string& t : texts) text_ptrs.push_back(t.c_str());
     PLFLT width = 0.0, height = 0.0;
     CharHeight(0.75);
+    // Outside the plotted area, to its right (Render leaves the room): it never covers data.
     pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.01, 0.02, 0.06,
+             PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
+             0.06 * 0.88 / vp_width,
              kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(texts.size()), opt.data(), 0.8,
              g_legend_scale, 1.7, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr, nullptr,
              nullptr, line_colors.data(), line_styles.data(), line_widths.data(),
@@ -282,6 +343,18 @@ Format FormatOf(const std::string& path) {
   if (ext == ".png") return Format::kPng;
   throw std::invalid_argument("plot file '" + path + "' must end in .svg or .png (" +
                               (ext.empty() ? std::string("no extension") : "not " + ext) + ")");
+}
+
+std::string BandColor() {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", kBandTint.r, kBandTint.g, kBandTint.b);
+  return buf;
+}
+
+double PhaseTick(double lo, double hi) {
+  double step = 90.0;
+  while ((hi - lo) / step > 8.0) step *= 2.0;
+  return step;
 }
 
 std::string PaletteColor(int index) {
@@ -316,8 +389,9 @@ void Render(const Figure& figure, const std::string& path) {
   plsfnam(tmp.c_str());
   plspage(0.0, 0.0, figure.width_px, height, 0, 0);
   plscolbg(255, 255, 255);
-  plscmap0n(12);
+  plscmap0n(13);
   plscol0(kAxes, 0, 0, 0);
+  plscol0(kBandSlot, kBandTint.r, kBandTint.g, kBandTint.b);
   for (int k = 0; k < 10; ++k) plscol0(Slot(k), kPalette[k].r, kPalette[k].g, kPalette[k].b);
   plsfont(PL_FCI_SANS, PL_FCI_UPRIGHT, PL_FCI_MEDIUM);
   plinit();
@@ -325,13 +399,24 @@ void Render(const Figure& figure, const std::string& path) {
     pladv(0);
     CharHeight(0.85);
     const int n = static_cast<int>(figure.panels.size());
+    // Room on the right for the legends: the longest entry's characters (0.0063 of the page
+    // width each at the legend's text height, measured in Chromium) plus the line sample, the
+    // gaps and the box (0.10).
+    size_t longest = 0;
+    for (const Panel& p : figure.panels) {
+      if (!p.legend) continue;
+      for (const Series& s : p.series) longest = std::max(longest, s.label.size());
+    }
+    const double right =
+        longest == 0 ? 0.97 : 0.97 - std::clamp(0.10 + 0.0063 * longest, 0.14, 0.38);
     // Each panel gets an equal share of the page; inside it, room for the title above and the
     // axis label below.
     for (int k = 0; k < n; ++k) {
       const double top = 1.0 - static_cast<double>(k) / n;
       const double bottom = 1.0 - static_cast<double>(k + 1) / n;
       const double share = top - bottom;
-      DrawPanel(figure.panels[k], bottom + 0.17 * share, top - 0.09 * share, figure.width_px);
+      DrawPanel(figure.panels[k], bottom + 0.17 * share, top - 0.09 * share, right,
+                figure.width_px);
     }
   }
   plend();

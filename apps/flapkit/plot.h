@@ -32,6 +32,13 @@ struct RefLine {
   int color = 9;  ///< palette index; 9 is grey
 };
 
+/// A shaded x range (the band of a notch depth), drawn under the grid and the data in a light
+/// tint, with an optional label at its top.
+struct Band {
+  double lo = 0.0, hi = 0.0;
+  std::string label;
+};
+
 /// A labelled point (a margin on the loop gain, a notch).
 struct Marker {
   double x = 0.0, y = 0.0;
@@ -45,11 +52,16 @@ struct Panel {
   std::vector<Series> series;
   std::vector<RefLine> vlines, hlines;
   std::vector<Marker> markers;
+  std::vector<Band> vbands;  ///< shaded x ranges
+  /// Major tick spacing of a linear y axis (0: PLplot's choice). Phases use multiples of 90.
+  double y_tick = 0.0;
   /// Axis limits; both equal (the default) means "from the data".
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;
   bool legend = true;
 };
 
+/// Legends are drawn outside the plotted area, to the right of it (they never cover data); every
+/// panel of a figure then has the same width, so that panels sharing an x axis stay aligned.
 struct Figure {
   std::vector<Panel> panels;   ///< stacked top to bottom, sharing the width
   int width_px = 960;
@@ -69,6 +81,13 @@ void Render(const Figure& figure, const std::string& path);
 
 /// The palette (index 0..9) as "#rrggbb", for HTML that wants to match the plots.
 std::string PaletteColor(int index);
+
+/// The tint of Panel::vbands, "#rrggbb".
+std::string BandColor();
+
+/// A major tick spacing for a phase axis spanning [lo, hi] degrees: 90 times a power of 2, the
+/// smallest that gives at most 8 intervals.
+double PhaseTick(double lo, double hi);
 
 }  // namespace flapkit::plot
 

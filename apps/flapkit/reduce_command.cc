@@ -1,6 +1,7 @@
 // flapkit reduce MODEL.json --order R [--method balanced|matchdc] [--band LO:HI] -o OUT.json
 // flapkit reduce --mtx PREFIX --fs HZ --order R [--tolerance T] [--max-iterations K] -o OUT.json
 //   (a large sparse descriptor model, issue 8: low-rank square-root balanced truncation, LR-ADI)
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -29,7 +30,7 @@ struct ReduceFlags {
   std::string out;
   std::string plot;  // --plot FILE.svg|.png: the Hankel singular values with the cut
   bool normalize_dc = false;
-  bool json = false;
+  bool json = false, quiet = false;
   // Sparse descriptor models (--mtx): strings, so that "given" is "not empty".
   std::string mtx, fs, tolerance, max_iterations, shifts;
 };
@@ -218,7 +219,19 @@ int RunSparseReduce(const ReduceFlags& f) {
     throw UsageError("--order " + std::to_string(f.order) + " must be below the model's order " +
                      std::to_string(sys.order()) + " (" + f.mtx + ")");
   }
+  if (!f.quiet) {
+    Progress("reduce: low-rank ADI on " + std::to_string(sys.order()) +
+             " states (sparse LU solves; --quiet hides this) ...");
+  }
+  const auto adi_start = std::chrono::steady_clock::now();
   sysid::SparseReduceResult r = sysid::ReduceSparse(sys, opt);
+  if (!f.quiet) {
+    Progress("reduce: ADI done in " +
+             Fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - adi_start)
+                     .count(),
+                 3) +
+             " s");
+  }
   const bool adi_short = !(r.residual_controllability < opt.tolerance) ||
                          !(r.residual_observability < opt.tolerance);
   if (!r.converged && !adi_short) throw NumericalError(f.mtx + ": " + r.message);
@@ -380,12 +393,14 @@ Command AddReduceCommand(CLI::App& root) {
                   "perturbation: keeps the DC gain)");
   sub->add_option("--band", flags->band,
                   "LO:HI in Hz: keep this band accurate (frequency-weighted balanced truncation)");
-  sub->add_option("-o", flags->out, "Write the reduced model here");
+  sub->add_option("-o,--out", flags->out, "Write the reduced model here");
   sub->add_option("--plot", flags->plot,
                   "Draw the Hankel singular values with the cut here (.svg or .png)");
   sub->add_flag("--normalize-dc", flags->normalize_dc,
                 "Scale the reduced model to 0 dB DC gain (as the paper does)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  sub->add_flag("--quiet", flags->quiet,
+                "No progress lines on stderr (shown only on a terminal, for --mtx)");
   sub->add_option("--mtx", flags->mtx,
                   "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
                   "PREFIX_{E,A,B,C,D}.mtx (E, D optional): low-rank balanced truncation (LR-ADI)");

@@ -87,7 +87,7 @@ TEST_F(PlotCliTest, AnalyzePlotsSensitivityAndLoopWithMargins) {
   const std::string loop = ReadBytes(prefix + "loop.svg");
   ASSERT_TRUE(IsSvg(se));
   ASSERT_TRUE(IsSvg(loop));
-  EXPECT_TRUE(SvgHasText(se, "|S_e|"));
+  EXPECT_TRUE(SvgHasText(se, "|Se|"));  // S with the subscript e (a tspan)
   EXPECT_TRUE(SvgHasText(se, "|Q|"));
   // The margins printed on the plot are the ones analyze reports (the contract's keys).
   ASSERT_TRUE(j["gain_margin_db"].is_number());

@@ -93,9 +93,30 @@ CommandResult Run(const std::string& command) {
   return r;
 }
 
+// stdout of a failed run: nothing, or (with --json) exactly one JSON object carrying the error
+// line's message as "error" and the exit code as "exit_code".
+void ExpectErrorStdout(const CommandResult& r) {
+  if (r.out.empty()) return;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(r.out);
+  } catch (const nlohmann::json::exception&) {
+    ADD_FAILURE() << "stdout of a failed run is neither empty nor one JSON object:\n" << Show(r);
+    return;
+  }
+  ASSERT_TRUE(j.is_object()) << Show(r);
+  ASSERT_TRUE(j.contains("error") && j["error"].is_string()) << Show(r);
+  const std::string prefix = "flapkit: error: ";
+  std::string line = r.err;
+  if (line.rfind(prefix, 0) == 0) line = line.substr(prefix.size());
+  if (!line.empty() && line.back() == '\n') line.pop_back();
+  EXPECT_EQ(j["error"].get<std::string>(), line) << Show(r);
+  EXPECT_EQ(j.value("exit_code", -1), r.exit_code) << Show(r);
+}
+
 void ExpectOneLineError(const CommandResult& r, int code, const std::string& needle) {
   EXPECT_EQ(r.exit_code, code) << r.err;
-  EXPECT_EQ(r.out, "");
+  ExpectErrorStdout(r);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.rfind("flapkit: error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << "'" << needle << "' not in: " << r.err;
@@ -128,7 +149,7 @@ std::string Show(const CommandResult& r) {
 void ExpectOneLineError(const CommandResult& r, const std::string& prefix,
                         const std::vector<std::string>& words) {
   EXPECT_EQ(r.exit_code, 2) << Show(r);
-  EXPECT_EQ(r.out, "") << Show(r);
+  ExpectErrorStdout(r);
   ASSERT_FALSE(r.err.empty()) << Show(r);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line:\n" << Show(r);
   EXPECT_EQ(r.err.back(), '\n') << Show(r);

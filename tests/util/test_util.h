@@ -54,7 +54,11 @@ struct CommandResult {
 };
 CommandResult Run(const std::string& command);
 
-/// Checks the contract's error form: exit `code`, nothing on stdout, exactly one line on stderr
+/// stdout of a failed run: empty, or (with --json) one JSON object whose "error" is the stderr
+/// line's message and whose "exit_code" is the exit code (docs/cli.md).
+void ExpectErrorStdout(const CommandResult& r);
+/// Checks the contract's error form: exit `code`, nothing on stdout (or with --json the one
+/// JSON object of ExpectErrorStdout), exactly one line on stderr
 /// that starts with "flapkit: error: " and contains `needle`.
 void ExpectOneLineError(const CommandResult& r, int code, const std::string& needle);
 
