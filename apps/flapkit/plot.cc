@@ -140,6 +140,33 @@ void DrawLine(const std::vector<double>& x, const std::vector<double>& y, double
   flush();
 }
 
+// Characters a label shows: PLplot's escapes (#d, #u, #g + a letter, ##) take none or one.
+size_t VisibleLength(const std::string& label) {
+  size_t n = 0;
+  for (size_t k = 0; k < label.size(); ++k) {
+    if (label[k] == '#' && k + 1 < label.size()) {
+      const char c = label[k + 1];
+      if (c == 'g' && k + 2 < label.size()) {
+        ++n;
+        k += 2;
+      } else if (c == '#') {
+        ++n;
+        ++k;
+      } else {
+        ++k;
+      }
+      continue;
+    }
+    ++n;
+  }
+  return n;
+}
+
+// Width of a legend, as a fraction of the page, for entries of `chars` characters: the line
+// sample (0.053), the gap before the text and the padding (0.025), and 0.0063 per character
+// at the legend's text height (measured on the svg driver's output in Chromium).
+double LegendWidth(size_t chars) { return 0.078 + 0.0063 * static_cast<double>(chars); }
+
 void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
   double x0, x1, y0, y1;
   Limits(p, true, &x0, &x1);
@@ -319,13 +346,27 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
     PLFLT width = 0.0, height = 0.0;
     CharHeight(0.75);
     // Outside the plotted area, to its right (Render leaves the room): it never covers data.
-    pllegend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
+    // PLplot's own box is sized from its estimate of the text length, about twice what the
+    // svg driver's text takes in a browser: the box is drawn here instead, from LegendWidth.
+    pllegend(&width, &height, 0, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
              0.06 * 0.88 / vp_width,
              kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(texts.size()), opt.data(), 0.8,
              g_legend_scale, 1.7, 0.0, text_colors.data(), text_ptrs.data(), nullptr, nullptr, nullptr,
              nullptr, line_colors.data(), line_styles.data(), line_widths.data(),
              symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbols.data());
+    size_t longest = 0;
+    for (const std::string& t : texts) longest = std::max(longest, VisibleLength(t));
+    const double bx0 = vp_right + 0.015 * vp_width - 0.006;
+    const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest);
+    const double mid = 0.5 * (vp_bottom + vp_top), half = 0.5 * height * (vp_top - vp_bottom);
+    plvpor(0.0, 1.0, 0.0, 1.0);
+    plwind(0.0, 1.0, 0.0, 1.0);
+    plcol0(kAxes);
+    plwidth(0.8);
+    PLFLT lx[5] = {bx0, bx1, bx1, bx0, bx0}, ly[5] = {mid - half, mid - half, mid + half,
+                                                       mid + half, mid - half};
+    plline(5, lx, ly);
+    plwidth(1.0);
     CharHeight(0.85);
   }
 }
@@ -399,16 +440,15 @@ void Render(const Figure& figure, const std::string& path) {
     pladv(0);
     CharHeight(0.85);
     const int n = static_cast<int>(figure.panels.size());
-    // Room on the right for the legends: the longest entry's characters (0.0063 of the page
-    // width each at the legend's text height, measured in Chromium) plus the line sample, the
-    // gaps and the box (0.10).
+    // Room on the right for the legends: the widest (LegendWidth of its longest entry) and
+    // its offset from the frame.
     size_t longest = 0;
     for (const Panel& p : figure.panels) {
       if (!p.legend) continue;
-      for (const Series& s : p.series) longest = std::max(longest, s.label.size());
+      for (const Series& s : p.series) longest = std::max(longest, VisibleLength(s.label));
     }
     const double right =
-        longest == 0 ? 0.97 : 0.97 - std::clamp(0.10 + 0.0063 * longest, 0.14, 0.38);
+        longest == 0 ? 0.97 : std::max(0.55, 0.985 - LegendWidth(longest) - 0.015 * 0.88);
     // Each panel gets an equal share of the page; inside it, room for the title above and the
     // axis label below.
     for (int k = 0; k < n; ++k) {
