@@ -163,9 +163,13 @@ size_t VisibleLength(const std::string& label) {
 }
 
 // Width of a legend, as a fraction of the page, for entries of `chars` characters: the line
-// sample (0.053), the gap before the text and the padding (0.025), and 0.0063 per character
-// at the legend's text height (measured on the svg driver's output in Chromium).
-double LegendWidth(size_t chars) { return 0.078 + 0.0063 * static_cast<double>(chars); }
+// sample (0.053), the gap before the text and the padding (0.025; 0.035 more for a symbol
+// sample), and per character 0.0063 at the text height of a 2-panel figure, 0.0073 of a
+// 1-panel one (measured on the svg driver's output in Chromium).
+double LegendWidth(size_t chars, bool symbols) {
+  return 0.078 + (symbols ? 0.035 : 0.0) +
+         0.0063 * std::sqrt(g_char_scale / 0.9) * static_cast<double>(chars);
+}
 
 void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
   double x0, x1, y0, y1;
@@ -213,8 +217,19 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
   plcol0(kAxes);
   plwidth(1.0);
   const std::string xo = std::string("bcnst") + (p.x_scale == Scale::kLog ? "l" : "");
-  const std::string yo = std::string("bcnstv") + (p.y_scale == Scale::kLog ? "l" : "");
+  // PLplot labels every decade of a log axis whatever the tick interval: beyond 6 decades the
+  // labels are written here, every ystep-th decade, so that they do not run into each other.
+  const bool own_decades = p.y_scale == Scale::kLog && ystep > 1.0;
+  const std::string yo = std::string(own_decades ? "bcstv" : "bcnstv") +
+                         (p.y_scale == Scale::kLog ? "l" : "");
   plbox(xo.c_str(), xstep, 0, yo.c_str(), ystep, 0);
+  if (own_decades) {
+    for (double d = std::ceil(y0); d <= std::floor(y1); d += 1.0) {
+      if (std::fmod(std::abs(d), ystep) != 0.0) continue;
+      const std::string label = "10#u" + std::to_string(static_cast<int>(d)) + "#d";
+      plmtex("lv", 0.6, (d - y0) / (y1 - y0), 1.0, label.c_str());
+    }
+  }
   plmtex("b", 2.6, 0.5, 0.5, p.x_label.c_str());
   // Decade labels (10 with a superscript, up to 4 characters wide) need more room than plain
   // numbers: the axis title moves out so that they do not collide.
@@ -356,8 +371,10 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
              symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(), symbols.data());
     size_t longest = 0;
     for (const std::string& t : texts) longest = std::max(longest, VisibleLength(t));
+    bool with_symbols = false;
+    for (const PLINT o : opt) with_symbols = with_symbols || (o & PL_LEGEND_SYMBOL) != 0;
     const double bx0 = vp_right + 0.015 * vp_width - 0.006;
-    const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest);
+    const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest, with_symbols);
     const double mid = 0.5 * (vp_bottom + vp_top), half = 0.5 * height * (vp_top - vp_bottom);
     plvpor(0.0, 1.0, 0.0, 1.0);
     plwind(0.0, 1.0, 0.0, 1.0);
@@ -443,12 +460,18 @@ void Render(const Figure& figure, const std::string& path) {
     // Room on the right for the legends: the widest (LegendWidth of its longest entry) and
     // its offset from the frame.
     size_t longest = 0;
+    bool symbols = false;
     for (const Panel& p : figure.panels) {
       if (!p.legend) continue;
-      for (const Series& s : p.series) longest = std::max(longest, VisibleLength(s.label));
+      for (const Series& s : p.series) {
+        if (s.label.empty()) continue;
+        longest = std::max(longest, VisibleLength(s.label));
+        symbols = symbols || s.style == Style::kPoints || s.style == Style::kLinePoints;
+      }
     }
     const double right =
-        longest == 0 ? 0.97 : std::max(0.55, 0.985 - LegendWidth(longest) - 0.015 * 0.88);
+        longest == 0 ? 0.97
+                     : std::max(0.55, 0.985 - LegendWidth(longest, symbols) - 0.015 * 0.88);
     // Each panel gets an equal share of the page; inside it, room for the title above and the
     // axis label below.
     for (int k = 0; k < n; ++k) {

@@ -207,7 +207,9 @@ void ExpectLegendsClearOfData(const std::string& svg, const std::vector<std::str
           << l.y1 << ")";
     }
   }
-  EXPECT_GT(data_lines, 0);
+  if (!colors.empty()) {
+    EXPECT_GT(data_lines, 0);
+  }
 }
 
 // The numeric y-axis labels left of the frame whose reference points lie in [y_lo, y_hi].
@@ -265,31 +267,56 @@ TEST_F(FiguresSvgTest, BodeLegendClearOfTheCurvesAndPhaseTicksAtMultiplesOf90) {
   for (double v : phase) EXPECT_EQ(std::fmod(v, 90.0), 0.0) << v;
 }
 
+// A diagonal model whose Hankel singular values span 15 decades: sigma_i = |b_i c_i| / (1 -
+// a^2) for distinct-enough modes, c_i = 10^-i (14 decades below sigma_1), and the truth plant
+// (5 decades): either way the decade labels must not collide.
+std::string WideHsvModel(const TempDir& dir) {
+  nlohmann::json A = nlohmann::json::array(), B = nlohmann::json::array(), C = nlohmann::json::array();
+  const int n = 15;
+  for (int i = 0; i < n; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < n; ++j) row.push_back(i == j ? 0.3 + 0.04 * i : 0.0);
+    A.push_back(row);
+    B.push_back({1.0});
+    C.push_back(std::pow(10.0, -i));
+  }
+  const nlohmann::json m = {{"format", "flapkit.statespace/1"}, {"sample_rate_hz", 1000.0},
+                            {"A", A}, {"B", B}, {"C", {C}}, {"D", {{0.0}}}};
+  WriteText(dir.File("wide.json"), m.dump());
+  return dir.File("wide.json");
+}
+
 TEST_F(FiguresSvgTest, HankelDecadeLabelsApartFromEachOtherAndTheAxisTitle) {
-  const std::string svg =
-      Svg("reduce " + Quote(SourcePath("data/truth_plant.json")) + " --order 4 -o " +
-              Quote(dir_.File("r.json")) + " --plot " + Quote(dir_.File("hsv.svg")) + " --json",
-          "hsv.svg");
-  ASSERT_FALSE(svg.empty());
-  ExpectSymbolsTypeset(svg);
-  const std::vector<Text> texts = Texts(svg);
-  std::vector<const Text*> decades;
-  const Text* title = nullptr;
-  for (const Text& t : texts) {
-    if (t.rotated && t.text.find("Hankel singular value") != std::string::npos) title = &t;
-    if (!t.rotated && t.raw.find("tspan") != std::string::npos && t.text.rfind("10", 0) == 0) {
-      decades.push_back(&t);
+  for (const std::string& model : {SourcePath("data/truth_plant.json"), WideHsvModel(dir_)}) {
+    SCOPED_TRACE(model);
+    const std::string svg =
+        Svg("reduce " + Quote(model) + " --order 4 -o " + Quote(dir_.File("r.json")) + " --plot " +
+                Quote(dir_.File("hsv.svg")) + " --json",
+            "hsv.svg");
+    ASSERT_FALSE(svg.empty());
+    ExpectSymbolsTypeset(svg);
+    ExpectLegendsClearOfData(svg, {}, {"kept (4)"});
+    const std::vector<Text> texts = Texts(svg);
+    std::vector<const Text*> decades;
+    const Text* title = nullptr;
+    for (const Text& t : texts) {
+      if (t.rotated && t.text.find("Hankel singular value") != std::string::npos) title = &t;
+      if (!t.rotated && t.raw.find("tspan") != std::string::npos && t.text.rfind("10", 0) == 0) {
+        decades.push_back(&t);
+      }
     }
-  }
-  ASSERT_NE(title, nullptr);
-  ASSERT_GE(decades.size(), 2u);
-  std::sort(decades.begin(), decades.end(), [](const Text* a, const Text* b) { return a->y < b->y; });
-  for (size_t k = 0; k + 1 < decades.size(); ++k) {
-    EXPECT_FALSE(decades[k]->Extent().Intersects(decades[k + 1]->Extent()))
-        << decades[k]->text << " and " << decades[k + 1]->text << " collide";
-  }
-  for (const Text* d : decades) {
-    EXPECT_FALSE(d->Extent().Intersects(title->Extent())) << d->text << " touches the title";
+    ASSERT_NE(title, nullptr);
+    ASSERT_GE(decades.size(), 2u);
+    EXPECT_LE(decades.size(), 7u) << "more decade labels than a panel holds";
+    std::sort(decades.begin(), decades.end(),
+              [](const Text* a, const Text* b) { return a->y < b->y; });
+    for (size_t k = 0; k + 1 < decades.size(); ++k) {
+      EXPECT_FALSE(decades[k]->Extent().Intersects(decades[k + 1]->Extent()))
+          << decades[k]->text << " and " << decades[k + 1]->text << " collide";
+    }
+    for (const Text* d : decades) {
+      EXPECT_FALSE(d->Extent().Intersects(title->Extent())) << d->text << " touches the title";
+    }
   }
 }
 
