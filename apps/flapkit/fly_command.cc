@@ -129,8 +129,8 @@ plot::Figure FlightFigure(const afc::FlightResult& r, const afc::FlightOptions& 
     ref.style = plot::Style::kDashed;
     alt.series.push_back(ref);
   } else {
-    alt.series.push_back(Line(o.mode == afc::FlightMode::kPlannedPath ? "x_d (planned path)"
-                                                                      : "x_d (a-priori trajectory)",
+    alt.series.push_back(Line(o.mode == afc::FlightMode::kPlannedPath ? "x#dd#u (planned path)"
+                                                                      : "x#dd#u (a-priori trajectory)",
                               r.t, r.x_d, 1e3, 2, plot::Style::kDashed));
   }
   amp.title = "Drive amplitude A (the AFC loop's lag, time constant " +
@@ -141,8 +141,8 @@ plot::Figure FlightFigure(const afc::FlightResult& r, const afc::FlightOptions& 
   amp.legend = false;
   lift.title = "Average lift per wing";
   lift.y_label = "lift per wing (mg)";
-  lift.series.push_back(Line("F_L* (command)", r.t, r.lift_star_mg, 1.0, 9));
-  lift.series.push_back(Line("F_L (lookup line at A)", r.t, r.lift_mg, 1.0, 2));
+  lift.series.push_back(Line("F#dL#u* (command)", r.t, r.lift_star_mg, 1.0, 9));
+  lift.series.push_back(Line("F#dL#u (lookup line at A)", r.t, r.lift_mg, 1.0, 2));
   lift.hlines.push_back({r.hover_lift_mg, "hover " + Fmt(r.hover_lift_mg, 4) + " mg", 0});
   LeaveRoomAtTop(&alt, 0.32);
   LeaveRoomAtTop(&amp, 0.12);

@@ -103,8 +103,9 @@ TEST(FlyCliTest, PlannedPathPlotSvg) {
   EXPECT_TRUE(IsSvg(bytes));
   EXPECT_GT(bytes.size(), kMinPlotBytes);
   const std::string svg = SvgText(bytes);
-  for (const char* text : {"altitude x (mm)", "time (s)", "x_d (planned path)", "x (simulated)",
-                           "amplitude A of y", "lift per wing (mg)", "F_L (lookup line at A)"})
+  // Symbols typeset: x_d and F_L with subscripts (read back without the tags).
+  for (const char* text : {"altitude x (mm)", "time (s)", "xd (planned path)", "x (simulated)",
+                           "amplitude A of y", "lift per wing (mg)", "FL (lookup line at A)"})
     EXPECT_NE(svg.find(text), std::string::npos) << text;
   EXPECT_EQ(ListFolder(d.path()), std::vector<std::string>{"path.svg"});
 }
