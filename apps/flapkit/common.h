@@ -35,6 +35,21 @@ class NumericalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A failure (exit `code`: 1 numerical, 2 usage) that also has results to show: with --json,
+/// the error object on stdout carries `details`' keys beside "error" (tune: the best design
+/// found). The message is the part after "flapkit: error: ".
+class DetailedError : public std::runtime_error {
+ public:
+  DetailedError(int code, const std::string& message, nlohmann::json details)
+      : std::runtime_error(message), code_(code), details_(std::move(details)) {}
+  int code() const { return code_; }
+  const nlohmann::json& details() const { return details_; }
+
+ private:
+  int code_;
+  nlohmann::json details_;
+};
+
 /// A subcommand: its CLI11 node and the function that runs it after parsing.
 struct Command {
   CLI::App* app = nullptr;
