@@ -8,7 +8,9 @@ option(FLAPKIT_WERROR "Treat compiler warnings as errors" OFF)
 set(FLAPKIT_SANITIZERS "" CACHE STRING "Semicolon list of sanitizers, e.g. address;undefined")
 option(FLAPKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLAPKIT_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(FLAPKIT_NATIVE "Optimise for this machine's processor (-march=native)" ON)
+# Off by default: what is built here is also what is installed and packaged (cpack refuses a
+# native build), and must run on any x86-64 processor. docs/install.md says what it buys.
+option(FLAPKIT_NATIVE "Optimise for this machine's processor (-march=native; local builds only)" OFF)
 option(FLAPKIT_PCH "Precompiled headers (Eigen, nlohmann-json, CLI11, GoogleTest): build speed only" ON)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -19,6 +21,31 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
+
+# The version is project(VERSION) above and nowhere else: the generated flapkit/version.h
+# (flapkit --version, the provenance of every written file), the libraries' SONAME, the CMake
+# package, the pkg-config files and the Debian package take it from here.
+# The SONAME's version: the major version, and while that is 0 also the minor one (0.x releases
+# may change the ABI).
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(FLAPKIT_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(FLAPKIT_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+set(FLAPKIT_GENERATED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+configure_file(cmake/version.h.in ${FLAPKIT_GENERATED_INCLUDE_DIR}/flapkit/version.h @ONLY)
+
+# The libraries' objects are position-independent, so that one compile of each library source
+# serves both the static and the shared library (libsysid/CMakeLists.txt). flapkit_pic(TARGET)
+# gives TARGET the same flags: -fPIC (also for the programs that share the libraries'
+# precompiled header: GCC and Clang refuse a precompiled header made with other -fPIC/-fPIE
+# settings), and -fno-semantic-interposition, so that GCC still inlines and calls the library's
+# own functions directly, as without -fPIC (Clang does so by default). docs/install.md has the
+# measured cost.
+function(flapkit_pic target)
+  target_compile_options(${target} PRIVATE -fPIC -fno-semantic-interposition)
+endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -130,6 +157,19 @@ endfunction()
 add_subdirectory(libsysid)
 add_subdirectory(libafc)
 add_subdirectory(apps)
+# The Python module (python/, docs/python.md) with Debian's interpreter, not the first python3 on
+# PATH (which may be another installation without Debian's numpy). AUTO builds it when pybind11
+# is installed; ON requires it.
+set(FLAPKIT_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+set(FLAPKIT_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+    "The Python interpreter the module is built for and tested with")
+# Not in a sanitizer build: Debian's python3 is not instrumented and could not load the module.
+if(NOT FLAPKIT_PYTHON STREQUAL "OFF" AND NOT FLAPKIT_SANITIZERS)
+  add_subdirectory(python)
+endif()
+
+include(cmake/install.cmake)
+include(cmake/package.cmake)
 
 if(FLAPKIT_BUILD_TESTS)
   enable_testing()

@@ -1,12 +1,20 @@
 # libsysid: identification, reduction, frequency response, margins. Knows nothing of AFC.
+#
+# The sources are compiled once, into the object library sysid_objects (position-independent:
+# flapkit_pic in CMakeLists.txt), and linked into two libraries (docs/install.md):
+#   sysid         static, libflapkit_sysid.a: what the program, the tests and the benchmarks link;
+#                 installed as flapkit::sysid_static
+#   sysid_shared  shared, libflapkit_sysid.so.<SOVERSION>: installed as flapkit::sysid
 file(GLOB SYSID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/src/internal/*.cc)
-add_library(sysid STATIC ${SYSID_SOURCES})
-target_include_directories(sysid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+add_library(sysid_objects OBJECT ${SYSID_SOURCES})
+target_include_directories(sysid_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${FLAPKIT_GENERATED_INCLUDE_DIR}
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sysid PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE flapkit_warnings sysid_eigen)
-flapkit_pch(sysid)
+target_link_libraries(sysid_objects PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PRIVATE flapkit_warnings)
+flapkit_pch(sysid_objects)
+flapkit_pic(sysid_objects)
 
 # sysid_eigen: Eigen's decompositions (eigensolvers, Schur, SVD, LU, QR), compiled once for the
 # project (docs/build.md). Linked after every other library, so that where one of its inline
@@ -18,13 +26,20 @@ flapkit_pch(sysid)
 # Eigen's own assertions stay on there, and every file of flapkit that calls these functions
 # stays instrumented.
 # pch/eigen_instances_*.cc define what pch/eigen_instances.h declares to every other file.
+# Compiled once (sysid_eigen_objects); the static archive sysid_eigen keeps the link order above
+# for the static libraries (installed beside libflapkit_sysid.a as libflapkit_sysid_eigen.a,
+# flapkit::sysid_eigen); the shared library contains the objects themselves.
 file(GLOB SYSID_EIGEN_INSTANCE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/pch/eigen_instances_*.cc)
-add_library(sysid_eigen STATIC ${SYSID_EIGEN_INSTANCE_SOURCES})
-target_link_libraries(sysid_eigen PUBLIC Eigen3::Eigen PRIVATE flapkit_warnings)
+add_library(sysid_eigen_objects OBJECT ${SYSID_EIGEN_INSTANCE_SOURCES})
+target_link_libraries(sysid_eigen_objects PUBLIC Eigen3::Eigen PRIVATE flapkit_warnings)
+flapkit_pic(sysid_eigen_objects)
 if(FLAPKIT_SANITIZERS)
-  target_compile_options(sysid_eigen PRIVATE -fno-sanitize=all)
+  target_compile_options(sysid_eigen_objects PRIVATE -fno-sanitize=all)
 endif()
+add_library(sysid_eigen STATIC $<TARGET_OBJECTS:sysid_eigen_objects>)
+target_link_libraries(sysid_eigen PUBLIC Eigen3::Eigen)
+set_target_properties(sysid_eigen PROPERTIES OUTPUT_NAME flapkit_sysid_eigen LINKER_LANGUAGE CXX)
 
 # SuiteSparse (UMFPACK, KLU and their orderings) for the sparse descriptor models of sparse_model.h. Debian
 # 12 ships SuiteSparse 5.12 without CMake config files, so find the header and libraries
@@ -36,14 +51,39 @@ if(NOT SUITESPARSE_INCLUDE_DIR)
                       "SUITESPARSE_INCLUDE_DIR")
 endif()
 set(FLAPKIT_SUITESPARSE_LIBRARIES)
-foreach(lib umfpack klu btf amd colamd suitesparseconfig)
+set(FLAPKIT_SUITESPARSE_NAMES umfpack klu btf amd colamd suitesparseconfig)
+foreach(lib ${FLAPKIT_SUITESPARSE_NAMES})
   string(TOUPPER ${lib} _LIB)
   find_library(SUITESPARSE_${_LIB}_LIBRARY ${lib})
   if(NOT SUITESPARSE_${_LIB}_LIBRARY)
     message(FATAL_ERROR "SuiteSparse library lib${lib} not found: install libsuitesparse-dev "
                         "(run scripts/install_deps.sh) or set SUITESPARSE_${_LIB}_LIBRARY")
   endif()
-  list(APPEND FLAPKIT_SUITESPARSE_LIBRARIES ${SUITESPARSE_${_LIB}_LIBRARY})
+  # The installed static library names them plainly (-lumfpack ...), not by this build's paths.
+  list(APPEND FLAPKIT_SUITESPARSE_LIBRARIES
+       $<BUILD_INTERFACE:${SUITESPARSE_${_LIB}_LIBRARY}> $<INSTALL_INTERFACE:${lib}>)
 endforeach()
-target_include_directories(sysid SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(sysid PRIVATE ${FLAPKIT_SUITESPARSE_LIBRARIES})
+target_include_directories(sysid_objects SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+
+# matio for MATLAB/Octave MAT files (sysid/mat_file.h; Debian libmatio-dev, built with HDF5 for
+# v7.3 files).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+target_link_libraries(sysid_objects PRIVATE PkgConfig::MATIO)
+
+add_library(sysid STATIC $<TARGET_OBJECTS:sysid_objects>)
+add_library(sysid_shared SHARED $<TARGET_OBJECTS:sysid_objects> $<TARGET_OBJECTS:sysid_eigen_objects>)
+target_link_libraries(sysid PRIVATE sysid_eigen)
+foreach(t sysid sysid_shared)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${FLAPKIT_GENERATED_INCLUDE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${t} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                        PRIVATE ${FLAPKIT_SUITESPARSE_LIBRARIES}
+                        $<BUILD_INTERFACE:PkgConfig::MATIO> $<INSTALL_INTERFACE:matio>)
+  set_target_properties(${t} PROPERTIES OUTPUT_NAME flapkit_sysid LINKER_LANGUAGE CXX)
+endforeach()
+set_target_properties(sysid PROPERTIES EXPORT_NAME sysid_static)
+set_target_properties(sysid_shared PROPERTIES EXPORT_NAME sysid VERSION ${PROJECT_VERSION}
+                      SOVERSION ${FLAPKIT_SOVERSION})

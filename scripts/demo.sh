@@ -21,7 +21,7 @@ run() {  # echo a command, then run it
 }
 
 step_deps() {
-  ./scripts/install_deps.sh
+  ./scripts/install_deps.sh demo
 }
 
 step_build() {

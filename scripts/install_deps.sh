@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages flapkit needs to build, test and benchmark, only when missing.
+# Installs the Debian 12 packages flapkit needs, only when missing.
 # Run as root, or as a user with sudo. Prints one line per action and nothing when all are present.
 set -euo pipefail
 
-PACKAGES=(
+# install_deps.sh [demo|test]: the demo set builds and runs the program (scripts/demo.sh);
+# the test set (the default) adds what scripts/test.sh needs: the second compiler, the test and
+# benchmark frameworks, the test browser, the Python module's build and test packages.
+SET=${1:-test}
+
+DEMO_PACKAGES=(
   build-essential   # gcc/g++ 12 (the Release build), make, libc headers
-  clang             # clang 14: the ASan+UBSan build of scripts/test.sh
-  libclang-rt-14-dev  # clang's sanitizer runtimes (not a dependency of clang-14)
-  ccache            # compiler cache for scripts/test.sh (docs/build.md)
   cmake
   ninja-build
   pkg-config
@@ -17,17 +19,34 @@ PACKAGES=(
   libfftw3-dev
   libsuitesparse-dev
   libnlopt-cxx-dev
+  libplplot-dev         # plots (apps/flapkit/plot.h): PLplot with its SVG driver
+  plplot-driver-cairo   # PLplot's PNG driver (pngcairo)
+  libmatio-dev          # MATLAB/Octave MAT files (sysid/mat_file.h), v7.3 through HDF5
+)
+TEST_PACKAGES=(
+  clang             # clang 14: the ASan+UBSan build of scripts/test.sh
+  libclang-rt-14-dev  # clang's sanitizer runtimes (not a dependency of clang-14)
+  ccache            # compiler cache for scripts/test.sh (docs/build.md)
   libgtest-dev
   libgmock-dev
   libbenchmark-dev
-  libplplot-dev         # plots (apps/flapkit/plot.h): PLplot with its SVG driver
-  plplot-driver-cairo   # PLplot's PNG driver (pngcairo)
   chromium              # tests/apps/report_cli_test.cc renders the HTML report headless
   libpng-dev            # the report test decodes Chromium's screenshot
-  python3           # scripts/gen_sample_data.py
+  python3           # scripts/gen_sample_data.py, the test scripts' JSON checks
+  python3-dev       # the Python module (python/): headers and the interpreter CMake builds for
+  python3-pybind11  # ... its bindings (Debian's pybind11-dev with it)
+  python3-numpy     # ... numpy arrays in and out
+  python3-scipy     # tests/python: scipy.signal references
+  python3-pytest    # tests/python
+  dpkg-dev          # dpkg-shlibdeps: the Debian package's dependencies (cpack, tests/install)
   time              # /usr/bin/time: peak memory in bench/run.sh
   util-linux        # taskset: bench/run.sh pins to one core
 )
+case $SET in
+  demo) PACKAGES=("${DEMO_PACKAGES[@]}") ;;
+  test) PACKAGES=("${DEMO_PACKAGES[@]}" "${TEST_PACKAGES[@]}") ;;
+  *) echo "install_deps: error: unknown set '$SET': give demo or test" >&2; exit 2 ;;
+esac
 
 say() { echo "install_deps: $*"; }
 die() { echo "install_deps: error: $*" >&2; exit 2; }

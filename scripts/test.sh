@@ -89,7 +89,8 @@ fi
 
 release_build() {
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLAPKIT_WERROR=ON \
-    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=ON "${LAUNCHER[@]}" >/dev/null || return
+    -DFLAPKIT_BUILD_TESTS=ON -DFLAPKIT_BUILD_BENCH=ON -DFLAPKIT_PYTHON=ON "${LAUNCHER[@]}" \
+    >/dev/null || return
   if ! grep -q '^benchmark_DIR:PATH=/' build/CMakeCache.txt; then
     echo "test.sh: Google Benchmark not found by CMake (is libbenchmark-dev installed?)" >&2
     return 1
@@ -99,6 +100,13 @@ release_build() {
 
 release_test() {
   "${CTEST[@]}" --test-dir build
+}
+
+# The Python module of the Release build (python/, docs/python.md) with Debian's interpreter and
+# pytest; pytest's closing line ("N passed in S s") is its count.
+release_pytest() {
+  PYTHONPATH="$PWD/build/python" FLAPKIT_BINARY="$PWD/build/bin/flapkit" \
+    /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python
 }
 
 # The sanitizer build uses Clang: it compiles the project in 55 % of GCC's time with
@@ -127,11 +135,12 @@ export ASAN_OPTIONS=detect_leaks=1
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-stage "install deps" ./scripts/install_deps.sh
+stage "install deps" ./scripts/install_deps.sh test
 # A test failure does not stop the script: the other suite still runs, and the exit status
 # is non-zero at the end. A build failure stops it.
 stage "release: configure+build" release_build
 stage "release: ctest" release_test || true
+stage "release: pytest" release_pytest || true
 stage "asan+ubsan: configure+build" asan_build
 stage "asan+ubsan: ctest" asan_test || true
 

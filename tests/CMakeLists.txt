@@ -37,3 +37,27 @@ foreach(dir sysid afc apps)
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The installed library as a user's project sees it (tests/install/downstream_test.sh,
+# docs/install.md): install into a prefix in the build folder, build and run
+# tests/install/downstream against it. Release suite only: it reuses the build it tests, and
+# the sanitizer build adds nothing to what it checks.
+if(NOT FLAPKIT_SANITIZERS)
+  set(_launcher)
+  if(CMAKE_CXX_COMPILER_LAUNCHER)
+    set(_launcher -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
+  endif()
+  add_test(NAME Install.Downstream
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/downstream_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} ${_launcher})
+  set_tests_properties(Install.Downstream PROPERTIES TIMEOUT 600)
+  # The Debian package: cpack, dpkg-deb checks, apt-get install, run, remove
+  # (tests/install/deb_test.sh). Needs root: skipped (exit 77) otherwise. Not at the same time
+  # as Install.Downstream (both install the build's files, and cpack re-runs the install).
+  add_test(NAME Install.DebianPackage
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.DebianPackage PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK flapkit_install)
+  set_tests_properties(Install.Downstream PROPERTIES RESOURCE_LOCK flapkit_install)
+endif()

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "afc/analyze.h"
@@ -19,6 +20,7 @@
 #include "flapkit/margins_report.h"
 #include "sysid/file_io.h"
 #include "sysid/frequency_response.h"
+#include "sysid/mat_file.h"
 
 namespace flapkit {
 namespace analyze_command {  // one per file: apps/CMakeLists.txt compiles unity batches
@@ -150,11 +152,16 @@ int RunAnalyze(const AnalyzeFlags& f) {
     files.emplace_back(csv_names[1], ResponseCsv(hz, se));
     files.emplace_back(csv_names[2], ResponseCsv(hz, l));
   }
+  std::optional<sysid::StateSpace> loop_mat;  // --loop-out L.mat
   if (!f.loop_out.empty()) {
     sysid::StateSpace loop = a.loop;
     loop.provenance["plant"] = model ? f.model : f.plant;
     loop.provenance["afc"] = f.afc;
-    files.emplace_back(f.loop_out, sysid::DumpJson(sysid::ToJson(loop)));
+    if (sysid::IsMatPath(f.loop_out)) {
+      loop_mat = loop;  // written with the other files, below
+    } else {
+      files.emplace_back(f.loop_out, sysid::DumpJson(sysid::ToJson(loop)));
+    }
   }
   if (!f.output.empty()) {
     config.predicted = afc::PredictedJson(a);
@@ -171,6 +178,13 @@ int RunAnalyze(const AnalyzeFlags& f) {
   for (const auto& [name, text] : files) {
     try {
       sysid::WriteFileAtomic(name, text);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
+    }
+  }
+  if (loop_mat) {
+    try {
+      sysid::WriteStateSpaceMat(*loop_mat, f.loop_out);
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string(e.what()) + " (check the folder's permissions and free space)");
     }

@@ -12,10 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "flapkit/plot.h"
+#include "flapkit/version.h"  // kVersion, generated from project(VERSION) in CMakeLists.txt
 
 namespace flapkit {
-
-inline constexpr const char* kVersion = "0.1.0";
 
 /// Bad usage or bad input: exit 2. The message is the part after "flapkit: error: ".
 class UsageError : public std::invalid_argument {

@@ -10,6 +10,7 @@
 #include "sysid/arx.h"
 #include "sysid/bode.h"
 #include "sysid/csv.h"
+#include "sysid/mat_file.h"
 #include "sysid/subspace.h"
 #include "sysid/validation.h"
 
@@ -26,6 +27,7 @@ struct IdentifyFlags {
   std::string validate;
   std::string out;
   std::string input_column, output_column, time_column;
+  std::string input_var = "u", output_var = "y", time_var;  // MAT files
   double fs = 0;
   bool no_detrend = false;
   bool allow_unstable = false;
@@ -121,12 +123,21 @@ int RunIdentify(const IdentifyFlags& f) {
   }
   if (!f.out.empty()) CheckWritable(f.out, "-o");
   const sysid::CsvOptions csv = CsvOpts(f);
+  sysid::MatOptions mat;  // DATA.mat: the record's variables (sysid/mat_file.h)
+  mat.input_var = f.input_var;
+  mat.output_var = f.output_var;
+  mat.time_var = f.time_var;
+  mat.fs_hz = f.fs;
+  if (const std::string err = mat.Validate(); !err.empty()) throw UsageError(err);
+  auto read = [&](const std::string& path) {
+    return sysid::IsMatPath(path) ? sysid::ReadIoMat(path, mat) : sysid::ReadIoCsv(path, csv);
+  };
 
   Progress("reading " + f.data);
-  const sysid::IoRecord rec = sysid::ReadIoCsv(f.data, csv);
+  const sysid::IoRecord rec = read(f.data);
   sysid::IoRecord val;
   if (!f.validate.empty()) {
-    val = sysid::ReadIoCsv(f.validate, csv);
+    val = read(f.validate);
     if (std::abs(val.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz) {
       throw UsageError(f.validate + ": sample rate " + Fmt(val.sample_rate_hz) +
                        " Hz differs from " + f.data + "'s " + Fmt(rec.sample_rate_hz) +
@@ -221,7 +232,7 @@ int RunIdentify(const IdentifyFlags& f) {
   }
   const double dc_factor = model.provenance.value("dc_normalization_factor", 1.0);
 
-  if (!f.out.empty()) sysid::WriteStateSpace(model, f.out);
+  if (!f.out.empty()) sysid::WriteModel(model, f.out);  // MAT file when it ends in .mat
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -299,7 +310,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   auto flags = std::make_shared<IdentifyFlags>();
   CLI::App* sub = root.add_subcommand(
       "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
-  sub->add_option("data", flags->data, "Identification record (CSV)")->required();
+  sub->add_option("data", flags->data, "Identification record (CSV, or a MAT file: .mat)")->required();
   sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
   sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
   sub->add_option("--horizon", flags->horizon,
@@ -308,12 +319,16 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--nb", flags->nb, "ARX: number of numerator coefficients");
   sub->add_option("--nk", flags->nk, "ARX: input delay in samples (default 1)");
   sub->add_option("--validate", flags->validate, "Validation record: fit percent and residual tests");
-  sub->add_option("-o", flags->out, "Write the model (flapkit.statespace/1 JSON) here");
+  sub->add_option("-o", flags->out,
+                  "Write the model here (flapkit.statespace/1 JSON, a MAT file if it ends in .mat)");
   sub->add_option("--input", flags->input_column, "Input column: name or 1-based index (default u)");
   sub->add_option("--output", flags->output_column,
                   "Output column: name or 1-based index (default y)");
   sub->add_option("--time", flags->time_column, "Time column: name or 1-based index (default t/time)");
   sub->add_option("--fs", flags->fs, "Sample rate in Hz (instead of a time column)");
+  sub->add_option("--input-var", flags->input_var, "MAT file: the input vector (default u)");
+  sub->add_option("--output-var", flags->output_var, "MAT file: the output vector (default y)");
+  sub->add_option("--time-var", flags->time_var, "MAT file: a time vector (default t/time)");
   sub->add_flag("--no-detrend", flags->no_detrend, "Keep the means of u and y");
   sub->add_flag("--allow-unstable", flags->allow_unstable, "Keep poles on or outside the unit circle");
   sub->add_flag("--normalize-dc", flags->normalize_dc,

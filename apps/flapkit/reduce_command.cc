@@ -14,6 +14,7 @@
 #include "flapkit/figures.h"
 #include "sysid/balanced_truncation.h"
 #include "sysid/bode.h"
+#include "sysid/mat_file.h"
 #include "sysid/sparse_model.h"
 
 namespace flapkit {
@@ -90,7 +91,7 @@ int RunReduce(const ReduceFlags& f) {
   prov["order"] = f.order;
   r.model.provenance = prov;
   if (f.normalize_dc) r.model = sysid::NormalizeDcGain(r.model);  // records the factor
-  if (!f.out.empty()) sysid::WriteStateSpace(r.model, f.out);
+  if (!f.out.empty()) sysid::WriteModel(r.model, f.out);  // MAT file when it ends in .mat
   if (!f.plot.empty()) {
     const std::string what = band ? "band-weighted Hankel singular values"
                                   : "Hankel singular values";
@@ -280,7 +281,7 @@ int RunSparseReduce(const ReduceFlags& f) {
                        {"shifts", r.shifts.size()}};
   r.model.provenance = prov;
   if (f.normalize_dc) r.model = sysid::NormalizeDcGain(r.model);  // records the factor
-  if (!f.out.empty()) sysid::WriteStateSpace(r.model, f.out);
+  if (!f.out.empty()) sysid::WriteModel(r.model, f.out);  // MAT file when it ends in .mat
   if (!f.plot.empty()) {
     RenderPlot(HankelFigure(r.hankel_singular_values, f.order,
                             "approximate Hankel singular values of " +
@@ -380,7 +381,7 @@ Command AddReduceCommand(CLI::App& root) {
                   "perturbation: keeps the DC gain)");
   sub->add_option("--band", flags->band,
                   "LO:HI in Hz: keep this band accurate (frequency-weighted balanced truncation)");
-  sub->add_option("-o", flags->out, "Write the reduced model here");
+  sub->add_option("-o", flags->out, "Write the reduced model here (a MAT file if it ends in .mat)");
   sub->add_option("--plot", flags->plot,
                   "Draw the Hankel singular values with the cut here (.svg or .png)");
   sub->add_flag("--normalize-dc", flags->normalize_dc,
