@@ -52,6 +52,7 @@ if(NOT SUITESPARSE_INCLUDE_DIR)
 endif()
 set(FLAPKIT_SUITESPARSE_LIBRARIES)
 set(FLAPKIT_SUITESPARSE_NAMES umfpack klu btf amd colamd suitesparseconfig)
+set(FLAPKIT_SUITESPARSE_NAMES ${FLAPKIT_SUITESPARSE_NAMES} PARENT_SCOPE)  # for flapkit-sysid.pc
 foreach(lib ${FLAPKIT_SUITESPARSE_NAMES})
   string(TOUPPER ${lib} _LIB)
   find_library(SUITESPARSE_${_LIB}_LIBRARY ${lib})

@@ -51,6 +51,11 @@ readelf -d "$WORK/build/downstream" | grep -q "NEEDED.*\[libflapkit_afc.so.$sove
 # pkg-config alone: the same object, linked with `pkg-config --libs`.
 export PKG_CONFIG_PATH=$libdir/pkgconfig
 [[ $(pkg-config --modversion flapkit-afc) == "$version" ]] || fail "pkg-config --modversion flapkit-afc"
+# The static link line names every library (-lNAME) and folder (-LDIR), nothing empty.
+for word in $(pkg-config --libs --static flapkit-afc); do
+  [[ $word =~ ^-l[A-Za-z0-9_+.-]+$ || $word =~ ^-L/.+ || $word == -pthread ]] ||
+    fail "pkg-config --libs --static flapkit-afc has '$word'"
+done
 object=$(find "$WORK/build" -name 'main.cc.o' | head -1)
 # shellcheck disable=SC2046
 c++ "$object" -o "$WORK/downstream_pc" $(pkg-config --libs flapkit-afc) ||
