@@ -14,10 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "flapkit/plot.h"
+#include "flapkit/version.h"  // kVersion, generated from project(VERSION) in CMakeLists.txt
 
 namespace flapkit {
-
-inline constexpr const char* kVersion = "0.1.0";
 
 /// Longest error or warning line, in characters after escaping (docs/reliability.md): longer
 /// messages are cut with "...".
