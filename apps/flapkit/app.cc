@@ -33,7 +33,10 @@ void CheckNoEmptyValues(const CLI::App& sub) {
     if (opt->count() == 0 || opt->get_items_expected_min() == 0) continue;
     for (const std::string& v : opt->results()) {
       if (v.empty()) {
-        throw UsageError(opt->get_name() + " is empty: give a value (or leave the flag out)");
+        // All of the option's names ("-o/--out"): the user may have typed any of them.
+        std::string names = opt->get_name(false, true);
+        std::replace(names.begin(), names.end(), ',', '/');
+        throw UsageError(names + " is empty: give a value (or leave the flag out)");
       }
     }
   }
