@@ -35,7 +35,7 @@ struct AnalyzeOptions {
   int band_points = 64;
   /// The most harmonics analyzed (docs/reliability.md, "Numerical limits and judgements"): the
   /// loop has 2 states per harmonic and the margins are cubic in the loop's order (1,000
-  /// harmonics took over 300 s; 100 take about a second). `analyze --max-harmonics` raises it.
+  /// harmonics took over 300 s). `analyze --max-harmonics` raises it.
   int max_harmonics = 100;
   sysid::MarginsOptions margins;
 };

@@ -57,9 +57,8 @@ struct TuneOptions {
 };
 
 /// The most evaluations per start and round (docs/reliability.md, "Numerical limits and
-/// judgements"): each costs a grid estimate of the margins and a closed-loop eigenvalue problem
-/// (~1 ms for the Appendix plant with 4 harmonics), so 20,000 bound a run with 3 starts and 3
-/// rounds to minutes; the optimiser stalls far earlier (docs/tuning.md: a few hundred).
+/// judgements"): each costs a grid estimate of the margins and a closed-loop eigenvalue problem;
+/// the default is 400 and the optimiser stalls after a few hundred (docs/tuning.md).
 /// `--max-evaluations` above it is bad input (1e8 ran unbounded).
 constexpr int kMaxTuneEvaluations = 20000;
 

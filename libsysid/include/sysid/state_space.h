@@ -62,7 +62,7 @@ Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,
 /// The largest order of a dense model a file may declare (docs/reliability.md, "Numerical
 /// limits and judgements"): 2000 states by default, the environment variable
 /// FLAPKIT_MAX_STATES (1 to 1000000) when set. The dense algorithms (eigenvalues, margins,
-/// balanced truncation) are cubic in the order: 2000 states take tens of seconds each.
+/// balanced truncation) are cubic in the order.
 constexpr int kDefaultMaxDenseStates = 2000;
 int MaxDenseStates();
 
