@@ -23,7 +23,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND FLAPKIT_SANITIZERS)
     ${PROJECT_SOURCE_DIR}/libsysid/src/matrix_market.cc
     ${PROJECT_SOURCE_DIR}/libafc/src/config.cc
     ${PROJECT_SOURCE_DIR}/libafc/src/lift.cc)
-  target_compile_options(flapkit_fuzz_readers PRIVATE -fsanitize=fuzzer-no-link)
+  # No precompiled header here (its flags differ), but its declarations of the Eigen
+  # decompositions compiled once in sysid_eigen: without them state_space.cc instantiates and
+  # instruments them itself (54 s of CPU time with Clang -O1 and the sanitizers, 18 s with them).
+  target_compile_options(flapkit_fuzz_readers PRIVATE -fsanitize=fuzzer-no-link
+                         "SHELL:-include eigen_instances.h")
   target_include_directories(flapkit_fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
   target_link_libraries(flapkit_fuzz_readers PUBLIC sysid afc PRIVATE flapkit_warnings)
   foreach(t ${FLAPKIT_FUZZ_TARGETS})
