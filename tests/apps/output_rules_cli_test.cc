@@ -165,11 +165,11 @@ TEST_F(OutputRulesTest, FileNamesThatAreNotUtf8AreEscapedNotFatal) {
       RunFlapkit("identify " + Quote(rec) + " --order 1 -o " + Quote(out) + " --json");
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   EXPECT_EQ(r.err.find("type_error"), std::string::npos) << r.err;
-  const json printed = json::parse(r.out);  // valid UTF-8, or this throws
+  EXPECT_TRUE(json::parse(r.out).is_object());  // valid UTF-8, or this throws
   const std::string model = ReadBytes(out);
   ASSERT_FALSE(model.empty());
   EXPECT_NE(model.find("D\\\\xff.csv"), std::string::npos) << model;  // the text \xff, escaped
-  EXPECT_NO_THROW(json::parse(model));
+  EXPECT_TRUE(json::parse(model).is_object());
   // bode reads it back.
   EXPECT_EQ(RunFlapkit("bode " + Quote(out)).exit_code, 0);
 }
