@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <cmath>
 
 namespace flapkit {
 
@@ -85,6 +87,17 @@ void RenderPlot(const plot::Figure& figure, const std::string& path) {
 std::string Shortest(double v) {
   char buf[64];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+double ParseULimit(const std::string& text, const std::string& flag) {
+  if (text == "none") return std::numeric_limits<double>::infinity();
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
+      !std::isfinite(v) || !(v > 0)) {
+    throw UsageError(flag + " is '" + text + "': give a limit > 0, or none (no limit)");
+  }
+  return v;
 }
 
 std::string Fmt(double v, int digits) {

@@ -91,6 +91,10 @@ void RenderPlot(const plot::Figure& figure, const std::string& path);
 /// 0.10000000000000001).
 std::string Shortest(double v);
 
+/// --u-limit U|none: a positive number, or "none" (no input limit: +infinity). UsageError
+/// naming `flag` otherwise.
+double ParseULimit(const std::string& text, const std::string& flag);
+
 /// Formats with %.*g.
 std::string Fmt(double v, int digits = 6);
 

@@ -25,6 +25,7 @@ struct FlyFlags {
   std::vector<std::string> amplitude_steps;
   afc::FlightOptions o;
   double u_limit = 1.0;
+  std::string u_limit_text = "1";  // --u-limit U|none
   double tau_s = 0.02;
   long long seed = 1;
   int csv_stride = 10;
@@ -159,9 +160,7 @@ int RunFly(FlyFlags& f) {
     throw UsageError("--mass-mg is " + Fmt(*f.mass_mg) + ": give a mass > 0 mg");
   }
   if (f.o.wings < 1) throw UsageError("--wings is " + std::to_string(f.o.wings) + ": give >= 1");
-  if (!std::isfinite(f.u_limit) || !(f.u_limit > 0)) {
-    throw UsageError("--u-limit is " + Fmt(f.u_limit) + ": give a limit > 0");
-  }
+  f.u_limit = ParseULimit(f.u_limit_text, "--u-limit");  // none: +infinity, no limit
   if (f.csv_stride < 1) throw UsageError("--csv-stride must be >= 1");
   if (f.seed < 0) throw UsageError("--seed must be a whole number >= 0");
   const int modes = (f.amplitude || !f.amplitude_steps.empty()) + !f.path.empty() +
@@ -246,7 +245,11 @@ int RunFly(FlyFlags& f) {
     if (!(f.tau_s > 0) || !std::isfinite(f.tau_s)) throw UsageError("--tau must be > 0 s");
     c.harmonics = {afc::StartingHarmonic(plant, c.samples_per_cycle, 1,
                                          plant.sample_time() / f.tau_s)};
-    c.u_limit = f.u_limit;
+    if (std::isfinite(f.u_limit)) {
+      c.u_limit = f.u_limit;
+    } else {
+      c.u_limit.reset();
+    }
     config = c;
   }
   afc::Analysis an;
@@ -334,7 +337,8 @@ Command AddFlyCommand(CLI::App& root) {
   sub->add_option("--plant", f->plant, "Plant P (flapkit.statespace/1)")->required();
   sub->add_option("--mass-mg", f->mass_mg, "Robot mass, mg")->required();
   sub->add_option("--wings", f->o.wings, "Wings (default 2)");
-  sub->add_option("--u-limit", f->u_limit, "Input limit |u| <= U (default 1)");
+  sub->add_option("--u-limit", f->u_limit_text,
+                  "Input limit |u| <= U (default 1; none: no limit)");
   sub->add_option("--frequency-hz", f->frequency_hz,
                   "Drive frequency (a line of LIFT.csv; default: the AFC config's, else the "
                   "recommended one for hovering)");

@@ -19,7 +19,7 @@ namespace {
 struct LiftFlags {
   std::string lift, plant, force, csv, plot;
   std::optional<double> target_mg;
-  double u_limit = 1.0;
+  std::string u_limit = "1";  // --u-limit U|none
   int wings = 2;
   long nl = 1000;
   bool json = false;
@@ -201,9 +201,8 @@ int RunLift(const LiftFlags& f) {
   if (!std::isfinite(*f.target_mg) || !(*f.target_mg > 0)) {
     throw UsageError("--target-mg is " + Fmt(*f.target_mg) + ": give a lift > 0 mg per wing");
   }
-  if (!std::isfinite(f.u_limit) || !(f.u_limit > 0)) {
-    throw UsageError("--u-limit is " + Fmt(f.u_limit) + ": give a limit > 0");
-  }
+  // "none": no input limit, so every line is feasible as far as it reaches.
+  const double u_limit = ParseULimit(f.u_limit, "--u-limit");
   if (f.wings < 1) throw UsageError("--wings is " + std::to_string(f.wings) + ": give 1 or more");
   if (!f.plot.empty()) CheckPlotPath(f.plot, "--plot");
   const afc::LiftRecord rec = afc::ReadLiftCsv(f.lift);
@@ -211,13 +210,13 @@ int RunLift(const LiftFlags& f) {
   const afc::LiftLines lines = afc::FitLiftLines(rec.points);
   afc::LiftPlan plan;
   try {
-    plan = afc::PlanLift(lines, plant, *f.target_mg, f.u_limit);
+    plan = afc::PlanLift(lines, plant, *f.target_mg, u_limit);
   } catch (const std::invalid_argument& e) {
     throw UsageError(f.lift + " with " + f.plant + ": " + e.what());
   }
   if (!plan.recommended_hz) {
     throw NumericalError("the target of " + Fmt(*f.target_mg) + " mg per wing is infeasible at "
-                         "every frequency with |u| <= " + Fmt(f.u_limit) + ": the best is " +
+                         "every frequency with |u| <= " + Fmt(u_limit) + ": the best is " +
                          Fmt(plan.best_hz) + " Hz, with at most " + Fmt(plan.best_max_lift_mg) +
                          " mg (lower --target-mg or raise --u-limit)");
   }
@@ -244,7 +243,8 @@ int RunLift(const LiftFlags& f) {
     PrintJson({{"lines", jl}, {"feasibility", jf}, {"recommended_hz", *plan.recommended_hz},
                {"runner_up_hz", plan.runner_up_hz ? nlohmann::json(*plan.runner_up_hz)
                                                   : nlohmann::json()},
-               {"target_mg", *f.target_mg}, {"u_limit", f.u_limit}, {"wings", f.wings},
+               {"target_mg", *f.target_mg}, {"u_limit", std::isfinite(u_limit) ? nlohmann::json(u_limit) : nlohmann::json(nullptr)},
+               {"wings", f.wings},
                {"warnings", lines.warnings}, {"plots", Plots(f.plot)}});
     return 0;
   }
@@ -257,7 +257,8 @@ int RunLift(const LiftFlags& f) {
       << " points\n";
   }
   o << "target " << Fmt(*f.target_mg) << " mg per wing (" << Fmt(*f.target_mg * f.wings)
-    << " mg on " << f.wings << " wings), |u| <= " << Fmt(f.u_limit) << ":\n";
+    << " mg on " << f.wings << " wings), "
+    << (std::isfinite(u_limit) ? "|u| <= " + Fmt(u_limit) : std::string("no input limit")) << ":\n";
   for (const afc::LiftFeasibility& fe : plan.feasibility) {
     o << "  " << Fmt(fe.frequency_hz) << " Hz: |P| " << Fmt(fe.plant_gain, 5) << ", largest amplitude "
       << Fmt(fe.max_amplitude, 5) << " (lift " << Fmt(fe.max_lift_mg, 4) << " mg), ";
@@ -285,7 +286,7 @@ Command AddLiftCommand(CLI::App& root) {
   sub->add_option("LIFT.csv", flags->lift, "Rows frequency_hz,amplitude,lift_mg (lift per wing)");
   sub->add_option("--plant", flags->plant, "Plant P (flapkit.statespace/1) for |P(f)|");
   sub->add_option("--target-mg", flags->target_mg, "Target average lift per wing, mg");
-  sub->add_option("--u-limit", flags->u_limit, "Input limit |u| <= U (default 1)");
+  sub->add_option("--u-limit", flags->u_limit, "Input limit |u| <= U (default 1; none: no limit)");
   sub->add_option("--wings", flags->wings, "Wings (for the mass that can be carried; default 2)");
   sub->add_option("--force", flags->force,
                   "Raw force record (columns t,force_mg: force in column 2): eq. (2)");

@@ -35,7 +35,8 @@ std::string FlightOptions::Validate() const {
     return "mass is " + Num(mass_mg) + " mg: give a mass > 0";
   }
   if (wings < 1) return "wings is " + std::to_string(wings) + ": give 1 or more";
-  if (!Finite({drag_kg_per_s, gravity, step_hz, seconds, max_amplitude,
+  // max_amplitude may be +infinity (no input limit: flapkit fly --u-limit none).
+  if (!Finite({drag_kg_per_s, gravity, step_hz, seconds,
                amplitude_time_constant_s, path_height_m, path_seconds, hover_m, kp, ki, kd,
                setpoint_weight, derivative_filter_rad_s, sensor_rate_hz, sensor_noise_m,
                sensor_delay_s, settle_band_m, steady_window_s, line.slope, line.intercept})) {
@@ -51,7 +52,9 @@ std::string FlightOptions::Validate() const {
     return "the lift line at " + Num(line.frequency_hz) + " Hz has slope " + Num(line.slope) +
            " mg per unit amplitude: lift must grow with the amplitude to be controlled";
   }
-  if (!(max_amplitude > 0)) return "the largest amplitude must be > 0";
+  if (std::isnan(max_amplitude) || !(max_amplitude > 0)) {
+    return "the largest amplitude must be > 0 (or +infinity: no limit)";
+  }
   if (!(amplitude_time_constant_s > 0)) {
     return "the AFC time constant is " + Num(amplitude_time_constant_s) +
            " s: the loop must be stable (a positive time constant)";

@@ -298,7 +298,7 @@ LiftPlan PlanLift(const LiftLines& lines, const sysid::StateSpace& plant, double
   if (!std::isfinite(target_mg) || !(target_mg > 0)) {
     throw std::invalid_argument("target lift is " + Num(target_mg) + " mg: give a value > 0");
   }
-  if (!std::isfinite(u_limit) || !(u_limit > 0)) {
+  if (std::isnan(u_limit) || !(u_limit > 0)) {  // +infinity: no input limit
     throw std::invalid_argument("u_limit is " + Num(u_limit) + ": give a value > 0");
   }
   plant.Validate();

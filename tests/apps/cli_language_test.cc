@@ -115,6 +115,35 @@ TEST(CliLanguageTest, OldAndNewSpellingsGiveTheSameResult) {
   EXPECT_NEAR(z.at("band_hz").get<double>(), z.at("reference_hz").get<double>() / 210.0, 1e-12);
 }
 
+// --u-limit none (no input limit) wherever --u-limit is: lift calls every line feasible (the
+// largest amplitude is infinite, written null), fly hovers without an amplitude limit, and tune
+// and simulate write and run u_limit null.
+TEST(CliLanguageTest, ULimitNoneIsAcceptedEverywhere) {
+  const std::string lift = Quote(SourcePath("data/lift/lift_lookup.csv"));
+  const json l = JsonOutput(RunFlapkit("lift " + lift + " --plant " + Quote(Plant()) +
+                                       " --target-mg 28 --u-limit none --json"));
+  EXPECT_TRUE(l.at("u_limit").is_null());
+  for (const json& fe : l.at("feasibility")) {
+    EXPECT_TRUE(fe.at("feasible").get<bool>()) << fe.dump();
+    EXPECT_TRUE(fe.at("max_amplitude").is_null()) << fe.dump();
+  }
+  const json f = JsonOutput(RunFlapkit("fly --lift " + lift + " --plant " + Quote(Plant()) +
+                                       " --mass-mg 56 --seconds 1 --u-limit none --json"));
+  EXPECT_TRUE(f.at("max_amplitude").is_null());
+  EXPECT_EQ(f.at("lift_saturated_samples"), 0);
+  const json t = JsonOutput(RunFlapkit("tune --plant " + Quote(Plant()) +
+                                       " --samples-per-cycle 95.238 --harmonics 1 --u-limit none "
+                                       "--max-evaluations 40 --json"));
+  EXPECT_TRUE(t.at("config").at("u_limit").is_null());
+  const json s = JsonOutput(RunFlapkit("simulate --plant " + Quote(Plant()) + " --afc " +
+                                       Quote(SourcePath("data/afc/case2_afc.json")) +
+                                       " --seconds 0.2 --u-limit none --json"));
+  EXPECT_TRUE(s.at("u_limit").is_null());
+  const CommandResult bad = RunFlapkit("lift " + lift + " --plant " + Quote(Plant()) +
+                                       " --target-mg 28 --u-limit nothing");
+  ExpectOneLineError(bad, "--u-limit is 'nothing': give a limit > 0, or none", {});
+}
+
 TEST(CliLanguageTest, ProgressOnlyOnATerminalAndNotWithQuiet) {
   // `script` runs the command on a pseudo-terminal (its stdout and stderr both go there).
   const std::string tune = "tune --plant " + Quote(Plant()) +

@@ -4,6 +4,7 @@
 // and, with the plant P(z) and the input limit |u| <= u_limit, the feasibility of a target lift M
 // (mg per wing; a 70 mg fly with two wings needs M = 35). Definitions (docs/lift_and_flight.md):
 //   largest steady amplitude of y at f:  A_max = u_limit |P(e^{j 2 pi f / f_s})|
+//                                        (u_limit = +infinity: no limit, A_max infinite)
 //   largest lift:                         F_max = slope A_max + intercept
 //   amplitude needed for the target:      A_M = (M - intercept) / slope
 //   feasible:                             0 < A_M <= A_max
