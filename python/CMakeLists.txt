@@ -23,8 +23,8 @@ set(FLAPKIT_PYTHON_INTERPRETER ${Python_EXECUTABLE} PARENT_SCOPE)
 pybind11_add_module(_flapkit NO_EXTRAS flapkit_module.cc)
 target_link_libraries(_flapkit PRIVATE afc flapkit_warnings)
 set_target_properties(_flapkit PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/flapkit)
-# The bindings only convert arguments; the work is in the libraries. -O1 halves their compile
-# time at -O3 (docs/python.md).
+# The bindings only convert arguments; the work is in the libraries. -O1: 12.8 CPU s to
+# compile, against 17.7 s at -O3 (docs/install.md).
 target_compile_options(_flapkit PRIVATE $<$<CONFIG:Release>:-O1>)
 file(GLOB FLAPKIT_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.py)
 foreach(py ${FLAPKIT_PY_SOURCES})
