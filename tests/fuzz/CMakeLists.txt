@@ -11,27 +11,37 @@
 set(FLAPKIT_FUZZ_TARGETS csv lift_csv model_json afc_config matrix_market)
 set(FLAPKIT_FUZZ_RUNS 4000 CACHE STRING "libFuzzer runs per fuzz target in ctest (the sanitizer build)")
 
+# FLAPKIT_FUZZ_COVERAGE: the readers compiled once more with libFuzzer's coverage
+# instrumentation, so that its mutations are guided by what they reach. Off in CI (the copy costs
+# about 100 CPU s of the sanitizer build; CI's fixed runs are then guided by the targets' own
+# code only); on for a fuzzing campaign (docs/reliability.md, "Fuzzing").
+option(FLAPKIT_FUZZ_COVERAGE "Fuzz targets: the readers with libFuzzer's coverage instrumentation" OFF)
+
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND FLAPKIT_SANITIZERS)
-  # The readers once more, with libFuzzer's coverage instrumentation (which guides its mutations);
-  # the rest of the libraries is linked as built. Each file here defines every symbol its copy in
-  # libsysid/libafc defines, so the archive's copy is never linked in as well.
-  add_library(flapkit_fuzz_readers OBJECT
-    ${PROJECT_SOURCE_DIR}/libsysid/src/text.cc
-    ${PROJECT_SOURCE_DIR}/libsysid/src/file_io.cc
-    ${PROJECT_SOURCE_DIR}/libsysid/src/csv.cc
-    ${PROJECT_SOURCE_DIR}/libsysid/src/state_space.cc
-    ${PROJECT_SOURCE_DIR}/libsysid/src/matrix_market.cc
-    ${PROJECT_SOURCE_DIR}/libafc/src/config.cc
-    ${PROJECT_SOURCE_DIR}/libafc/src/lift.cc)
-  # No precompiled header here (its flags differ), but its declarations of the Eigen
-  # decompositions compiled once in sysid_eigen: without them state_space.cc instantiates and
-  # instruments them itself (54 s of CPU time with Clang -O1 and the sanitizers, 18 s with them).
-  target_compile_options(flapkit_fuzz_readers PRIVATE -fsanitize=fuzzer-no-link
-                         "SHELL:-include eigen_instances.h")
-  target_include_directories(flapkit_fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
-  target_link_libraries(flapkit_fuzz_readers PUBLIC sysid afc PRIVATE flapkit_warnings)
+  set(_fuzz_readers)
+  if(FLAPKIT_FUZZ_COVERAGE)
+    # The readers once more, with libFuzzer's coverage instrumentation (which guides its mutations);
+    # the rest of the libraries is linked as built. Each file here defines every symbol its copy in
+    # libsysid/libafc defines, so the archive's copy is never linked in as well.
+    add_library(flapkit_fuzz_readers OBJECT
+      ${PROJECT_SOURCE_DIR}/libsysid/src/text.cc
+      ${PROJECT_SOURCE_DIR}/libsysid/src/file_io.cc
+      ${PROJECT_SOURCE_DIR}/libsysid/src/csv.cc
+      ${PROJECT_SOURCE_DIR}/libsysid/src/state_space.cc
+      ${PROJECT_SOURCE_DIR}/libsysid/src/matrix_market.cc
+      ${PROJECT_SOURCE_DIR}/libafc/src/config.cc
+      ${PROJECT_SOURCE_DIR}/libafc/src/lift.cc)
+    # No precompiled header here (its flags differ), but its declarations of the Eigen
+    # decompositions compiled once in sysid_eigen: without them state_space.cc instantiates and
+    # instruments them itself (54 s of CPU time with Clang -O1 and the sanitizers, 18 s with them).
+    target_compile_options(flapkit_fuzz_readers PRIVATE -fsanitize=fuzzer-no-link
+                           "SHELL:-include eigen_instances.h")
+    target_include_directories(flapkit_fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
+    target_link_libraries(flapkit_fuzz_readers PUBLIC sysid afc PRIVATE flapkit_warnings)
+    set(_fuzz_readers $<TARGET_OBJECTS:flapkit_fuzz_readers>)
+  endif()
   foreach(t ${FLAPKIT_FUZZ_TARGETS})
-    add_executable(fuzz_${t} ${t}_fuzz.cc $<TARGET_OBJECTS:flapkit_fuzz_readers>)
+    add_executable(fuzz_${t} ${t}_fuzz.cc ${_fuzz_readers})
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(fuzz_${t} PRIVATE sysid afc flapkit_warnings)
