@@ -216,6 +216,7 @@ int RunIdentify(const IdentifyFlags& f) {
                          {"output_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.y)},
                          {"stabilized", stabilized},
                          {"fit_percent", report.fit_percent},
+                         {"fit_percent_x0", report.fit_percent_x0},
                          {"fit_on", has_val ? f.validate : f.data},
                          {"seconds", seconds},
                          {"flapkit_version", kVersion}};
@@ -249,6 +250,7 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"stable", stable},
                         {"max_pole_radius", radius},
                         {"fit_percent", report.fit_percent},
+                        {"fit_percent_x0", report.fit_percent_x0},
                         {"fit_on", has_val ? "validation" : "identification"},
                         {"samples", rec.size()},
                         {"sample_rate_hz", rec.sample_rate_hz},
@@ -283,7 +285,8 @@ int RunIdentify(const IdentifyFlags& f) {
     << (stabilized ? " (after reflecting " + std::to_string(reflected) + " pole(s))" : "")
     << "\n";
   o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
-    << Fmt(report.fit_percent, 5) << " %\n";
+    << Fmt(report.fit_percent, 5) << " % from zero state, " << Fmt(report.fit_percent_x0, 5)
+    << " % from the estimated initial state\n";
   const auto& w = report.whiteness;
   o << "residual whiteness (lags 1-25, 99% band +-" << Fmt(w.bound, 3) << "): "
     << (w.passed() ? "white" : "not white") << ", " << w.outside << " of 25 lags outside, max |r| "

@@ -1,5 +1,7 @@
 #include "sysid/input_matrices.h"
 
+#include "internal/normal_equations.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -10,34 +12,9 @@
 namespace sysid {
 namespace {
 
-// Solves the normal equations G x = g after scaling to unit diagonal, by a symmetric eigen-
-// decomposition with eigenvalues below kRcond * max dropped (minimum-norm solution). The
-// scaled Gram of an identified model's regressors can be ill-conditioned (nearby poles give
-// nearly collinear regressors); dropping directions under 1e-13 keeps the fitted response,
-// which depends only on the well-determined directions, accurate.
-Eigen::VectorXd SolveNormalEquations(const Eigen::MatrixXd& G, const Eigen::VectorXd& g,
-                                     double* condition) {
-  constexpr double kRcond = 1e-13;
-  const Eigen::Index m = G.rows();
-  Eigen::VectorXd s(m);
-  for (Eigen::Index i = 0; i < m; ++i) s(i) = G(i, i) > 0 ? 1.0 / std::sqrt(G(i, i)) : 0.0;
-  const Eigen::MatrixXd Gs = s.asDiagonal() * G * s.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Gs);
-  const Eigen::VectorXd lam = eig.eigenvalues();
-  const double lmax = lam.cwiseAbs().maxCoeff();
-  Eigen::VectorXd rhs = eig.eigenvectors().transpose() * (s.asDiagonal() * g);
-  double lmin = lmax;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    if (lam(i) > kRcond * lmax) {
-      rhs(i) /= lam(i);
-      lmin = std::min(lmin, lam(i));
-    } else {
-      rhs(i) = 0.0;
-    }
-  }
-  if (condition) *condition = lmax > 0 ? lmax / lmin : INFINITY;
-  return s.asDiagonal() * (eig.eigenvectors() * rhs);
-}
+// The initial state's regressors C A^k (or p^k per mode) enter the fit while they are above
+// this fraction of their start; later they are below rounding of the other regressors.
+constexpr double kX0Floor = 1e-13;
 
 }  // namespace
 
@@ -54,6 +31,7 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
   }
   const Eigen::Index N = u.size();
   long burn = options.burn_in;
+  if (burn < 0 && options.estimate_x0) burn = 0;
   if (burn < 0) {
     double rho = 0.0;
     if (n > 0) rho = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
@@ -61,7 +39,18 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
     burn = static_cast<long>(std::min<double>(std::ceil(decay), 0.05 * static_cast<double>(N)));
     if (rho >= 1) burn = static_cast<long>(0.05 * static_cast<double>(N));
   }
-  const Eigen::Index m = n + (options.estimate_d ? 1 : 0);
+  const Eigen::Index mb = n + (options.estimate_d ? 1 : 0);  // B, D
+  const Eigen::Index nx = options.estimate_x0 ? n : 0;
+  const Eigen::Index m = mb + nx;
+  // The x0 regressors C A^k are kept while the slowest mode is above kX0Floor of its start.
+  long x0_window = 0;
+  if (nx > 0) {
+    const double rho = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+    x0_window = rho < 1 ? static_cast<long>(std::min<double>(
+                              std::ceil(std::log(kX0Floor) / std::log(std::max(rho, 1e-300))) + n,
+                              static_cast<double>(N)))
+                        : static_cast<long>(N);
+  }
   if (N - burn < m + 2) {
     throw std::invalid_argument("EstimateInputMatrices: " + std::to_string(N) +
                                 " samples are too few to fit " + std::to_string(m) +
@@ -78,34 +67,47 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
   const Eigen::MatrixXd At = A.transpose();
   Eigen::VectorXd phic = Eigen::VectorXd::Zero(n), nextc(n);
   const Eigen::VectorXd Ct = C.transpose();
+  // psi(k)^T = (C A^k)^T, the x0 regressors.
+  Eigen::VectorXd psi = Ct, nextpsi(n);
   long rows = 0;
+  bool with_x0 = nx > 0;  // inside the x0 window (whole chunks)
   Eigen::VectorXd ychunk(chunk);
   auto flush = [&]() {
     if (rows == 0) return;
-    auto P = Phi.topRows(rows);
-    G.selfadjointView<Eigen::Lower>().rankUpdate(P.transpose());
-    g.noalias() += P.transpose() * ychunk.head(rows);
+    const Eigen::Index cols = with_x0 ? m : mb;
+    auto P = Phi.topLeftCorner(rows, cols);
+    G.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(P.transpose());
+    g.head(cols).noalias() += P.transpose() * ychunk.head(rows);
     rows = 0;
   };
   for (Eigen::Index k = 0; k < N; ++k) {
     if (k >= burn) {
       Phi.row(rows).head(n) = phic.transpose();
       if (options.estimate_d) Phi(rows, n) = u(k);
+      if (with_x0) Phi.row(rows).segment(mb, nx) = psi.transpose();
       ychunk(rows) = y(k);
       yy += y(k) * y(k);
-      if (++rows == chunk) flush();
+      if (++rows == chunk) {
+        flush();
+        if (k + 1 >= x0_window) with_x0 = false;
+      }
     }
     nextc.noalias() = At * phic;
     nextc += Ct * u(k);
     phic.swap(nextc);
+    if (with_x0) {
+      nextpsi.noalias() = At * psi;
+      psi.swap(nextpsi);
+    }
   }
   flush();
   G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
 
   InputMatricesResult r;
-  const Eigen::VectorXd theta = SolveNormalEquations(G, g, &r.condition);
+  const Eigen::VectorXd theta = internal::SolveNormalEquations(G, g, &r.condition);
   r.B = theta.head(n);
   r.D = options.estimate_d ? theta(n) : 0.0;
+  r.x0 = nx > 0 ? Eigen::VectorXd(theta.segment(mb, nx)) : Eigen::VectorXd::Zero(n);
   r.burn_in = burn;
   r.samples_used = N - burn;
   // Residual sum of squares from the normal equations: y'y - 2 theta'g + theta'G theta.
@@ -189,8 +191,37 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
   const Eigen::Index N = u.size();
   double rho = 0;
   for (Eigen::Index k = 0; k < poles.size(); ++k) rho = std::max(rho, std::abs(poles(k)));
-  const long burn = options.burn_in >= 0 ? options.burn_in : DefaultBurnIn(rho, N);
-  const Eigen::Index m = n + (options.estimate_d ? 1 : 0);
+  const long burn = options.burn_in >= 0 ? options.burn_in
+                    : options.estimate_x0  ? 0
+                                           : DefaultBurnIn(rho, N);
+  const Eigen::Index mb = n + (options.estimate_d ? 1 : 0);  // residues, D
+  // The initial state's regressors: p^k for a real pole, (Re p^k, Im p^k) for a pair; one
+  // "x0 mode" per real pole or pair, longest-lived first, so that the live ones (above
+  // kX0Floor of their start) are a prefix: after the slow modes' window only B and D remain.
+  struct X0Mode {
+    bool pair;
+    Eigen::Index index;  // into the real poles or the pairs
+    long window;         // samples with |p|^k > kX0Floor
+  };
+  std::vector<X0Mode> x0_modes;
+  if (options.estimate_x0) {
+    auto window = [&](double r) {
+      if (!(r > 0)) return 1L;
+      if (r >= 1) return static_cast<long>(N);
+      return static_cast<long>(
+          std::min<double>(std::ceil(std::log(kX0Floor) / std::log(r)) + 1, static_cast<double>(N)));
+    };
+    for (Eigen::Index l = 0; l < nr; ++l) x0_modes.push_back({false, l, window(std::abs(set.real[l]))});
+    for (Eigen::Index l = 0; l < nc; ++l) x0_modes.push_back({true, l, window(std::abs(set.pairs[l]))});
+    std::stable_sort(x0_modes.begin(), x0_modes.end(),
+                     [](const X0Mode& a, const X0Mode& b) { return a.window > b.window; });
+  }
+  // x0 column offsets (after the B/D columns) of each x0 mode, and the columns in use when the
+  // first `live` modes are live.
+  std::vector<Eigen::Index> x0_cols(x0_modes.size() + 1, 0);
+  for (size_t q = 0; q < x0_modes.size(); ++q) x0_cols[q + 1] = x0_cols[q] + (x0_modes[q].pair ? 2 : 1);
+  const Eigen::Index nx = x0_cols.back();
+  const Eigen::Index m = mb + nx;
   if (N - burn < m + 2) {
     throw std::invalid_argument("FitWithFixedPoles: " + std::to_string(N) +
                                 " samples are too few to fit " + std::to_string(m) +
@@ -215,13 +246,21 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
   Eigen::MatrixXd PhiT(m, chunk);
   Eigen::VectorXd ychunk(chunk);
   long rows = 0;
+  size_t live = x0_modes.size();  // x0 modes whose window covers the current chunk
   auto flush = [&]() {
     if (rows == 0) return;
-    auto P = PhiT.leftCols(rows);
-    G.selfadjointView<Eigen::Lower>().rankUpdate(P);
-    g.noalias() += P * ychunk.head(rows);
+    const Eigen::Index cols = mb + x0_cols[live];
+    auto P = PhiT.topLeftCorner(cols, rows);
+    G.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(P);
+    g.head(cols).noalias() += P * ychunk.head(rows);
     rows = 0;
   };
+  // The x0 regressors' state: q = p^k (real), (qre, qim) = p^k (pairs), in x0-mode order.
+  Eigen::VectorXd q0(x0_modes.size()), q1(x0_modes.size());
+  for (size_t q = 0; q < x0_modes.size(); ++q) {
+    q0(static_cast<Eigen::Index>(q)) = 1.0;
+    q1(static_cast<Eigen::Index>(q)) = 0.0;
+  }
   // Plain loops over raw arrays: this runs N times and must not allocate.
   double* w = wr.data();
   const double* a_r = ar.data();
@@ -239,9 +278,28 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
         out[nr + 2 * l + 1] = c_im[l];
       }
       if (options.estimate_d) out[n] = uk;
+      for (size_t q = 0; q < live; ++q) {
+        double* x = out + mb + x0_cols[q];
+        x[0] = q0(static_cast<Eigen::Index>(q));
+        if (x0_modes[q].pair) x[1] = q1(static_cast<Eigen::Index>(q));
+      }
       ychunk(rows) = y(k);
       yy += y(k) * y(k);
-      if (++rows == chunk) flush();
+      if (++rows == chunk) {
+        flush();
+        while (live > 0 && x0_modes[live - 1].window <= k + 1) --live;
+      }
+    }
+    for (size_t q = 0; q < live; ++q) {
+      const Eigen::Index e = static_cast<Eigen::Index>(q);
+      const X0Mode& xm = x0_modes[q];
+      if (xm.pair) {
+        const double re = pre(xm.index) * q0(e) - pim(xm.index) * q1(e);
+        q1(e) = pim(xm.index) * q0(e) + pre(xm.index) * q1(e);
+        q0(e) = re;
+      } else {
+        q0(e) *= ar(xm.index);
+      }
     }
     for (Eigen::Index l = 0; l < nr; ++l) w[l] = a_r[l] * w[l] + uk;
     for (Eigen::Index l = 0; l < nc; ++l) {
@@ -254,14 +312,22 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
   G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
 
   ModalFitResult r;
-  const Eigen::VectorXd theta = SolveNormalEquations(G, g, &r.condition);
+  const Eigen::VectorXd theta = internal::SolveNormalEquations(G, g, &r.condition);
   const double rss = std::max(0.0, yy - 2.0 * theta.dot(g) + theta.dot(G * theta));
   r.burn_in = burn;
   r.samples_used = N - burn;
   r.rms_residual = std::sqrt(rss / static_cast<double>(r.samples_used));
 
-  // Real modal realisation, each block scaled so that |B_blk| = |C_blk|.
+  // Real modal realisation, each block scaled so that |B_blk| = |C_blk|; x0 in its coordinates.
   StateSpace& s = r.model;
+  r.x0 = Eigen::VectorXd::Zero(n);
+  std::vector<double> alpha(static_cast<size_t>(n), 0.0), beta(static_cast<size_t>(n), 0.0);
+  for (size_t q = 0; q < x0_modes.size(); ++q) {
+    const Eigen::Index at = mb + x0_cols[q];
+    const Eigen::Index first = x0_modes[q].pair ? nr + 2 * x0_modes[q].index : x0_modes[q].index;
+    alpha[static_cast<size_t>(first)] = theta(at);
+    if (x0_modes[q].pair) beta[static_cast<size_t>(first)] = theta(at + 1);
+  }
   s.A = Eigen::MatrixXd::Zero(n, n);
   s.B = Eigen::VectorXd::Zero(n);
   s.C = Eigen::RowVectorXd::Zero(n);
@@ -272,6 +338,8 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
     s.A(l, l) = ar(l);
     s.B(l) = scale > 0 ? scale : 1.0;
     s.C(l) = scale > 0 ? c / scale : 0.0;
+    // Free response C x0 p^k = alpha p^k.
+    if (s.C(l) != 0.0) r.x0(l) = alpha[static_cast<size_t>(l)] / s.C(l);
   }
   for (Eigen::Index l = 0; l < nc; ++l) {
     const Eigen::Index i = nr + 2 * l;
@@ -285,6 +353,14 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
     s.B(i) = scale > 0 ? scale : 1.0;
     s.C(i) = scale > 0 ? c1 / scale : 0.0;
     s.C(i + 1) = scale > 0 ? c2 / scale : 0.0;
+    // Free response C A^k x0 = rho^k (cos(k th) (C1 x1 + C2 x2) + sin(k th) (C2 x1 - C1 x2)) =
+    // alpha Re p^k + beta Im p^k: x = [[C1, C2], [C2, -C1]] [alpha; beta] / |C|^2.
+    const double a = alpha[static_cast<size_t>(i)], b = beta[static_cast<size_t>(i)];
+    const double d1 = s.C(i), d2 = s.C(i + 1), cc = d1 * d1 + d2 * d2;
+    if (cc > 0) {
+      r.x0(i) = (d1 * a + d2 * b) / cc;
+      r.x0(i + 1) = (d2 * a - d1 * b) / cc;
+    }
   }
   return r;
 }

@@ -45,12 +45,14 @@ int NumericalRank(const MatrixXd& G, double tol, double* condition = nullptr) {
 
 }  // namespace
 
-void UnscaleModel(double su, double sy, StateSpace* model) {
-  // G = (s_y / s_u) G_s, split evenly between B and C so that a balanced realisation stays so.
+void UnscaleModel(double su, double sy, StateSpace* model, Eigen::VectorXd* x0) {
+  // G = (s_y / s_u) G_s, split evenly between B and C so that a balanced realisation stays so;
+  // the state is then sqrt(s_y s_u) times the scaled model's.
   const double g = sy / su, half = std::sqrt(g);
   model->B *= half;
   model->C *= half;
   model->D *= g;
+  if (x0) *x0 *= std::sqrt(sy) * std::sqrt(su);
 }
 
 const char* ToString(SubspaceWeighting w) {
@@ -417,6 +419,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   const bool unstable = result.max_pole_radius_before >= options.max_pole_radius;
   InputMatricesOptions bd;
   bd.estimate_d = options.estimate_d;
+  bd.estimate_x0 = options.estimate_x0;
   // Distinct poles (always, in practice, for noisy data): B, D by the O(n)-per-sample modal
   // fit. Nearly coincident poles (a Jordan block the modal form cannot hold): the general fit
   // in real Schur coordinates, O(n^2) per sample.
@@ -428,6 +431,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     const ModalFitResult fit = FitWithFixedPoles(poles, u, y, bd);
     result.rms_residual = fit.rms_residual;
     result.model = fit.model;
+    result.x0 = fit.x0;
   } else {
     if (options.stabilize && unstable) {
       const StabilizeResult st = StabilizeByReflection(A, options.max_pole_radius);
@@ -441,9 +445,10 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     result.model.B = fit.B;
     result.model.C = std::move(C);
     result.model.D = fit.D;
+    result.x0 = fit.x0;
   }
   result.model.sample_rate_hz = fs;
-  UnscaleModel(su, sy, &result.model);
+  UnscaleModel(su, sy, &result.model, &result.x0);
   result.rms_residual *= sy;
   if (result.reflected_poles > 0) {
     result.stabilized = true;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "internal/normal_equations.h"
 #include "sysid/data_scale.h"
 
 namespace sysid {
@@ -80,6 +81,80 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
   return t;
 }
 
+Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::VectorXd& e,
+                                         Eigen::VectorXd* free_response) {
+  const Eigen::Index n = model.order(), N = e.size();
+  if (n == 0 || N == 0) {
+    if (free_response) *free_response = Eigen::VectorXd::Zero(N);
+    return Eigen::VectorXd::Zero(n);
+  }
+  const Eigen::MatrixXd& A = model.A;
+  // Samples that matter: while the slowest mode is above 1e-13 of its start (all of them for a
+  // pole on or outside the circle).
+  const double rho = model.MaxPoleRadius();
+  Eigen::Index K = N;
+  if (rho < 1) {
+    const double decay = rho > 0 ? std::ceil(std::log(1e-13) / std::log(rho)) + n : n;
+    K = std::min<Eigen::Index>(N, static_cast<Eigen::Index>(decay));
+  }
+  // Gram: S(K) = sum_{k < K} (A^T)^k Q A^k, Q = C^T C, by binary doubling:
+  // S(2m) = S(m) + (A^m)^T S(m) A^m, S(m + 1) = Q + A^T S(m) A.
+  const Eigen::MatrixXd Q = model.C.transpose() * model.C;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n), P = Eigen::MatrixXd::Identity(n, n);
+  int top = 0;
+  while ((Eigen::Index(1) << (top + 1)) <= K) ++top;
+  for (int bit = top; bit >= 0; --bit) {
+    S += P.transpose() * S * P;
+    P = P * P;
+    if ((K >> bit) & 1) {
+      S = Q + A.transpose() * S * A;
+      P = P * A;
+    }
+  }
+  // Right side g = sum_{k < K} (A^T)^k C^T e(k), by h <- A^T h + C^T e(k) from k = K - 1 down;
+  // O(n) per sample for a tridiagonal A (the modal form identification returns), as Simulate.
+  const Eigen::VectorXd Ct = model.C.transpose();
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(n), next(n);
+  bool tridiagonal = true;
+  for (Eigen::Index r = 0; r < n && tridiagonal; ++r)
+    for (Eigen::Index c = 0; c < n && tridiagonal; ++c)
+      if (std::abs(r - c) > 1 && A(r, c) != 0.0) tridiagonal = false;
+  if (tridiagonal) {
+    // (A^T h)(r) = A(r, r) h(r) + A(r - 1, r) h(r - 1) + A(r + 1, r) h(r + 1).
+    const Eigen::VectorXd diag = A.diagonal();
+    Eigen::VectorXd above = Eigen::VectorXd::Zero(n), below = Eigen::VectorXd::Zero(n);
+    for (Eigen::Index r = 0; r + 1 < n; ++r) {
+      above(r + 1) = A(r, r + 1);  // multiplies h(r) in row r + 1
+      below(r) = A(r + 1, r);      // multiplies h(r + 1) in row r
+    }
+    for (Eigen::Index k = K - 1; k >= 0; --k) {
+      const double ek = e(k);
+      for (Eigen::Index r = 0; r < n; ++r) {
+        double v = diag(r) * h(r) + Ct(r) * ek;
+        if (r > 0) v += above(r) * h(r - 1);
+        if (r + 1 < n) v += below(r) * h(r + 1);
+        next(r) = v;
+      }
+      h.swap(next);
+    }
+  } else {
+    const Eigen::MatrixXd At = A.transpose();
+    for (Eigen::Index k = K - 1; k >= 0; --k) {
+      next.noalias() = At * h;
+      next += Ct * e(k);
+      h.swap(next);
+    }
+  }
+  const Eigen::VectorXd x0 = internal::SolveNormalEquations(S, h);
+  if (free_response) {
+    StateSpace free = model;
+    free.B.setZero();
+    free.D = 0.0;
+    *free_response = Simulate(free, Eigen::VectorXd::Zero(N), x0);
+  }
+  return x0;
+}
+
 ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u_in,
                                const Eigen::VectorXd& y_in, bool detrend, int max_lag) {
   if (u_in.size() != y_in.size()) {
@@ -104,6 +179,12 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   ValidationReport r;
   r.samples = y.size();
   r.fit_percent = FitPercent(y, y_hat);
+  {
+    Eigen::VectorXd free;
+    // The scaled model (B s_u, C / s_y on u / s_u) has the same state as the model.
+    r.x0 = LeastSquaresInitialState(scaled, e, &free);
+    r.fit_percent_x0 = FitPercent(y, y_hat + free);
+  }
   r.rms_error = sy * std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
   r.whiteness = WhitenessTest(e, max_lag);
   r.input_correlation = InputCorrelationTest(e, u, max_lag);

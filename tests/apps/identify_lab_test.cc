@@ -25,9 +25,14 @@ using nlohmann::json;
 
 // What each case is held to. `band` is where the input carries the response (the low-pass
 // input has little above its 50 Hz corner: the 110 Hz mode is 41 dB down there). `fit_margin`:
-// how far the validation fit may fall below the truth's own fit on that record (the noise sets
-// what any model can reach). `response`: the largest |G - G_truth| over the band relative to
-// the peak of |G_truth| (measured values in the comments).
+// how far the validation fits (from zero state and from the estimated initial state) may fall
+// below the truth's own fits on that record (the noise sets what any model can reach).
+// `response`: the largest |G - G_truth| over the band relative to the peak of |G_truth|.
+// Measured (fit, fit_x0, response; the truth's fits in brackets):
+//   sweep      96.58 (96.67)  96.64 (96.74)  0.0068
+//   lowpass    96.31 (96.81)  96.40 (96.85)  0.0217
+//   multisine  77.56 (77.66)  96.82 (96.86)  0.083   steady state: only fit_x0 means much
+//   white      69.42 (70.00)  69.58 (70.14)  0.134   10 dB SNR, 1,000 samples
 struct Case {
   const char* name;
   double band_lo, band_hi;
@@ -35,10 +40,10 @@ struct Case {
   double response;
 };
 const Case kCases[] = {
-    {"sweep", 5.0, 200.0, 1.0, 0.02},      // fit 96.59 (truth 96.67), response 0.0056
-    {"lowpass", 5.0, 60.0, 1.0, 0.04},     // fit 96.34 (truth 96.81), response 0.0205
-    {"multisine", 7.0, 156.0, 1.0, 0.15},  // fit 77.99 (truth 77.66), response 0.085
-    {"white", 5.0, 200.0, 2.0, 0.20},      // fit 69.41 (truth 70.00), response 0.137
+    {"sweep", 5.0, 200.0, 1.0, 0.02},
+    {"lowpass", 5.0, 60.0, 1.0, 0.04},
+    {"multisine", 7.0, 156.0, 1.0, 0.15},
+    {"white", 5.0, 200.0, 2.0, 0.20},
 };
 
 class IdentifyLabTest : public ::testing::Test {
@@ -58,11 +63,11 @@ class IdentifyLabTest : public ::testing::Test {
   static std::string Val(const Case& c) { return Path(std::string(c.name) + "_val.csv"); }
   static sysid::StateSpace Truth() { return sysid::ReadStateSpace(Path("truth.json")); }
 
-  // The truth's zero-state fit on a record (as flapkit computes fit_percent).
-  static double TruthFit(const std::string& record) {
+  // The truth's fits on a record (as flapkit computes fit_percent and fit_percent_x0).
+  static sysid::ValidationReport TruthFit(const std::string& record) {
     sysid::CsvOptions o;
     const sysid::IoRecord r = sysid::ReadIoCsv(record, o);
-    return sysid::ValidateModel(Truth(), r.u, r.y).fit_percent;
+    return sysid::ValidateModel(Truth(), r.u, r.y);
   }
 
   static TempDir* dir_;
@@ -82,8 +87,11 @@ TEST_F(IdentifyLabTest, EachCaseIsIdentifiedAtTheTrueOrderWithoutRefusal) {
     const json j = JsonOutput(r);
     ASSERT_TRUE(j.is_object());
     const double fit = j.at("fit_percent").get<double>();
-    const double truth_fit = TruthFit(Val(c));
-    EXPECT_GT(fit, truth_fit - c.fit_margin) << "truth " << truth_fit;
+    const double fit_x0 = j.at("fit_percent_x0").get<double>();
+    const sysid::ValidationReport truth = TruthFit(Val(c));
+    EXPECT_GT(fit, truth.fit_percent - c.fit_margin) << "truth " << truth.fit_percent;
+    EXPECT_GT(fit_x0, truth.fit_percent_x0 - c.fit_margin) << "truth " << truth.fit_percent_x0;
+    EXPECT_GE(fit_x0, fit - 1e-9);  // x0 = 0 is one of the candidates
     EXPECT_TRUE(j.at("stable").get<bool>());
     const double err =
         MaxNormalizedResponseError(sysid::ReadStateSpace(model), Truth(), c.band_lo, c.band_hi);

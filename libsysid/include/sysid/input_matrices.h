@@ -6,7 +6,9 @@
 //   phi(k) = sum_{m < k} u(m) C A^{k-1-m},  phi(k+1) = phi(k) A + u(k) C,  phi(0) = 0.
 // B and D minimise sum_{k >= K} e(k)^2, where the first K samples (the burn-in) only warm up the
 // regressors so that an unknown initial state has decayed (to 1e-6 of its size) before the fit
-// starts. This is the "B, D by least squares" step of subspace identification
+// starts. With `estimate_x0` (what identification uses) the initial state is estimated with
+// them instead, y(k) = phi(k) B + D u(k) + C A^k x0, and no sample is wasted on a burn-in: on a
+// short record of a lightly damped plant the burn-in was most of the record. This is the "B, D by least squares" step of subspace identification
 // ([VanOverschee1996], Section 4.3; [Verhaegen1994]) done in the time domain, which minimises the
 // simulation error rather than a one-step prediction error.
 #ifndef SYSID_INPUT_MATRICES_H_
@@ -25,6 +27,9 @@ struct InputMatricesOptions {
   long burn_in = -1;
   /// Estimate D (otherwise D = 0, a strictly proper model).
   bool estimate_d = true;
+  /// Estimate the initial state with B and D (regressors C A^k, kept while they are above 1e-13
+  /// of their start); the default burn-in is then 0.
+  bool estimate_x0 = false;
   /// Rows of the regressor matrix formed at a time (memory: rows x (n + 1) doubles).
   long chunk_rows = 4096;
 };
@@ -32,6 +37,7 @@ struct InputMatricesOptions {
 struct InputMatricesResult {
   Eigen::VectorXd B;
   double D = 0.0;
+  Eigen::VectorXd x0;       ///< the estimated initial state (zero without estimate_x0)
   long burn_in = 0;         ///< samples used as burn-in
   long samples_used = 0;    ///< samples in the fit
   double rms_residual = 0;  ///< RMS of y - y_model over the fitted samples
@@ -47,6 +53,7 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
 /// Result of FitWithFixedPoles.
 struct ModalFitResult {
   StateSpace model;         ///< real modal form: 1 x 1 and 2 x 2 diagonal blocks
+  Eigen::VectorXd x0;       ///< initial state in the model's coordinates (zero without estimate_x0)
   long burn_in = 0;
   long samples_used = 0;
   double rms_residual = 0;

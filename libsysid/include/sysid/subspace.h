@@ -49,6 +49,8 @@ struct SubspaceOptions {
   bool detrend = true;
   /// Estimate D (otherwise D = 0).
   bool estimate_d = true;
+  /// Estimate the initial state with B and D (input_matrices.h) instead of a burn-in.
+  bool estimate_x0 = true;
   /// Make the model stable (see StabilizeByReflection); off keeps unstable poles.
   bool stabilize = true;
   /// Largest pole radius accepted as stable when stabilising.
@@ -71,6 +73,7 @@ struct IdentifyResult {
   std::string message;                ///< what failed, when status is not kSuccess
   std::vector<std::string> warnings;  ///< e.g. the stabilisation that was applied
   StateSpace model;
+  Eigen::VectorXd x0;                 ///< initial state of the record (model coordinates)
   Eigen::VectorXd singular_values;    ///< of the weighted projection (i values)
   int order = 0;
   int horizon = 0;
@@ -87,8 +90,8 @@ struct IdentifyResult {
 };
 
 /// The model identified on u / su, y / sy, made the model of u, y: G = (sy / su) G_s (B and C
-/// each scaled by sqrt(sy / su), D by sy / su).
-void UnscaleModel(double su, double sy, StateSpace* model);
+/// each scaled by sqrt(sy / su), D by sy / su); an initial state x0 (optional) by sqrt(sy su).
+void UnscaleModel(double su, double sy, StateSpace* model, Eigen::VectorXd* x0 = nullptr);
 
 /// Default horizon for an order (see SubspaceOptions::horizon).
 int DefaultHorizon(int order);

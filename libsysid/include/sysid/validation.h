@@ -3,6 +3,9 @@
 //
 //   fit = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)   [percent]
 // y_hat is the model's simulated output from zero initial state. Residuals e = y - y_hat.
+// fit_percent_x0 is the same fit from the least-squares initial state (MATLAB compare's
+// 'estimate'): on a record that does not start from rest (a periodic input in steady state, a
+// record cut out of a longer run) the zero-state fit charges the model with the transient.
 // Whiteness: normalised autocorrelation r_e(tau) / r_e(0), tau = 1..lags, inside the band
 // +-z / sqrt(N) (z = 2.576 for 99%). Independence from the input: the normalised cross-
 // correlation r_eu(tau), tau = -lags..lags, against the same band. For an output-error model
@@ -40,7 +43,9 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
                                      int max_lag = 25, double confidence = 0.99);
 
 struct ValidationReport {
-  double fit_percent = 0;
+  double fit_percent = 0;          ///< from zero initial state
+  double fit_percent_x0 = 0;       ///< from the least-squares initial state
+  Eigen::VectorXd x0;              ///< that initial state (the model's coordinates)
   double rms_error = 0;
   long samples = 0;
   CorrelationTest whiteness;
@@ -51,6 +56,14 @@ struct ValidationReport {
 /// compares with y.
 ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u,
                                const Eigen::VectorXd& y, bool detrend = true, int max_lag = 25);
+
+/// The initial state x0 minimising ||e - (C A^k x0)_k|| (the free response that best explains
+/// e, e.g. the zero-state residual of a simulation): the normal equations' Gram
+/// sum_k (A^T)^k C^T C A^k by doubling in O(n^3 log N), the right side by a backward recursion
+/// over the samples where A^k is above 1e-13 of its start; minimum-norm for unobservable
+/// directions. `free_response` (optional) receives (C A^k x0)_k.
+Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::VectorXd& e,
+                                         Eigen::VectorXd* free_response = nullptr);
 
 /// Two-sided standard normal quantile for a confidence level, e.g. 0.99 -> 2.5758.
 double NormalQuantileTwoSided(double confidence);
