@@ -229,6 +229,7 @@ int RunIdentify(const IdentifyFlags& f) {
                          {"output_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.y)},
                          {"stabilized", stabilized},
                          {"fit_percent", report.fit_percent},
+                         {"fit_percent_x0", report.fit_percent_x0},
                          {"fit_on", has_val ? f.validate : f.data},
                          {"seconds", seconds},
                          {"flapkit_version", kVersion}};
@@ -262,6 +263,7 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"stable", stable},
                         {"max_pole_radius", radius},
                         {"fit_percent", report.fit_percent},
+                        {"fit_percent_x0", report.fit_percent_x0},
                         {"fit_on", has_val ? "validation" : "identification"},
                         {"samples", rec.size()},
                         {"sample_rate_hz", rec.sample_rate_hz},
@@ -296,7 +298,8 @@ int RunIdentify(const IdentifyFlags& f) {
     << (stabilized ? " (after reflecting " + std::to_string(reflected) + " pole(s))" : "")
     << "\n";
   o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
-    << Fmt(report.fit_percent, 5) << " %\n";
+    << Fmt(report.fit_percent, 5) << " % from zero state, " << Fmt(report.fit_percent_x0, 5)
+    << " % from the estimated initial state\n";
   const auto& w = report.whiteness;
   o << "residual whiteness (lags 1-25, band +-" << Fmt(w.bound, 3) << ": "
     << Fmt(100 * w.false_alarm_rate, 2) << "% false alarms over all lags): "
