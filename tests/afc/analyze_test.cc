@@ -586,6 +586,9 @@ TEST(AnalyzeTest, BandBelowTheResolutionIsBadInput) {
 // PM 1.88 deg at 314.82 Hz, GM 45.12 dB; each harmonic has a closed-loop pole just outside the
 // circle, so every time constant is negative (a growing mode).
 TEST(AnalyzeTest, Case3AsPrintedIsUnstable) {
+  // Slow only under the sanitizers (7.1 s there, 1.1 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const StateSpace P = AppendixPlant();
   const Analysis a = afc::Analyze(P, ConfigOf(kCase3));
   EXPECT_FALSE(a.margins.closed_loop_stable);
@@ -663,6 +666,9 @@ TEST(AnalyzeTest, NotchDepthFindsANarrowPeakNextToALightlyDampedPole) {
 
 // A maximum over a wider band is over a superset: never smaller.
 TEST(AnalyzeTest, WiderBandNeverGivesAShallowerNotch) {
+  // Slow only under the sanitizers (10.8 s there, 1.5 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const StateSpace P = AppendixPlant();
   for (const Design& d : {kCase2, kCase3}) {
     const AfcConfig c = ConfigOf(d);

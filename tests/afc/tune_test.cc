@@ -183,6 +183,9 @@ TEST(StartingHarmonic, MovesThePoleStraightInwardsByTheDistance) {
 // The issue's acceptance case: Appendix plant, N = 95.238, 4 harmonics, band 0.5 Hz,
 // GM >= 6 dB, PM >= 45 deg: stable, both margins met, every notch at or below -20 dB.
 TEST(Tune, AppendixPlantFourHarmonicsMeetsTheIssueTargets) {
+  // Slow only under the sanitizers (9.5 s there, 1.0 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const sysid::StateSpace p = AppendixPlant();
   const afc::TuneOptions o = Options(4);
   const afc::TuneResult r = afc::Tune({p}, o);
@@ -209,6 +212,9 @@ TEST(Tune, AppendixPlantFourHarmonicsMeetsTheIssueTargets) {
 // SYNTHETIC 12th-order truth plant of data/, which differ by ~1 dB and 10+ degrees at the
 // harmonics).
 TEST(Tune, RobustTuningMeetsTheConstraintsOnEveryPlant) {
+  // Slow only under the sanitizers (20 s there, 2.5 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const sysid::StateSpace a = AppendixPlant();
   const sysid::StateSpace t = sysid::ReadStateSpace(SourcePath("data/truth_plant.json"));
   afc::TuneOptions o = Options(2);
@@ -225,6 +231,9 @@ TEST(Tune, RobustTuningMeetsTheConstraintsOnEveryPlant) {
 // PM >= 89 deg with 8 harmonics is met by negligible gains (each well-phased harmonic alone gives
 // two crossings with ~90 deg, docs/tuning.md): feasible, with shallow notches and a warning.
 TEST(Tune, NearNinetyDegreesIsMetOnlyByShallowNotchesAndSaysSo) {
+  // Slow only under the sanitizers (8.7 s there, 1.0 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const sysid::StateSpace p = AppendixPlant();
   afc::TuneOptions o = Options(8);
   o.min_pm_deg = 89;
@@ -241,6 +250,9 @@ TEST(Tune, NearNinetyDegreesIsMetOnlyByShallowNotchesAndSaysSo) {
 // With the default depth requirement (-3 dB) or a stricter one the same request is impossible:
 // reported, not hidden.
 TEST(Tune, ImpossibleConstraintsAreReportedNotHidden) {
+  // Slow only under the sanitizers (7.4 s there, 1.3 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const sysid::StateSpace p = AppendixPlant();
   for (double depth : {-3.0, -20.0}) {
     afc::TuneOptions o = Options(8);

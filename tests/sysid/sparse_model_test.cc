@@ -34,18 +34,7 @@ std::string GenBeam(const flapkit_test::TempDir& dir, int elements, const std::s
 
 constexpr double kFs = 10000.0;
 
-// GCC and Clang define these under -fsanitize=address.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
+using flapkit_test::kSanitized;
 
 // The message of the InputError `f` throws ("" and a test failure when it does not throw).
 template <typename F>
@@ -357,6 +346,9 @@ constexpr double kHsvRelTol = 1e-6;  // the issue's requirement
 // Measured 1.9e-8 (UMFPACK, one refinement step per solve and a second when the backward error
 // exceeds 2e-15; 2.15e-6 with refinement only above 1e-13; 1.05e-8 with KLU and two steps).
 TEST(SparseReduce, HankelSingularValuesMatchDenseAt400States) {
+  // Slow only under the sanitizers (9.0 s there, 1.8 s in Release; docs/build.md): the Release
+  // suite runs it, and the code it calls runs under the sanitizers in the shorter tests.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   EXPECT_LE(WorstHsvDifference(100), kHsvRelTol);
 }
 

@@ -14,6 +14,22 @@
 
 namespace flapkit_test {
 
+/// True in a build with AddressSanitizer (GCC defines __SANITIZE_ADDRESS__, Clang answers
+/// __has_feature(address_sanitizer)). A test that is slow only because of the sanitizers, and
+/// whose Release run covers it, skips itself there with GTEST_SKIP() and says so
+/// (docs/build.md, "Tests slow only under the sanitizers").
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 /// Repository root (for data/ files) and the flapkit binary under test.
 std::string SourcePath(const std::string& relative);
 std::string FlapkitBinary();
