@@ -13,6 +13,11 @@ flapkit_unity(flapkit_app 4 ${FLAPKIT_COMMAND_SOURCES})
 target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flapkit_app PUBLIC sysid CLI11::CLI11 PRIVATE flapkit_warnings)
 flapkit_pch(flapkit_app <CLI/CLI.hpp>)
+# The program's own code at -O2 in the Release build (docs/build.md, "Optimisation levels"):
+# flags, files, JSON, tables and plots, and the calls into the libraries, whose numerical code
+# keeps the build's -O3. -O2 is the level Debian builds its packages with; -O3 cost this code a
+# third more compile time for nothing a user would measure.
+target_compile_options(flapkit_app PRIVATE $<$<CONFIG:Release>:-O2>)
 # Plots (apps/flapkit/plot.h): PLplot's C library with its SVG and Cairo (PNG) drivers
 # (Debian: libplplot-dev, plplot-driver-cairo; scripts/install_deps.sh).
 find_package(PkgConfig REQUIRED)

@@ -35,7 +35,9 @@ add_library(sysid_eigen_objects OBJECT ${SYSID_EIGEN_INSTANCE_SOURCES})
 target_link_libraries(sysid_eigen_objects PUBLIC Eigen3::Eigen PRIVATE flapkit_warnings)
 flapkit_pic(sysid_eigen_objects)
 if(FLAPKIT_SANITIZERS)
-  target_compile_options(sysid_eigen_objects PRIVATE -fno-sanitize=all)
+  # Eigen's own code, like the other third-party numerical code the sanitizer build links,
+  # runs uninstrumented (docs/build.md); nor does it need line tables for reports (-g0).
+  target_compile_options(sysid_eigen_objects PRIVATE -fno-sanitize=all -g0)
 endif()
 add_library(sysid_eigen STATIC $<TARGET_OBJECTS:sysid_eigen_objects>)
 target_link_libraries(sysid_eigen PUBLIC Eigen3::Eigen)

@@ -6,6 +6,18 @@ add_library(flapkit_test_util STATIC ${TEST_UTIL_SOURCES})
 target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapkit_warnings)
+# The test programs' own code at -O1 in the Release build (docs/build.md, "Optimisation
+# levels"): what they test is the libraries and the program, compiled at the build's level; a
+# test file's work is setting up, a few reference computations and assertions. -O1 compiles in
+# two thirds of -O3's time and keeps GCC's flow-based warnings (-Wmaybe-uninitialized).
+set(FLAPKIT_TEST_OPT "$<$<CONFIG:Release>:-O1>")
+if(FLAPKIT_SANITIZERS)
+  # No line tables (-g1) for the test programs in the sanitizer build: 15 % of their compile
+  # time with Clang. A report still names every function of its stack (from the symbol table),
+  # and the libraries and the program, where the code under test is, keep their line tables.
+  list(APPEND FLAPKIT_TEST_OPT -g0)
+endif()
+target_compile_options(flapkit_test_util PRIVATE ${FLAPKIT_TEST_OPT})
 flapkit_pch(flapkit_test_util <gtest/gtest.h>)
 # The paths reach only util/test_util.cc (SourcePath, FlapkitBinary): the test files' compile
 # commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
@@ -20,7 +32,18 @@ foreach(dir sysid afc apps)
     # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
     flapkit_unity(${dir}_tests 4 ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
-    flapkit_pch_reuse(${dir}_tests flapkit_test_util)
+    target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
+    if(dir STREQUAL "apps" AND FLAPKIT_SANITIZERS)
+      # The command-line tests at -O0 in the sanitizer build: they run the flapkit program (built
+      # at the build's -O1, instrumented) and read what it wrote; their own code does no numerical
+      # work worth optimising. -O0 compiles them in a third of -O1's time with Clang and the
+      # sanitizers (docs/build.md), and the sanitizers check -O0 code at least as closely. Other
+      # flags than the shared precompiled header's: a precompiled header of their own.
+      target_compile_options(${dir}_tests PRIVATE -O0 -g0)
+      flapkit_pch(${dir}_tests <gtest/gtest.h>)
+    else()
+      flapkit_pch_reuse(${dir}_tests flapkit_test_util)
+    endif()
     if(TARGET afc)
       target_link_libraries(${dir}_tests PRIVATE afc afc_rt)
       # tests/afc/afc_rt_test.cc compiles a generated C99 header with the project's C compiler.
