@@ -4,6 +4,8 @@
 #       benchmarks; the benchmarks are compiled, not run) and the whole test suite;
 #   (b) ASan + UBSan build in build-asan/ with Clang, warnings as errors, and the whole test
 #       suite again.
+# (a) and (b) run side by side, (b) in the background with its output printed at the end
+# (FLAPKIT_OVERLAP=0: one after the other).
 # Both suites include the input readers' fuzz corpora (tests/fuzz/, docs/reliability.md): (a)
 # replays every seed once, (b) runs the libFuzzer targets on the seeds and then a fixed number
 # of mutated inputs (FLAPKIT_FUZZ_RUNS per target, a count, not a time).
@@ -138,13 +140,67 @@ export ASAN_OPTIONS=detect_leaks=1
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
+# The two stages run side by side (docs/build.md, "Side by side"): the sanitizer build and suite
+# in the background, the Release build and suite in the foreground, each with -j2. Either alone
+# keeps the two cores busy only part of the time (linking, precompiled headers, a suite's waits
+# on processes and files and its longest tests running alone at its end); together they fill
+# it. The background stage's output goes to a log, printed when it has finished, after the
+# Release stage's; its lines in the table are measured inside its own shell (the wall time of
+# each step while both ran, and its own CPU time). FLAPKIT_OVERLAP=0 runs them one after the
+# other.
+BG_LOG=$(mktemp "${TMPDIR:-/tmp}/flapkit-asan.XXXXXX")
+BG_PID=
+asan_stage() {
+  local rc=0
+  stage "asan+ubsan: configure+build" asan_build || rc=$?
+  if [[ $rc -eq 0 ]]; then
+    stage "asan+ubsan: ctest" asan_test || rc=$?
+  fi
+  return $rc
+}
+start_asan_stage() {
+  (
+    trap - EXIT
+    # A file of its own for cpu_ms: the foreground shell writes to the other one meanwhile.
+    TIMES_FILE=$BG_LOG.times
+    rc=0
+    asan_stage || rc=$?
+    rm -f "$TIMES_FILE"
+    printf '%s\n' "${TIMES[@]}" >"$BG_LOG.lines"
+    printf '%s\n' "${FAILED[@]}" >"$BG_LOG.failed"
+  ) >"$BG_LOG" 2>&1 &
+  BG_PID=$!
+}
+wait_asan_stage() {
+  local line
+  wait "$BG_PID" || true
+  echo
+  echo "==> the sanitizer stage (ran alongside the Release stage); its output:"
+  cat "$BG_LOG"
+  if [[ -f $BG_LOG.lines ]]; then
+    while IFS= read -r line; do [[ -n $line ]] && TIMES+=("$line"); done <"$BG_LOG.lines"
+    while IFS= read -r line; do [[ -n $line ]] && FAILED+=("$line"); done <"$BG_LOG.failed"
+  else
+    FAILED+=("asan+ubsan (no result)")
+  fi
+  rm -f "$BG_LOG" "$BG_LOG.lines" "$BG_LOG.failed"
+}
+
 stage "install deps" ./scripts/install_deps.sh test
 # A test failure does not stop the script: the other suite still runs, and the exit status
-# is non-zero at the end. A build failure stops it.
-stage "release: configure+build" release_build
-stage "release: ctest" release_test || true
-stage "release: pytest" release_pytest || true
-stage "asan+ubsan: configure+build" asan_build
-stage "asan+ubsan: ctest" asan_test || true
+# is non-zero at the end. A build failure stops its own stage (the other one finishes).
+if [[ ${FLAPKIT_OVERLAP:-1} != 0 ]]; then
+  start_asan_stage
+  if stage "release: configure+build" release_build; then
+    stage "release: ctest" release_test || true
+    stage "release: pytest" release_pytest || true
+  fi
+  wait_asan_stage
+else
+  stage "release: configure+build" release_build
+  stage "release: ctest" release_test || true
+  stage "release: pytest" release_pytest || true
+  asan_stage || true
+fi
 
 [[ ${#FAILED[@]} -eq 0 ]]
