@@ -7,11 +7,13 @@
 #include <sstream>
 
 #include "flapkit/common.h"
+#include "flapkit/refine_report.h"
 #include "sysid/arx.h"
 #include "sysid/bode.h"
 #include "sysid/csv.h"
 #include "sysid/data_scale.h"
 #include "sysid/mat_file.h"
+#include "sysid/refine.h"
 #include "sysid/subspace.h"
 #include "sysid/validation.h"
 
@@ -34,6 +36,8 @@ struct IdentifyFlags {
   bool allow_unstable = false;
   bool json = false;
   bool normalize_dc = false;
+  bool refine = false, noise_model = false;  // prediction-error refinement (refine_report.h)
+  std::string refine_iterations;
 };
 
 int ParseOrder(const std::string& s) {
@@ -125,6 +129,8 @@ int RunIdentify(const IdentifyFlags& f) {
       throw UsageError("--horizon is " + std::to_string(f.horizon) + ": give at least 2");
     }
   }
+  const sysid::RefineOptions refine_options = RefineOptionsFromFlags(
+      f.refine, f.noise_model, f.refine_iterations, f.allow_unstable, !f.no_detrend);
   if (!f.out.empty()) CheckWritable(f.out, "-o");
   CheckOutputs({f.data, f.validate}, {{"-o", f.out}});
   const sysid::CsvOptions csv = CsvOpts(f);
@@ -211,6 +217,17 @@ int RunIdentify(const IdentifyFlags& f) {
     order = r.order;
   }
   for (const std::string& w : warnings) Warn(w);
+  nlohmann::json refine_json = nullptr;  // --refine: the prediction-error step (sysid/refine.h)
+  std::string refine_text;
+  if (f.refine) {
+    Progress("refining");
+    const sysid::RefineResult rr = NameTheData(
+        f.data, [&] { return sysid::RefineModel(model, rec.u, rec.y, refine_options); });
+    for (const std::string& w : rr.warnings) Warn(w);
+    model = rr.model;
+    refine_json = RefineJson(rr, refine_options);
+    refine_text = RefineText(rr);
+  }
 
   const bool has_val = !f.validate.empty();
   const sysid::IoRecord& check = has_val ? val : rec;
@@ -241,6 +258,7 @@ int RunIdentify(const IdentifyFlags& f) {
     prov["horizon"] = horizon;
   }
   if (stabilized) prov["reflected_poles"] = reflected;
+  if (f.refine) prov["refine"] = refine_json;
   model.provenance = prov;
   const double dc_before = model.DcGain();
   if (f.normalize_dc) {
@@ -277,6 +295,7 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"total_seconds", total},
                         {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)}};
     if (!arx) j["horizon"] = horizon;
+    j["refine"] = refine_json;
     j["normalized_dc"] = f.normalize_dc;
     if (f.normalize_dc) j["dc_normalization_factor"] = dc_factor;
     PrintJson(j);
@@ -297,6 +316,7 @@ int RunIdentify(const IdentifyFlags& f) {
   o << "model: " << (stable ? "stable" : "UNSTABLE") << ", largest pole radius " << Fmt(radius, 8)
     << (stabilized ? " (after reflecting " + std::to_string(reflected) + " pole(s))" : "")
     << "\n";
+  o << refine_text;
   o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
     << Fmt(report.fit_percent, 5) << " % from zero state, " << Fmt(report.fit_percent_x0, 5)
     << " % from the estimated initial state\n";
@@ -361,6 +381,12 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_flag("--allow-unstable", flags->allow_unstable, "Keep poles on or outside the unit circle");
   sub->add_flag("--normalize-dc", flags->normalize_dc,
                 "Scale the model to 0 dB DC gain (C and D divided by G(1)), as the paper does");
+  sub->add_flag("--refine", flags->refine,
+                "Refine by the simulation error over A, B, C, D and x0 (Levenberg-Marquardt)");
+  sub->add_flag("--noise-model", flags->noise_model,
+                "With --refine: then estimate a Kalman gain K by one-step prediction errors");
+  sub->add_option("--refine-iterations", flags->refine_iterations,
+                  "With --refine: iterations per stage, 1 to 10000 (default 20)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   return {sub, [flags]() { return RunIdentify(*flags); }};
 }
