@@ -29,6 +29,14 @@ done
   >/dev/null | tail -1
 rm -rf "$out"
 
+echo "== refinement, identify --refine (issue 15, item 3): order 8 on 1,000 samples, order 48 on 200,000"
+"${pin[@]}" "$build/bin/refine_bench"
+out=$(mktemp -d)
+/usr/bin/time -f "identify --order 48 --refine, whole command: wall %e s, peak RSS %M kB" "${pin[@]}" \
+  "$build/bin/flapkit" identify data/ident.csv --order 48 --refine --validate data/validate.csv \
+  -o "$out/m48r.json" 2>&1 | grep -E "refined|cost|fit on|wall"
+rm -rf "$out"
+
 echo "== reduction (target: 48 -> 12 under 5 ms)"
 "${pin[@]}" "$build/bin/reduce_bench"
 
