@@ -1,13 +1,14 @@
 #include "sysid/input_matrices.h"
 
-#include "internal/normal_equations.h"
-
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <complex>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "internal/modal_fit.h"
+#include "internal/normal_equations.h"
 
 namespace sysid {
 namespace {
@@ -178,17 +179,17 @@ int ReflectPoles(Eigen::VectorXcd& poles, double max_radius) {
   return moved;
 }
 
-ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::VectorXd& u,
-                                 const Eigen::VectorXd& y, const InputMatricesOptions& options) {
-  if (u.size() != y.size()) {
-    throw std::invalid_argument("FitWithFixedPoles: u has " + std::to_string(u.size()) +
-                                " samples, y " + std::to_string(y.size()));
-  }
+namespace {
+
+// FitWithFixedPoles on any signals with u(k), y(k) (plain vectors, or the identification's
+// scaled and detrended view of the record: internal/affine_signal.h), N samples each.
+template <class Signal>
+ModalFitResult FitWithFixedPolesOn(const Eigen::VectorXcd& poles, const Signal& u, const Signal& y,
+                                   Eigen::Index N, const InputMatricesOptions& options) {
   const PoleSet set = GroupPoles(poles);
   const Eigen::Index nr = static_cast<Eigen::Index>(set.real.size());
   const Eigen::Index nc = static_cast<Eigen::Index>(set.pairs.size());
   const Eigen::Index n = nr + 2 * nc;
-  const Eigen::Index N = u.size();
   double rho = 0;
   for (Eigen::Index k = 0; k < poles.size(); ++k) rho = std::max(rho, std::abs(poles(k)));
   const long burn = options.burn_in >= 0 ? options.burn_in
@@ -364,6 +365,28 @@ ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::Vec
   }
   return r;
 }
+
+}  // namespace
+
+ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const Eigen::VectorXd& u,
+                                 const Eigen::VectorXd& y, const InputMatricesOptions& options) {
+  if (u.size() != y.size()) {
+    throw std::invalid_argument("FitWithFixedPoles: u has " + std::to_string(u.size()) +
+                                " samples, y " + std::to_string(y.size()));
+  }
+  return FitWithFixedPolesOn(poles, u, y, u.size(), options);
+}
+
+namespace internal {
+ModalFitResult FitWithFixedPoles(const Eigen::VectorXcd& poles, const AffineSignal& u,
+                                 const AffineSignal& y, const InputMatricesOptions& options) {
+  if (u.size != y.size) {
+    throw std::invalid_argument("FitWithFixedPoles: u has " + std::to_string(u.size) +
+                                " samples, y " + std::to_string(y.size));
+  }
+  return FitWithFixedPolesOn(poles, u, y, u.size, options);
+}
+}  // namespace internal
 
 StabilizeResult StabilizeByReflection(const Eigen::MatrixXd& A, double max_radius) {
   if (!(max_radius > 0 && max_radius <= 1)) {

@@ -1,9 +1,12 @@
 #include "sysid/validation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "internal/affine_signal.h"
 #include "internal/normal_equations.h"
 #include "sysid/data_scale.h"
 
@@ -95,24 +98,178 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
   return t;
 }
 
-Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::VectorXd& e,
-                                         Eigen::VectorXd* free_response) {
-  const Eigen::Index n = model.order(), N = e.size();
-  if (n == 0 || N == 0) {
-    if (free_response) *free_response = Eigen::VectorXd::Zero(N);
-    return Eigen::VectorXd::Zero(n);
+namespace {
+
+// x(k+1) = A x(k) + B u(k), y(k) = C x(k) + D u(k), a chunk at a time with the state kept, so
+// that a record is simulated without an output vector of its length. A tridiagonal A (which
+// includes the real modal form the identification returns) costs O(n) per sample: the state is
+// kept with a zero on either side so that the loop has no branches.
+class ChunkSimulator {
+ public:
+  explicit ChunkSimulator(const StateSpace& sys)
+      : n_(sys.order()), sys_(sys), x_(Eigen::VectorXd::Zero(n_ + 2)), next_(x_) {
+    tridiagonal_ = true;
+    for (Eigen::Index r = 0; r < n_ && tridiagonal_; ++r)
+      for (Eigen::Index c = 0; c < n_ && tridiagonal_; ++c)
+        if (std::abs(r - c) > 1 && sys.A(r, c) != 0.0) tridiagonal_ = false;
+    diag_ = sys.A.diagonal();
+    upper_ = Eigen::VectorXd::Zero(n_);
+    lower_ = Eigen::VectorXd::Zero(n_);
+    for (Eigen::Index r = 0; r + 1 < n_; ++r) {
+      upper_(r) = sys.A(r, r + 1);
+      lower_(r + 1) = sys.A(r + 1, r);
+    }
   }
-  const Eigen::MatrixXd& A = model.A;
-  // Samples that matter: while the slowest mode is above 1e-13 of its start (all of them for a
-  // pole on or outside the circle).
+
+  void Run(const double* u, double* y, Eigen::Index len) {
+    const double D = sys_.D;
+    if (n_ == 0) {
+      for (Eigen::Index k = 0; k < len; ++k) y[k] = D * u[k];
+      return;
+    }
+    const double* c = sys_.C.data();
+    const double* b = sys_.B.data();
+    if (tridiagonal_) {
+      const double* d = diag_.data();
+      const double* up = upper_.data();
+      const double* lo = lower_.data();
+      for (Eigen::Index k = 0; k < len; ++k) {
+        const double* __restrict x = x_.data() + 1;  // x[-1] = x[n] = 0
+        double* __restrict xn = next_.data() + 1;
+        const double uk = u[k];
+        double acc = 0.0;
+        for (Eigen::Index r = 0; r < n_; ++r) acc += c[r] * x[r];
+        y[k] = acc + D * uk;
+        for (Eigen::Index r = 0; r < n_; ++r) {
+          xn[r] = d[r] * x[r] + b[r] * uk + up[r] * x[r + 1] + lo[r] * x[r - 1];
+        }
+        x_.swap(next_);
+      }
+      return;
+    }
+    auto x = x_.segment(1, n_);
+    auto xn = next_.segment(1, n_);
+    for (Eigen::Index k = 0; k < len; ++k) {
+      y[k] = sys_.C.dot(x) + D * u[k];
+      xn.noalias() = sys_.A * x;
+      xn += sys_.B * u[k];
+      x.swap(xn);
+    }
+  }
+
+ private:
+  Eigen::Index n_;
+  const StateSpace& sys_;
+  bool tridiagonal_ = false;
+  Eigen::VectorXd x_, next_;  // the state with a zero on either side
+  Eigen::VectorXd diag_, upper_, lower_;
+};
+
+// The initial state's right side h = sum_{k < K} (A^T)^k C^T e(k), accumulated forwards with
+// g = (A^T)^k C^T. For a block-diagonal A of 1 x 1 and 2 x 2 blocks (the real modal form the
+// identification returns) each block's part of g evolves alone, O(1) per block and sample,
+// and stops once that block's own mode is below 1e-13 of its start (the window K uses for the
+// slowest mode): on a long record only the slow modes are still followed. Otherwise O(n^2).
+class InitialStateRightSide {
+ public:
+  InitialStateRightSide(const StateSpace& sys, Eigen::Index K)
+      : n_(sys.order()), K_(K), A_(sys.A), g_(sys.C.transpose()), h_(Eigen::VectorXd::Zero(n_)) {
+    bool blocks = true;
+    for (Eigen::Index r = 0; r < n_ && blocks;) {
+      const bool pair = r + 1 < n_ && (A_(r + 1, r) != 0.0 || A_(r, r + 1) != 0.0);
+      const Eigen::Index size = pair ? 2 : 1;
+      for (Eigen::Index a = r; a < r + size; ++a)
+        for (Eigen::Index c = 0; c < n_; ++c)
+          if ((c < r || c >= r + size) && A_(a, c) != 0.0) blocks = false;
+      double radius = std::abs(A_(r, r));
+      if (pair) {  // the spectral radius of the 2 x 2 block
+        const double half = 0.5 * (A_(r, r) + A_(r + 1, r + 1));
+        const double det = A_(r, r) * A_(r + 1, r + 1) - A_(r, r + 1) * A_(r + 1, r);
+        const double disc = half * half - det;
+        radius = disc < 0
+                     ? std::sqrt(det)
+                     : std::max(std::abs(half + std::sqrt(disc)), std::abs(half - std::sqrt(disc)));
+      }
+      Eigen::Index window = K;
+      if (radius < 1) {
+        const double decay = radius > 0 ? std::ceil(std::log(1e-13) / std::log(radius)) + n_ : n_;
+        window = std::min<Eigen::Index>(K, static_cast<Eigen::Index>(decay));
+      }
+      blocks_.push_back({r, size, window});
+      r += size;
+    }
+    block_diagonal_ = blocks;
+    std::stable_sort(blocks_.begin(), blocks_.end(),
+                     [](const Block& a, const Block& b) { return a.window > b.window; });
+    live_ = blocks_.size();
+  }
+
+  // Adds the samples k0 .. k0 + len - 1 of the residual e.
+  void Add(Eigen::Index k0, const double* e, Eigen::Index len) {
+    if (n_ == 0) return;
+    if (!block_diagonal_) {
+      Eigen::VectorXd next(n_);
+      for (Eigen::Index k = 0; k < len && k0 + k < K_; ++k) {
+        h_ += e[k] * g_;
+        next.noalias() = A_.transpose() * g_;
+        g_.swap(next);
+      }
+      return;
+    }
+    double* g = g_.data();
+    double* h = h_.data();
+    for (Eigen::Index k = 0; k < len; ++k) {
+      while (live_ > 0 && blocks_[live_ - 1].window <= k0 + k) --live_;
+      if (live_ == 0) return;
+      const double ek = e[k];
+      for (size_t q = 0; q < live_; ++q) {
+        const Eigen::Index a = blocks_[q].at;
+        if (blocks_[q].size == 1) {
+          h[a] += g[a] * ek;
+          g[a] *= A_(a, a);
+        } else {
+          h[a] += g[a] * ek;
+          h[a + 1] += g[a + 1] * ek;
+          // (A^T g) on the block: A^T = [[A00, A10], [A01, A11]].
+          const double g0 = A_(a, a) * g[a] + A_(a + 1, a) * g[a + 1];
+          g[a + 1] = A_(a, a + 1) * g[a] + A_(a + 1, a + 1) * g[a + 1];
+          g[a] = g0;
+        }
+      }
+    }
+  }
+
+  const Eigen::VectorXd& h() const { return h_; }
+
+ private:
+  struct Block {
+    Eigen::Index at;
+    Eigen::Index size;
+    Eigen::Index window;  // samples while the block's mode is above 1e-13 of its start
+  };
+  Eigen::Index n_, K_;
+  const Eigen::MatrixXd& A_;
+  Eigen::VectorXd g_, h_;
+  bool block_diagonal_ = false;
+  std::vector<Block> blocks_;
+  size_t live_ = 0;
+};
+
+// Samples whose free response matters for the initial state: while the slowest mode is above
+// 1e-13 of its start (all of them for a pole on or outside the circle).
+Eigen::Index InitialStateWindow(const StateSpace& model, Eigen::Index N) {
+  const Eigen::Index n = model.order();
   const double rho = model.MaxPoleRadius();
-  Eigen::Index K = N;
-  if (rho < 1) {
-    const double decay = rho > 0 ? std::ceil(std::log(1e-13) / std::log(rho)) + n : n;
-    K = std::min<Eigen::Index>(N, static_cast<Eigen::Index>(decay));
-  }
-  // Gram: S(K) = sum_{k < K} (A^T)^k Q A^k, Q = C^T C, by binary doubling:
-  // S(2m) = S(m) + (A^m)^T S(m) A^m, S(m + 1) = Q + A^T S(m) A.
+  if (!(rho < 1)) return N;
+  const double decay = rho > 0 ? std::ceil(std::log(1e-13) / std::log(rho)) + n : n;
+  return std::min<Eigen::Index>(N, static_cast<Eigen::Index>(decay));
+}
+
+// S(K) = sum_{k < K} (A^T)^k C^T C A^k by binary doubling:
+// S(2m) = S(m) + (A^m)^T S(m) A^m, S(m + 1) = Q + A^T S(m) A.
+Eigen::MatrixXd FreeResponseGram(const StateSpace& model, Eigen::Index K) {
+  const Eigen::Index n = model.order();
+  const Eigen::MatrixXd& A = model.A;
   const Eigen::MatrixXd Q = model.C.transpose() * model.C;
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n), P = Eigen::MatrixXd::Identity(n, n);
   int top = 0;
@@ -125,6 +282,36 @@ Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::V
       P = P * A;
     }
   }
+  return S;
+}
+
+// A correlation test from its normalised values (as WhitenessTest and InputCorrelationTest).
+CorrelationTest MakeTest(int first_lag, const std::vector<double>& r, double confidence,
+                         Eigen::Index N) {
+  CorrelationTest t;
+  t.bound = BonferroniBound(confidence, static_cast<int>(r.size()), N);
+  t.false_alarm_rate = 1.0 - confidence;
+  for (size_t k = 0; k < r.size(); ++k) {
+    t.lags.push_back(first_lag + static_cast<int>(k));
+    t.correlation.push_back(r[k]);
+    t.max_abs = std::max(t.max_abs, std::abs(r[k]));
+    if (std::abs(r[k]) > t.bound) ++t.outside;
+  }
+  return t;
+}
+
+}  // namespace
+
+Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::VectorXd& e,
+                                         Eigen::VectorXd* free_response) {
+  const Eigen::Index n = model.order(), N = e.size();
+  if (n == 0 || N == 0) {
+    if (free_response) *free_response = Eigen::VectorXd::Zero(N);
+    return Eigen::VectorXd::Zero(n);
+  }
+  const Eigen::MatrixXd& A = model.A;
+  const Eigen::Index K = InitialStateWindow(model, N);
+  const Eigen::MatrixXd S = FreeResponseGram(model, K);
   // Right side g = sum_{k < K} (A^T)^k C^T e(k), by h <- A^T h + C^T e(k) from k = K - 1 down;
   // O(n) per sample for a tridiagonal A (the modal form identification returns), as Simulate.
   const Eigen::VectorXd Ct = model.C.transpose();
@@ -174,34 +361,168 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   if (u_in.size() != y_in.size()) {
     throw std::invalid_argument("ValidateModel: u and y must have the same length");
   }
+  const Eigen::Index N = y_in.size();
+  if (N == 0) {
+    throw std::invalid_argument("FitPercent: y and y_hat must have the same, non-zero length");
+  }
+  if (max_lag < 1 || N <= max_lag) {
+    throw std::invalid_argument("WhitenessTest: need more than " + std::to_string(max_lag) +
+                                " samples");
+  }
   // Everything on u / s_u and y / s_y (exact powers of two) with the model scaled to match, so
   // that no record's scale overflows a sum of squares (data_scale.h).
   CheckDynamicRange(u_in, "u");
   CheckDynamicRange(y_in, "y");
   const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
-  Eigen::VectorXd u = u_in / su, y = y_in / sy;
-  if (detrend) {
-    u.array() -= u.mean();
-    y.array() -= y.mean();
-  }
+  const internal::AffineSignal u = internal::AffineSignal::Scaled(u_in, su, detrend);
+  const internal::AffineSignal y = internal::AffineSignal::Scaled(y_in, sy, detrend);
   StateSpace scaled = model;
   scaled.B *= su;
   scaled.C /= sy;
   scaled.D = model.D * su / sy;
-  const Eigen::VectorXd y_hat = Simulate(scaled, u);
-  const Eigen::VectorXd e = y - y_hat;
-  ValidationReport r;
-  r.samples = y.size();
-  r.fit_percent = FitPercent(y, y_hat);
-  {
-    Eigen::VectorXd free;
-    // The scaled model (B s_u, C / s_y on u / s_u) has the same state as the model.
-    r.x0 = LeastSquaresInitialState(scaled, e, &free);
-    r.fit_percent_x0 = FitPercent(y, y_hat + free);
+  const Eigen::Index n = model.order();
+
+  // One pass over the record in chunks, nothing of its length stored (docs/identification.md,
+  // "Speed and memory"): the simulation y_hat, the residual e = y - y_hat, and the sums the
+  // fits and the tests need. The tests centre e on its mean, which is known only at the end:
+  // they accumulate d = e - c with c the mean of the first chunk ("shifted data", [Chan1983]),
+  // and the lagged sums of x = d - delta, delta = mean(e) - c, follow exactly from those of d
+  // and the first and last max_lag values of d:
+  //   sum_{k >= t} x_k x_{k-t} = sum d_k d_{k-t} - delta (sum_{k >= t} d_k + sum_{k < N-t} d_k)
+  //                              + (N - t) delta^2,
+  // with no cancellation as long as |delta| is small against the spread of e (c is a mean
+  // over 4,096 samples). The initial state's right side h = sum_{k < K} (A^T)^k C^T e(k) is
+  // accumulated forwards, and the fit from it follows from the normal equations:
+  //   ||e - f||^2 = ||e||^2 - 2 x0^T h + x0^T S x0,  f(k) = C A^k x0,
+  // which agrees with the explicit free response to about 1e-15 ||e||^2 (fit_percent_x0 to
+  // 1e-6 percentage points at worst).
+  double umean = 0, ymean = 0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    umean += u(k);
+    ymean += y(k);
   }
-  r.rms_error = sy * std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
-  r.whiteness = WhitenessTest(e, max_lag);
-  r.input_correlation = InputCorrelationTest(e, u, max_lag);
+  umean /= static_cast<double>(N);
+  ymean /= static_cast<double>(N);
+  const int L = max_lag;
+  constexpr Eigen::Index kChunk = 4096;
+  // d and v = u - mean(u) with the L values before the chunk in front (zeros before the start).
+  std::vector<double> dbuf(static_cast<size_t>(L + kChunk), 0.0),
+      vbuf(static_cast<size_t>(L + kChunk), 0.0);
+  std::vector<double> ub(kChunk), yb(kChunk), yhat(kChunk);
+  std::vector<double> rdd(static_cast<size_t>(L + 1), 0.0);  // sum d_k d_{k-t}, t = 1..L
+  std::vector<double> rdv(static_cast<size_t>(L + 1), 0.0);  // sum d_k v_{k-t}, t = 0..L
+  std::vector<double> rvd(static_cast<size_t>(L + 1), 0.0);  // sum d_{k-m} v_k, m = 1..L
+  std::vector<double> dhead(static_cast<size_t>(L), 0.0), vhead(static_cast<size_t>(L), 0.0);
+  double ee = 0, yy = 0, dsum = 0, dd = 0, vsum = 0, vv = 0, shift = 0;
+  const Eigen::Index K = InitialStateWindow(scaled, N);
+  InitialStateRightSide x0_rhs(scaled, K);
+  std::vector<double> eb(kChunk);
+  ChunkSimulator sim(scaled);
+  for (Eigen::Index k0 = 0; k0 < N; k0 += kChunk) {
+    const Eigen::Index len = std::min(kChunk, N - k0);
+    u.CopyTo(k0, len, ub.data());
+    y.CopyTo(k0, len, yb.data());
+    sim.Run(ub.data(), yhat.data(), len);
+    double* d = dbuf.data() + L;
+    double* v = vbuf.data() + L;
+    if (k0 == 0) {
+      for (Eigen::Index k = 0; k < len; ++k) shift += yb[k] - yhat[k];
+      shift /= static_cast<double>(len);
+    }
+    for (Eigen::Index k = 0; k < len; ++k) {
+      const double e = yb[k] - yhat[k];
+      eb[k] = e;
+      ee += e * e;
+      const double dy = yb[k] - ymean;
+      yy += dy * dy;
+      d[k] = e - shift;
+      v[k] = ub[k] - umean;
+      dsum += d[k];
+      dd += d[k] * d[k];
+      vsum += v[k];
+      vv += v[k] * v[k];
+    }
+    if (k0 == 0) {
+      for (Eigen::Index k = 0; k < std::min<Eigen::Index>(L, len); ++k) {
+        dhead[static_cast<size_t>(k)] = d[k];
+        vhead[static_cast<size_t>(k)] = v[k];
+      }
+    }
+    // Lagged products over the chunk; the zeros before the record's start add nothing.
+    const Eigen::Map<const Eigen::VectorXd> dk(d, len), vk(v, len);
+    for (int t = 1; t <= L; ++t) {
+      rdd[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
+      rvd[static_cast<size_t>(t)] += vk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
+    }
+    for (int t = 0; t <= L; ++t) {
+      rdv[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(v - t, len));
+    }
+    // The initial state's right side, while the free response matters.
+    if (k0 < K) x0_rhs.Add(k0, eb.data(), len);
+    // The last L values move to the front for the next chunk.
+    if (len >= L) {
+      std::copy(d + len - L, d + len, dbuf.data());
+      std::copy(v + len - L, v + len, vbuf.data());
+    } else {
+      std::copy(dbuf.begin() + len, dbuf.begin() + len + L, dbuf.begin());
+      std::copy(vbuf.begin() + len, vbuf.begin() + len + L, vbuf.begin());
+    }
+  }
+  // dbuf and vbuf now start with the record's last L values (zeros before its start).
+  const double* dtail = dbuf.data();  // dtail[L - 1] is d_{N-1}
+  const double* vtail = vbuf.data();
+  const double Nd = static_cast<double>(N);
+  const double delta = dsum / Nd;
+  const double xx = std::max(0.0, dd - Nd * delta * delta);  // sum (e - mean e)^2
+
+  ValidationReport r;
+  r.samples = N;
+  const double den = std::sqrt(yy);
+  auto fit = [&](double err2) {
+    if (!(den > 0)) return err2 == 0 ? 100.0 : -INFINITY;
+    return 100.0 * (1.0 - std::sqrt(std::max(0.0, err2)) / den);
+  };
+  r.fit_percent = fit(ee);
+  // Initial state: the normal equations S(K) x0 = h (minimum norm for unobservable
+  // directions), as LeastSquaresInitialState solves them.
+  if (n > 0) {
+    const Eigen::MatrixXd S = FreeResponseGram(scaled, K);
+    const Eigen::VectorXd& h = x0_rhs.h();
+    r.x0 = internal::SolveNormalEquations(S, h);
+    r.fit_percent_x0 = fit(ee - 2.0 * r.x0.dot(h) + r.x0.dot(S * r.x0));
+  } else {
+    r.x0 = Eigen::VectorXd::Zero(0);
+    r.fit_percent_x0 = r.fit_percent;
+  }
+  r.rms_error = sy * std::sqrt(ee / Nd);
+
+  std::vector<double> white(static_cast<size_t>(L)), cross(static_cast<size_t>(2 * L + 1));
+  double head = 0, tail = 0;  // sum of d over the first and the last t samples
+  for (int t = 1; t <= L; ++t) {
+    head += dhead[static_cast<size_t>(t - 1)];
+    tail += dtail[L - t];
+    const double s = rdd[static_cast<size_t>(t)] - delta * ((dsum - head) + (dsum - tail)) +
+                     static_cast<double>(N - t) * delta * delta;
+    white[static_cast<size_t>(t - 1)] = xx > 0 ? s / xx : 0.0;
+  }
+  const double norm = std::sqrt(xx * vv);
+  double vh = 0, vt = 0;  // sum of v over the first and the last t samples
+  for (int t = 0; t <= L; ++t) {
+    if (t > 0) {
+      vh += vhead[static_cast<size_t>(t - 1)];
+      vt += vtail[L - t];
+    }
+    // t >= 0: sum_{k >= t} x_k v_{k-t} = rdv - delta sum_{j < N-t} v_j.
+    const double pos = rdv[static_cast<size_t>(t)] - delta * (vsum - vt);
+    cross[static_cast<size_t>(L + t)] = norm > 0 ? pos / norm : 0.0;
+    if (t > 0) {
+      // -t: sum_{k >= t} x_{k-t} v_k = rvd - delta sum_{k >= t} v_k.
+      const double neg = rvd[static_cast<size_t>(t)] - delta * (vsum - vh);
+      cross[static_cast<size_t>(L - t)] = norm > 0 ? neg / norm : 0.0;
+    }
+  }
+  r.whiteness = MakeTest(1, white, 0.99, N);
+  r.input_correlation = MakeTest(-L, cross, 0.99, N);
   return r;
 }
 

@@ -3,29 +3,38 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace sysid::internal {
 
-Eigen::MatrixXd HankelGram(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int rows,
+Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int rows,
                            Eigen::Index cols, bool symmetric) {
-  if (rows < 1 || cols < 1 || x.size() < rows - 1 + cols || y.size() < rows - 1 + cols) {
-    throw std::invalid_argument("HankelGram: signals of " + std::to_string(x.size()) + " and " +
-                                std::to_string(y.size()) + " samples are too short for " +
+  if (rows < 1 || cols < 1 || x.size < rows - 1 + cols || y.size < rows - 1 + cols) {
+    throw std::invalid_argument("HankelGram: signals of " + std::to_string(x.size) + " and " +
+                                std::to_string(y.size) + " samples are too short for " +
                                 std::to_string(rows) + " rows x " + std::to_string(cols) +
                                 " columns");
   }
   Eigen::MatrixXd G(rows, rows);
   // First row and first column: 2 * rows lagged dot products of length cols, accumulated block
   // by block so that the x and y windows stay in cache (one pass over memory instead of 2 rows).
+  // Each block's windows (len + rows - 1 samples) are copied, scaled and shifted, to buffers.
   constexpr Eigen::Index kBlock = 2048;
+  std::vector<double> xw(static_cast<size_t>(kBlock + rows)), yw(xw.size());
   Eigen::VectorXd row0 = Eigen::VectorXd::Zero(rows), col0 = Eigen::VectorXd::Zero(rows);
   for (Eigen::Index k0 = 0; k0 < cols; k0 += kBlock) {
     const Eigen::Index len = std::min(kBlock, cols - k0);
-    const auto xb = x.segment(k0, len);
-    const auto yb = y.segment(k0, len);
-    for (int b = 0; b < rows; ++b) row0(b) += xb.dot(y.segment(k0 + b, len));
+    const Eigen::Index window = len + rows - 1;
+    x.CopyTo(k0, window, xw.data());
+    if (!symmetric) y.CopyTo(k0, window, yw.data());
+    const double* yp = symmetric ? xw.data() : yw.data();
+    const Eigen::Map<const Eigen::VectorXd> xb(xw.data(), len), yb(yp, len);
+    for (int b = 0; b < rows; ++b)
+      row0(b) += xb.dot(Eigen::Map<const Eigen::VectorXd>(yp + b, len));
     if (!symmetric) {
-      for (int a = 1; a < rows; ++a) col0(a) += x.segment(k0 + a, len).dot(yb);
+      for (int a = 1; a < rows; ++a) {
+        col0(a) += Eigen::Map<const Eigen::VectorXd>(xw.data() + a, len).dot(yb);
+      }
     }
   }
   G.row(0) = row0.transpose();

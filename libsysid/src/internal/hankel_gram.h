@@ -11,13 +11,22 @@
 
 #include <Eigen/Dense>
 
+#include "internal/affine_signal.h"
+
 namespace sysid::internal {
 
 /// G(a, b) = sum_{k < cols} x(a + k) y(b + k) for 0 <= a, b < rows. Requires
-/// x.size(), y.size() >= rows - 1 + cols. When `symmetric` (x and y the same signal) only one
-/// triangle is computed and mirrored.
-Eigen::MatrixXd HankelGram(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int rows,
+/// x.size, y.size >= rows - 1 + cols. When `symmetric` (x and y the same signal) only one
+/// triangle is computed and mirrored. The signals are read a block at a time into small
+/// buffers (scaled and shifted there), so nothing of the record's length is allocated.
+Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int rows,
                            Eigen::Index cols, bool symmetric = false);
+
+/// The same for plain vectors.
+inline Eigen::MatrixXd HankelGram(const Eigen::VectorXd& x, const Eigen::VectorXd& y, int rows,
+                                  Eigen::Index cols, bool symmetric = false) {
+  return HankelGram(AffineSignal::Of(x), AffineSignal::Of(y), rows, cols, symmetric);
+}
 
 }  // namespace sysid::internal
 
