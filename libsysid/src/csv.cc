@@ -6,7 +6,11 @@
 // breaks up front. Error paths are allowed to be slow (they re-split lines, build strings).
 #include "sysid/csv.h"
 
+#include <fcntl.h>
 #include <locale.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -65,6 +69,56 @@ long CharColumn(const char* line_begin, const char* p) {
   }
   return column;
 }
+
+// A large regular file (above kLargeFileBytes, within MaxInputBytes) mapped without populating
+// it, so that the reader can let the pages it has passed leave memory (Release): a long
+// record's text is then not resident beside its samples (20,000,000 rows are 740 MB of text
+// and 320 MB of samples). Anything else (small files, pipes, errors) goes through MappedFile.
+class LargeFileMap {
+ public:
+  static constexpr std::size_t kLargeFileBytes = std::size_t{64} << 20;
+
+  explicit LargeFileMap(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+        static_cast<std::size_t>(st.st_size) > kLargeFileBytes &&
+        static_cast<unsigned long long>(st.st_size) <= MaxInputBytes()) {
+      void* p =
+          ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p != MAP_FAILED) {
+        map_ = p;
+        size_ = static_cast<std::size_t>(st.st_size);
+        (void)::madvise(map_, size_, MADV_SEQUENTIAL);
+      }
+    }
+    ::close(fd);
+  }
+  ~LargeFileMap() {
+    if (map_ != nullptr) ::munmap(map_, size_);
+  }
+  LargeFileMap(const LargeFileMap&) = delete;
+  LargeFileMap& operator=(const LargeFileMap&) = delete;
+
+  bool mapped() const { return map_ != nullptr; }
+  std::string_view view() const { return {static_cast<const char*>(map_), size_}; }
+
+  // The whole pages inside [begin, end) leave memory; they are read from the file again if
+  // touched (a private mapping that was never written). Advice only: on failure they stay.
+  void Release(const char* begin, const char* end) const {
+    const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    const char* base = static_cast<const char*>(map_);
+    const std::size_t first = (static_cast<std::size_t>(begin - base) + page - 1) / page * page;
+    const std::size_t last = std::min(static_cast<std::size_t>(end - base), size_) / page * page;
+    if (last > first)
+      (void)::madvise(static_cast<char*>(map_) + first, last - first, MADV_DONTNEED);
+  }
+
+ private:
+  void* map_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 struct Line {
   const char* begin = nullptr;
@@ -148,11 +202,45 @@ void Unquote(const char** b, const char** e) {
   }
 }
 
+// Clinger's fast path [Clinger1990]: a plain decimal (an optional '-', digits with an optional
+// point, no exponent) whose digits form an integer m <= 2^53 with at most 22 after the point is
+// m / 10^k with both operands exact, so the one correctly rounded division gives the same double
+// as std::from_chars (which is correctly rounded too), in a fraction of its time. Returns
+// nullptr when the text is not such a number (the caller then uses from_chars).
+const char* ParseDecimalFast(const char* p, const char* end, double* value) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  constexpr std::uint64_t kMaxExact = std::uint64_t{1} << 53;
+  const char* q = p;
+  const bool negative = q < end && *q == '-';
+  if (negative) ++q;
+  std::uint64_t m = 0;
+  int fraction = 0;
+  bool any = false;
+  for (; q < end && IsDigit(*q); ++q, any = true) {
+    if (m > kMaxExact / 10) return nullptr;
+    m = 10 * m + static_cast<std::uint64_t>(*q - '0');
+  }
+  if (q < end && *q == '.') {
+    for (++q; q < end && IsDigit(*q); ++q, any = true) {
+      if (m > kMaxExact / 10 || fraction == 22) return nullptr;
+      m = 10 * m + static_cast<std::uint64_t>(*q - '0');
+      ++fraction;
+    }
+  }
+  if (!any || m > kMaxExact || (q < end && (*q == 'e' || *q == 'E'))) return nullptr;
+  const double v = static_cast<double>(m) / kPow10[fraction];
+  *value = negative ? -v : v;
+  return q;
+}
+
 // Parses a number at p (no leading blanks); returns the end of the number, or nullptr when no
 // number starts at p. Non-finite results (nan, inf, overflow) are returned as such; underflow
 // gives the nearest representable value (from_chars reports it as out of range).
 const char* ParseNumber(const char* p, const char* end, double* value) {
   if (p < end && *p == '+' && end - p >= 2 && (IsDigit(p[1]) || p[1] == '.')) ++p;
+  if (const char* q = ParseDecimalFast(p, end, value)) return q;
   const auto r = std::from_chars(p, end, *value, std::chars_format::general);
   if (r.ec == std::errc()) return r.ptr;
   if (r.ec != std::errc::result_out_of_range) return nullptr;
@@ -215,8 +303,9 @@ struct Layout {
 
 class Parser {
  public:
-  Parser(std::string_view text, const std::string& source, const CsvOptions& options)
-      : text_(text), source_(source), options_(options) {}
+  Parser(std::string_view text, const std::string& source, const CsvOptions& options,
+         const LargeFileMap* file = nullptr)
+      : original_(text), text_(text), source_(source), options_(options), file_(file) {}
 
   IoRecord Run();
 
@@ -238,14 +327,39 @@ class Parser {
   void CheckTimeAgainstFs() const;
   std::string TimeUnitWarning(double fs) const;
   double SampleRateFromTime() const;
+  double CheckedRate(double mean) const;
+  bool TimeIsUniform() const;
   Field LocateCell(long row, long column, Line* line) const;
 
+  // Lets the pages of a large mapped file that a pass has left behind leave memory (LargeFileMap)
+  // once every kReleaseBytes: a long record's text is not kept resident beside its samples.
+  void Release(const char* p) {
+    if (file_ != nullptr && p >= next_release_) {
+      file_->Release(released_, p);
+      released_ = p;
+      next_release_ = p + kReleaseBytes;
+    }
+  }
+  // Starts a pass over the text: released again as the pass goes.
+  void StartPass() { released_ = next_release_ = text_.data(); }
+  static constexpr std::ptrdiff_t kReleaseBytes = 16 << 20;
+
+  std::string_view original_;  // before the byte order mark is dropped
   std::string_view text_;
   const std::string& source_;
   const CsvOptions& options_;
+  const LargeFileMap* file_;
+  const char* next_release_ = nullptr;
+  const char* released_ = nullptr;
   Layout layout_;
   Eigen::VectorXd u_, y_;
+  // The time column: its first and last values and the range of its steps, from which the
+  // usual uniform column is accepted without storing it (TimeIsUniform); the column itself
+  // (t_) only when keep_time_ (the exact check, and its error messages).
+  bool keep_time_ = false;
   std::vector<double> t_;
+  long time_rows_ = 0;
+  double t_first_ = 0, t_prev_ = 0, min_step_ = INFINITY, max_step_ = -INFINITY;
 };
 
 void Parser::CheckNoNul() const {
@@ -537,7 +651,16 @@ void Parser::ParseRow(const Line& line, long row) {
           y_[row] = value;
           break;
         default:
-          t_[static_cast<std::size_t>(row)] = value;
+          if (keep_time_) t_[static_cast<std::size_t>(row)] = value;
+          if (row == 0) {
+            t_first_ = value;
+          } else {
+            const double step = value - t_prev_;
+            min_step_ = std::min(min_step_, step);
+            max_step_ = std::max(max_step_, step);
+          }
+          t_prev_ = value;
+          time_rows_ = row + 1;
           break;
       }
     } else if (delimiter == ' ') {
@@ -582,14 +705,15 @@ Field Parser::LocateCell(long row, long column, Line* line) const {
 }
 
 double Parser::SampleRateFromTime() const {
-  const long rows = static_cast<long>(t_.size());
+  const long rows = time_rows_;
   const long column = layout_.index[kTime];
   if (rows < 2) {
     Fail(0, 0,
          "one data row: a time column needs at least two rows to give the sample rate "
          "(add rows or give --fs HZ)");
   }
-  const double mean = (t_.back() - t_.front()) / static_cast<double>(rows - 1);
+  const double mean = (t_prev_ - t_first_) / static_cast<double>(rows - 1);
+  if (!keep_time_) return CheckedRate(mean);  // TimeIsUniform() holds
   // Each step is compared with the median step, not the mean: one dropped sample shifts the
   // mean by 1/rows, which would flag the first row instead of the gap.
   double reference = mean;
@@ -627,6 +751,10 @@ double Parser::SampleRateFromTime() const {
     const Field cell = LocateCell(k, column, &line);
     Fail(line.number, CharColumn(line.begin, cell.begin), layout_.FieldName(column) + ": " + what);
   }
+  return CheckedRate(mean);
+}
+
+double Parser::CheckedRate(double mean) const {
   const double fs = 1.0 / mean;
   if (!std::isfinite(fs) || !(fs > 0.0)) {
     Fail(0, 0,
@@ -636,11 +764,19 @@ double Parser::SampleRateFromTime() const {
   return fs;
 }
 
+// Every step positive and within time_tolerance of every other, relative to the smallest:
+// then each is within the tolerance of the median step, and SampleRateFromTime's check (which
+// needs the whole column) would pass. Otherwise the column is read again and checked exactly.
+bool Parser::TimeIsUniform() const {
+  if (time_rows_ < 2) return true;  // SampleRateFromTime reports it
+  return min_step_ > 0.0 && max_step_ - min_step_ <= options_.time_tolerance * min_step_;
+}
+
 // With fs_hz given, a time column must agree with it (the mean step, first to last row).
 void Parser::CheckTimeAgainstFs() const {
-  const long rows = static_cast<long>(t_.size());
+  const long rows = time_rows_;
   if (rows < 2) return;
-  const double step = (t_.back() - t_.front()) / static_cast<double>(rows - 1);
+  const double step = (t_prev_ - t_first_) / static_cast<double>(rows - 1);
   const double rate = 1.0 / step;
   const double fs = options_.fs_hz;
   if (std::isfinite(rate) && rate > 0.0 && std::fabs(rate - fs) <= 1e-3 * fs) return;
@@ -674,14 +810,21 @@ IoRecord Parser::Run() {
   }
   // A UTF-8 byte order mark (as some spreadsheet programs write) is not part of the first field.
   text_ = WithoutUtf8Bom(text_);
-  CheckNoNul();
-
-  // Upper bound on the rows: one per line (memchr is about twice as fast as std::count here).
+  // Upper bound on the rows: one per line (memchr is about twice as fast as std::count here),
+  // counted in slices that are then released, with the check for NUL bytes.
   long max_rows = 1;
-  for (const char *p = text_.data(), *end = p + text_.size();
-       (p = static_cast<const char*>(std::memchr(p, '\n', end - p))) != nullptr; ++p) {
-    ++max_rows;
+  StartPass();
+  for (const char *q = text_.data(), *end = q + text_.size(); q < end;) {
+    const char* slice_end = q + std::min<std::ptrdiff_t>(end - q, kReleaseBytes);
+    if (std::memchr(q, '\0', static_cast<std::size_t>(slice_end - q)) != nullptr) CheckNoNul();
+    for (const char* p = q;
+         (p = static_cast<const char*>(std::memchr(p, '\n', slice_end - p))) != nullptr; ++p) {
+      ++max_rows;
+    }
+    q = slice_end;
+    Release(q);
   }
+  StartPass();
 
   LineReader reader(text_);
   Line line;
@@ -706,7 +849,7 @@ IoRecord Parser::Run() {
       ChooseColumns();
       u_.resize(max_rows);
       y_.resize(max_rows);
-      if (layout_.index[kTime] != 0) t_.resize(static_cast<std::size_t>(max_rows));
+      if (layout_.index[kTime] != 0 && keep_time_) t_.resize(static_cast<std::size_t>(max_rows));
       if (layout_.has_header) {
         header_line = line.number;
         layout_.first_data_line = line.number + 1;
@@ -716,6 +859,7 @@ IoRecord Parser::Run() {
     }
     ParseRow(line, rows);
     ++rows;
+    Release(line.begin);
   }
   if (first) Fail(0, 0, "no data rows (the file is empty or has only comments)");
   if (rows == 0) {
@@ -725,11 +869,19 @@ IoRecord Parser::Run() {
   IoRecord record;
   u_.conservativeResize(rows);
   y_.conservativeResize(rows);
-  t_.resize(layout_.index[kTime] != 0 ? static_cast<std::size_t>(rows) : 0);
+  t_.resize(layout_.index[kTime] != 0 && keep_time_ ? static_cast<std::size_t>(rows) : 0);
   if (options_.fs_hz > 0.0) {
     record.sample_rate_hz = options_.fs_hz;
     if (layout_.index[kTime] != 0) CheckTimeAgainstFs();
   } else {
+    if (!keep_time_ && !TimeIsUniform()) {
+      // The exact check against the median step, with the column kept (and its messages).
+      u_.resize(0);
+      y_.resize(0);
+      Parser exact(original_, source_, options_, file_);
+      exact.keep_time_ = true;
+      return exact.Run();
+    }
     record.sample_rate_hz = SampleRateFromTime();
     if (std::string w = TimeUnitWarning(record.sample_rate_hz); !w.empty()) {
       record.warnings.push_back(std::move(w));
@@ -769,6 +921,8 @@ IoRecord ParseIoCsv(std::string_view text, const std::string& source, const CsvO
 }
 
 IoRecord ReadIoCsv(const std::string& path, const CsvOptions& options) {
+  const LargeFileMap large(path);
+  if (large.mapped()) return Parser(large.view(), path, options, &large).Run();
   const MappedFile file(path);
   return ParseIoCsv(file.view(), path, options);
 }
