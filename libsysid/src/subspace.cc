@@ -5,8 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "internal/hankel_gram.h"
+#include "internal/modal_fit.h"
 #include "sysid/data_scale.h"
 #include "sysid/input_matrices.h"
 
@@ -124,15 +126,15 @@ namespace {
 // the rank stays r however many rows, and a model has 2n + 1 parameters (n without D) to be
 // determined by r numbers, so order n needs r >= 2n + 1. The two are told apart by the rank at
 // 4i rows. Throws when the order cannot be supported; otherwise one warning.
-void CheckExcitation(const VectorXd& u, const MatrixXd& Guu, const SubspaceOptions& options,
-                     IdentifyResult* result) {
+void CheckExcitation(const internal::AffineSignal& u, const MatrixXd& Guu,
+                     const SubspaceOptions& options, IdentifyResult* result) {
   const int rows = static_cast<int>(Guu.rows());
   double condition = 0;
   const int r = NumericalRank(Guu, options.rank_tolerance, &condition);
   result->input_rank = r;
   result->input_pe_order = 0;
   if (r == rows) return;
-  const Index cols4 = u.size() - 2 * rows + 1;
+  const Index cols4 = u.size - 2 * rows + 1;
   int r4 = rows;  // too short a record for 4i rows: take the rank as growing
   if (cols4 >= 2 * rows) {
     const MatrixXd G4 = internal::HankelGram(u, u, 2 * rows, cols4, true) *
@@ -177,21 +179,41 @@ void CheckExcitation(const VectorXd& u, const MatrixXd& Guu, const SubspaceOptio
 
 }  // namespace
 
-IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
-                                const SubspaceOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (const std::string err = options.Validate(); !err.empty()) {
-    throw std::invalid_argument("IdentifySubspace: " + err);
-  }
+namespace {
+
+// Everything the identification computes before it chooses the order: the checked, scaled and
+// detrended record, the excitation analysis and the SVD of the weighted projection. One of
+// these serves every order of a scan (IdentifySubspaceOrders).
+struct Projection {
+  IdentifyResult base;  // status, warnings of the record, horizon, ranks, singular values
+  // u / s_u and y / s_y, means removed when detrending: views of the caller's vectors, which
+  // must outlive the projection (no copies of the record: internal/affine_signal.h).
+  internal::AffineSignal u, y;
+  double su = 1, sy = 1;
+  int i = 0;
+  MatrixXd U;        // left singular vectors of the weighted projection
+  MatrixXd W1inv;    // W_1^{-1} (empty: identity)
+  MatrixXd L32;      // MOESP's matrix, for CVA's fallback on noise-free data
+  MatrixXd U_moesp;  // its SVD, computed when first needed
+  VectorXd s_moesp;
+};
+
+void Fail(IdentifyResult* r, const std::string& message) {
+  r->status = IdentifyStatus::kNumericalFailure;
+  r->message = message;
+}
+
+// The record's checks, the Gram matrix, the conditional covariances and the SVD; on a
+// numerical failure p->base carries the status. `options.order` is the largest order that will
+// be asked for (it sets the default horizon and the excitation check).
+void Project(const VectorXd& u_in, const VectorXd& y_in, const SubspaceOptions& options,
+             Projection* p) {
   if (u_in.size() != y_in.size()) {
     throw std::invalid_argument("IdentifySubspace: u has " + std::to_string(u_in.size()) +
                                 " samples and y " + std::to_string(y_in.size()));
   }
   if (!u_in.allFinite() || !y_in.allFinite()) {
     throw std::invalid_argument("IdentifySubspace: u and y must be finite");
-  }
-  if (!(fs > 0) || !std::isfinite(fs)) {
-    throw std::invalid_argument("IdentifySubspace: sample rate must be positive");
   }
   const Index N = u_in.size();
   const int i0 =
@@ -212,21 +234,27 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   CheckDynamicRange(y_in, "y");
   // Identify on u / s_u and y / s_y (powers of two: exact), whatever the record's scale; the
   // model is scaled back at the end (data_scale.h).
-  const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
-  VectorXd u = u_in / su, y = y_in / sy;
-  if (options.detrend) {
-    u.array() -= u.mean();
-    y.array() -= y.mean();
+  p->su = PowerOfTwoScale(u_in);
+  p->sy = PowerOfTwoScale(y_in);
+  p->u = internal::AffineSignal::Scaled(u_in, p->su, options.detrend);
+  p->y = internal::AffineSignal::Scaled(y_in, p->sy, options.detrend);
+  const internal::AffineSignal& u = p->u;
+  const internal::AffineSignal& y = p->y;
+  double u_scale = 0, u_squares = 0;
+  for (Index k = 0; k < N; ++k) {
+    const double v = u(k);
+    u_scale = std::max(u_scale, std::abs(v));
+    u_squares += v * v;
   }
-  const double u_scale = u.cwiseAbs().maxCoeff();
-  if (!(u_scale > 0) || u.squaredNorm() <= 1e-24 * static_cast<double>(N) * u_scale * u_scale) {
+  if (!(u_scale > 0) || u_squares <= 1e-24 * static_cast<double>(N) * u_scale * u_scale) {
     throw std::invalid_argument(
         "the input is constant: it is not persistently exciting (record the response to white "
         "noise or another broadband input)");
   }
 
-  IdentifyResult result;
+  IdentifyResult& result = p->base;
   const int i = i0;
+  p->i = i;
   const Index j = N - 2 * i + 1;
   const double inv_j = 1.0 / static_cast<double>(j);
   const MatrixXd Guu = internal::HankelGram(u, u, 2 * i, j, true) * inv_j;
@@ -247,15 +275,15 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     full.topRightCorner(2 * i, 2 * i) = Guy;
     full.bottomLeftCorner(2 * i, 2 * i) = Guy.transpose();
     full.bottomRightCorner(2 * i, 2 * i) = Gyy;
-    std::vector<Index> p(m4);
+    std::vector<Index> perm(m4);
     for (int r = 0; r < i; ++r) {
-      p[r] = i + r;          // U_f
-      p[i + r] = r;          // U_p
-      p[2 * i + r] = 2 * i + r;  // Y_p
-      p[3 * i + r] = 3 * i + r;  // Y_f
+      perm[r] = i + r;              // U_f
+      perm[i + r] = r;              // U_p
+      perm[2 * i + r] = 2 * i + r;  // Y_p
+      perm[3 * i + r] = 3 * i + r;  // Y_f
     }
     for (Index a = 0; a < m4; ++a)
-      for (Index b = 0; b < m4; ++b) G(a, b) = full(p[a], p[b]);
+      for (Index b = 0; b < m4; ++b) G(a, b) = full(perm[a], perm[b]);
   }
 
   // Condition on U_f: the Schur complement S = G_rest - G_rest,f G_ff^+ G_f,rest is the Gram
@@ -266,17 +294,13 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   if (result.input_rank == 2 * i) {
     Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
     if (l11.info() != Eigen::Success) {
-      result.status = IdentifyStatus::kNumericalFailure;
-      result.message = "Cholesky factorisation of the future-input covariance failed";
-      return result;
+      return Fail(&result, "Cholesky factorisation of the future-input covariance failed");
     }
     T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
   } else {
     Eigen::SelfAdjointEigenSolver<MatrixXd> eff(G.topLeftCorner(i, i));
     if (eff.info() != Eigen::Success) {
-      result.status = IdentifyStatus::kNumericalFailure;
-      result.message = "eigen-decomposition of the future-input covariance did not converge";
-      return result;
+      return Fail(&result, "eigen-decomposition of the future-input covariance did not converge");
     }
     const double fmax = eff.eigenvalues().maxCoeff();
     std::vector<Index> kept;
@@ -299,9 +323,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   // then L32 = S_yw V_r Lambda_r^{-1/2}.
   Eigen::SelfAdjointEigenSolver<MatrixXd> eww(Sww);
   if (eww.info() != Eigen::Success) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "eigen-decomposition of the past-data covariance did not converge";
-    return result;
+    return Fail(&result, "eigen-decomposition of the past-data covariance did not converge");
   }
   const double wmax = eww.eigenvalues().maxCoeff();
   std::vector<Index> keep;
@@ -314,85 +336,85 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     Vr.col(k) = eww.eigenvectors().col(keep[k]);
     inv_sqrt(k) = 1.0 / std::sqrt(eww.eigenvalues()(keep[k]));
   }
-  const MatrixXd L32 = Syw * Vr * inv_sqrt.asDiagonal();
+  p->L32 = Syw * Vr * inv_sqrt.asDiagonal();
+  const MatrixXd& L32 = p->L32;
 
   // The weighted matrix whose SVD gives Gamma_i; W1inv is W_1^{-1} (empty: identity).
-  auto weighted = [&](SubspaceWeighting weighting, MatrixXd* M, MatrixXd* W1inv) -> bool {
-    W1inv->resize(0, 0);
-    switch (weighting) {
-      case SubspaceWeighting::kMoesp:
-        *M = L32;
-        return true;
-      case SubspaceWeighting::kN4sid: {
-        // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
-        const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x rf)
-        M->resize(i, rf + r);
-        M->leftCols(rf) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
-        M->rightCols(r) = L32;
-        return true;
-      }
-      case SubspaceWeighting::kCva: {
-        Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
-        if (eyy.info() != Eigen::Success) return false;
-        const double ymax = eyy.eigenvalues().maxCoeff();
-        VectorXd w(i), winv(i);
-        for (Index k = 0; k < i; ++k) {
-          const double lam = eyy.eigenvalues()(k);
-          const bool ok = lam > options.rank_tolerance * ymax;
-          w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
-          winv(k) = ok ? std::sqrt(lam) : 0.0;
-        }
-        const MatrixXd& E = eyy.eigenvectors();
-        *M = E * w.asDiagonal() * (E.transpose() * L32);
-        *W1inv = E * winv.asDiagonal() * E.transpose();
-        return true;
-      }
+  MatrixXd M;
+  p->W1inv.resize(0, 0);
+  switch (options.weighting) {
+    case SubspaceWeighting::kMoesp:
+      M = L32;
+      break;
+    case SubspaceWeighting::kN4sid: {
+      // O_i = L32 L22^+ W_p = L32 L22^+ L21 Q1 + L32 Q2: the SVD of [L32 L22^+ L21, L32].
+      const MatrixXd L21 = T.leftCols(2 * i).transpose();  // (2i x rf)
+      M.resize(i, rf + r);
+      M.leftCols(rf) = L32 * inv_sqrt.asDiagonal() * Vr.transpose() * L21;
+      M.rightCols(r) = L32;
+      break;
     }
-    return false;
-  };
-  MatrixXd M, W1inv;
-  if (!weighted(options.weighting, &M, &W1inv)) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "eigen-decomposition of the future-output covariance did not converge";
-    return result;
+    case SubspaceWeighting::kCva: {
+      Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
+      if (eyy.info() != Eigen::Success) {
+        return Fail(&result,
+                    "eigen-decomposition of the future-output covariance did not converge");
+      }
+      const double ymax = eyy.eigenvalues().maxCoeff();
+      VectorXd w(i), winv(i);
+      for (Index k = 0; k < i; ++k) {
+        const double lam = eyy.eigenvalues()(k);
+        const bool ok = lam > options.rank_tolerance * ymax;
+        w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
+        winv(k) = ok ? std::sqrt(lam) : 0.0;
+      }
+      const MatrixXd& E = eyy.eigenvectors();
+      M = E * w.asDiagonal() * (E.transpose() * L32);
+      p->W1inv = E * winv.asDiagonal() * E.transpose();
+      break;
+    }
   }
   Eigen::BDCSVD<MatrixXd> svd(M, Eigen::ComputeThinU);
   if (svd.info() != Eigen::Success) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "SVD of the weighted projection did not converge";
-    return result;
+    return Fail(&result, "SVD of the weighted projection did not converge");
   }
   result.singular_values = svd.singularValues();
-  // --order auto searches the orders the input supports (all below i, for an input whose
-  // Hankel matrix does not saturate).
-  const int max_auto =
-      result.input_pe_order > 0
-          ? std::max(1, std::min(i - 1, options.estimate_d ? (result.input_pe_order - 1) / 2
-                                                           : result.input_pe_order / 2))
-          : i - 1;
-  int n = options.order > 0 ? options.order
-                            : OrderFromLargestGap(result.singular_values, max_auto);
+  p->U = svd.matrixU();
+}
+
+// The model of order n from a projection: Gamma_i, A and C by shift invariance, B, D (and x0)
+// by least squares, stabilised when asked. Starts from a copy of p->base.
+IdentifyResult ModelOfOrder(Projection* p, int n, double fs, const SubspaceOptions& options) {
+  IdentifyResult result = p->base;
   result.order = n;
+  const int i = p->i;
+  const MatrixXd* U = &p->U;
+  const MatrixXd* W1inv = &p->W1inv;
   // CVA's singular values are canonical correlations (at most 1); on (nearly) noise-free data
   // every deterministic direction has correlation 1, and a cut that drops one of them picks an
   // arbitrary subspace. MOESP's values carry the energy that orders those directions.
   // (Noise-free data give 1 - 1e-8 and closer; at 30 dB SNR the value at the cut of an order-48
   // model is about 0.017.)
   constexpr double kDeterministic = 1e-6;
+  const MatrixXd identity;  // empty: W_1 = I
   if (options.weighting == SubspaceWeighting::kCva && n < result.singular_values.size() &&
       result.singular_values(n) >= 1.0 - kDeterministic) {
-    weighted(SubspaceWeighting::kMoesp, &M, &W1inv);
-    svd.compute(M, Eigen::ComputeThinU);
-    if (svd.info() != Eigen::Success) {
-      result.status = IdentifyStatus::kNumericalFailure;
-      result.message = "SVD of the weighted projection did not converge";
-      return result;
+    if (p->U_moesp.size() == 0) {
+      Eigen::BDCSVD<MatrixXd> svd(p->L32, Eigen::ComputeThinU);
+      if (svd.info() != Eigen::Success) {
+        Fail(&result, "SVD of the weighted projection did not converge");
+        return result;
+      }
+      p->U_moesp = svd.matrixU();
+      p->s_moesp = svd.singularValues();
     }
+    U = &p->U_moesp;
+    W1inv = &identity;
     result.warnings.push_back(
         "CVA canonical correlation " + std::to_string(n + 1) + " is 1 to within 1e-6 (noise-free "
         "data?), so order " + std::to_string(n) + " drops a deterministic direction: used MOESP "
         "weighting instead");
-    result.singular_values = svd.singularValues();
+    result.singular_values = p->s_moesp;
   }
   const VectorXd& s = result.singular_values;
   if (!(s(n - 1) > options.rank_tolerance * s(0))) {
@@ -404,13 +426,12 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   }
 
   // Extended observability matrix and the shift-invariance least squares for A.
-  MatrixXd Gamma = svd.matrixU().leftCols(n) * s.head(n).cwiseSqrt().asDiagonal();
-  if (W1inv.size()) Gamma = W1inv * Gamma;
+  MatrixXd Gamma = U->leftCols(n) * s.head(n).cwiseSqrt().asDiagonal();
+  if (W1inv->size()) Gamma = *W1inv * Gamma;
   Eigen::RowVectorXd C = Gamma.row(0);
   MatrixXd A = Gamma.topRows(i - 1).completeOrthogonalDecomposition().solve(Gamma.bottomRows(i - 1));
   if (!A.allFinite()) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "the state matrix from the observability matrix is not finite";
+    Fail(&result, "the state matrix from the observability matrix is not finite");
     return result;
   }
 
@@ -428,7 +449,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     if (options.stabilize && unstable) {
       result.reflected_poles = ReflectPoles(poles, options.max_pole_radius);
     }
-    const ModalFitResult fit = FitWithFixedPoles(poles, u, y, bd);
+    const ModalFitResult fit = internal::FitWithFixedPoles(poles, p->u, p->y, bd);
     result.rms_residual = fit.rms_residual;
     result.model = fit.model;
     result.x0 = fit.x0;
@@ -439,7 +460,11 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
       C = C * st.U;
       result.reflected_poles = st.reflected;
     }
-    const InputMatricesResult fit = EstimateInputMatrices(A, C, u, y, bd);
+    // (Rare: nearly coincident poles. This path copies the record.)
+    VectorXd uc(p->u.size), yc(p->y.size);
+    p->u.CopyTo(0, p->u.size, uc.data());
+    p->y.CopyTo(0, p->y.size, yc.data());
+    const InputMatricesResult fit = EstimateInputMatrices(A, C, uc, yc, bd);
     result.rms_residual = fit.rms_residual;
     result.model.A = std::move(A);
     result.model.B = fit.B;
@@ -448,8 +473,8 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
     result.x0 = fit.x0;
   }
   result.model.sample_rate_hz = fs;
-  UnscaleModel(su, sy, &result.model, &result.x0);
-  result.rms_residual *= sy;
+  UnscaleModel(p->su, p->sy, &result.model, &result.x0);
+  result.rms_residual *= p->sy;
   if (result.reflected_poles > 0) {
     result.stabilized = true;
     result.warnings.push_back(
@@ -459,13 +484,88 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   }
   if (!result.model.B.allFinite() || !result.model.C.allFinite() ||
       !std::isfinite(result.model.D)) {
-    result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "the least-squares fit of B and D is not finite";
-    return result;
+    Fail(&result, "the least-squares fit of B and D is not finite");
   }
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+void CheckSampleRate(double fs) {
+  if (!(fs > 0) || !std::isfinite(fs)) {
+    throw std::invalid_argument("IdentifySubspace: sample rate must be positive");
+  }
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
+                                const SubspaceOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("IdentifySubspace: " + err);
+  }
+  CheckSampleRate(fs);
+  Projection p;
+  Project(u_in, y_in, options, &p);
+  if (p.base.status != IdentifyStatus::kSuccess) return p.base;
+  // --order auto searches the orders the input supports (all below i, for an input whose
+  // Hankel matrix does not saturate).
+  const int i = p.i;
+  const int pe = p.base.input_pe_order;
+  const int max_auto =
+      pe > 0 ? std::max(1, std::min(i - 1, options.estimate_d ? (pe - 1) / 2 : pe / 2)) : i - 1;
+  const int n =
+      options.order > 0 ? options.order : OrderFromLargestGap(p.base.singular_values, max_auto);
+  IdentifyResult result = ModelOfOrder(&p, n, fs, options);
+  if (result.status == IdentifyStatus::kSuccess) result.seconds = SecondsSince(t0);
+  return result;
+}
+
+std::vector<IdentifyResult> IdentifySubspaceOrders(const VectorXd& u, const VectorXd& y, double fs,
+                                                   const SubspaceOptions& options, int min_order,
+                                                   int max_order) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(min_order >= 1 && min_order <= max_order)) {
+    throw std::invalid_argument("IdentifySubspaceOrders: the orders " + std::to_string(min_order) +
+                                ".." + std::to_string(max_order) +
+                                " are not a range 1 <= min <= max");
+  }
+  SubspaceOptions opt = options;
+  opt.order = max_order;
+  if (const std::string err = opt.Validate(); !err.empty()) {
+    throw std::invalid_argument("IdentifySubspaceOrders: " + err);
+  }
+  CheckSampleRate(fs);
+  Projection p;
+  Project(u, y, opt, &p);
+  if (p.base.status != IdentifyStatus::kSuccess) return {p.base};
+  const double shared = SecondsSince(t0);
+  std::vector<IdentifyResult> results;
+  results.reserve(static_cast<size_t>(max_order - min_order + 1));
+  for (int n = min_order; n <= max_order; ++n) {
+    const auto t1 = std::chrono::steady_clock::now();
+    results.push_back(ModelOfOrder(&p, n, fs, opt));
+    results.back().seconds = shared + SecondsSince(t1);
+  }
+  return results;
+}
+
+double MinimumDescriptionLength(double rss, long samples, int parameters) {
+  if (samples < 1 || parameters < 0 || !(rss >= 0)) {
+    throw std::invalid_argument(
+        "MinimumDescriptionLength: needs rss >= 0, samples >= 1 and "
+        "parameters >= 0");
+  }
+  const double N = static_cast<double>(samples);
+  if (rss == 0) return -INFINITY;
+  return N * std::log(rss / N) + parameters * std::log(N);
+}
+
+int FittedParameters(int order, const SubspaceOptions& options) {
+  return 2 * order + (options.estimate_d ? 1 : 0) + (options.estimate_x0 ? order : 0);
 }
 
 }  // namespace sysid

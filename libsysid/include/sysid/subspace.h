@@ -110,6 +110,32 @@ int OrderFromLargestGap(const Eigen::VectorXd& singular_values, int max_order);
 IdentifyResult IdentifySubspace(const Eigen::VectorXd& u, const Eigen::VectorXd& y,
                                 double sample_rate_hz, const SubspaceOptions& options);
 
+/// An order scan: the models of every order min_order..max_order from one projection and one
+/// SVD, those of the largest order (its default horizon DefaultHorizon(max_order, N), or
+/// options.horizon, which must exceed max_order); per order only the shift-invariance solve
+/// for A and C (O(i n^2)) and the least-squares fit of B, D and x0 (O(N n)) are done. Element
+/// k is the model of order min_order + k and equals IdentifySubspace with that order and the
+/// scan's horizon. options.order is ignored. Throws as IdentifySubspace does (for max_order),
+/// and for a range that is not 1 <= min_order <= max_order. A numerical failure of the shared
+/// decomposition returns one element with that status; an order whose own fit fails has its
+/// status set and the others are still returned.
+std::vector<IdentifyResult> IdentifySubspaceOrders(const Eigen::VectorXd& u,
+                                                   const Eigen::VectorXd& y, double sample_rate_hz,
+                                                   const SubspaceOptions& options, int min_order,
+                                                   int max_order);
+
+/// Rissanen's minimum description length of a model fitted by least squares,
+///   MDL = N ln(V) + d ln(N),  V = RSS / N,
+/// with RSS the residual sum of squares on the N fitted samples and d the number of fitted
+/// parameters ([Rissanen1978]; the same as the Bayesian information criterion up to a
+/// constant). For a subspace model of order n: d = 2n (the transfer function's poles and
+/// residues) + 1 when D is estimated + n when the initial state is estimated. Smaller is
+/// better. -infinity for RSS = 0.
+double MinimumDescriptionLength(double rss, long samples, int parameters);
+
+/// d of MinimumDescriptionLength for a subspace model of order n fitted with `options`.
+int FittedParameters(int order, const SubspaceOptions& options);
+
 }  // namespace sysid
 
 #endif  // SYSID_SUBSPACE_H_
