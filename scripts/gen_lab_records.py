@@ -11,9 +11,11 @@ runs in well under a second.
 
 Usage
 -----
-    python3 scripts/gen_lab_records.py [--out DIR]
+    python3 scripts/gen_lab_records.py [--out DIR] [--seed S]
 
     --out DIR   output folder (default: out/lab_records under the repository root)
+    --seed S    another realisation of every record: 100 S is added to each seed below
+                (default 0, the records the tests and the docs quote)
 
 Outputs (in DIR)
 ----------------
@@ -47,7 +49,7 @@ white      1000     white Gaussian, unit variance                          white
 The noise scale makes var(noise) = var(y_clean) / 10^(SNR/10) exactly on each record
 (sample variances). Every record starts from zero plant state except the multisine's.
 Seeds: case index c (sweep 0, lowpass 1, multisine 2, white 3), record r (est 0, val 1):
-input 1000 + 10 c + r, noise 2000 + 10 c + r.
+input 1000 + 10 c + r, noise 2000 + 10 c + r (plus 100 S with --seed S).
 """
 
 import argparse
@@ -224,6 +226,8 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=os.path.join(here, "..", "out", "lab_records"))
+    ap.add_argument("--seed", type=int, default=0,
+                    help="another realisation: 100 * SEED is added to every seed")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     plant = truth_plant()
@@ -231,7 +235,7 @@ def main():
     print("truth: %d states at %g Hz, DC gain %.12g" % (len(plant[1]), FS, dc_gain(plant)))
     for c, case in enumerate(CASES):
         for r, tag in enumerate(["est", "val"]):
-            seeds = (1000 + 10 * c + r, 2000 + 10 * c + r)
+            seeds = (1000 + 10 * c + r + 100 * args.seed, 2000 + 10 * c + r + 100 * args.seed)
             u, settle = make_input(case, r, random.Random(seeds[0]))
             y, _ = simulate(plant, u)
             if settle:

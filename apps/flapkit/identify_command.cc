@@ -1,9 +1,11 @@
-// flapkit identify DATA.csv --order N [--method n4sid|moesp|cva|arx] [--horizon I]
+// flapkit identify DATA.csv --order N|MIN:MAX|auto [--method n4sid|moesp|cva|arx] [--horizon I]
 //                  [--validate VAL.csv] -o MODEL.json
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "flapkit/common.h"
@@ -44,7 +46,88 @@ int ParseOrder(const std::string& s) {
     if (pos == s.size() && v >= 1 && v <= 1000) return static_cast<int>(v);
   } catch (const std::exception&) {
   }
-  throw UsageError("--order is '" + s + "': give a positive integer (e.g. 48) or 'auto'");
+  throw UsageError("--order is '" + s +
+                   "': give a positive integer (e.g. 48), a range MIN:MAX (e.g. 2:12) or 'auto'");
+}
+
+// --order MIN:MAX, an order scan. {0, 0} when `s` is not a range (no ':').
+struct OrderRange {
+  int min = 0, max = 0;
+  bool scan() const { return max > 0; }
+};
+
+OrderRange ParseOrderRange(const std::string& s) {
+  const size_t colon = s.find(':');
+  if (colon == std::string::npos) return {};
+  auto whole = [](const std::string& part, int* v) {
+    const char* end = part.data() + part.size();
+    const auto r = std::from_chars(part.data(), end, *v);
+    return !part.empty() && r.ec == std::errc() && r.ptr == end;
+  };
+  OrderRange r;
+  const std::string lo = s.substr(0, colon), hi = s.substr(colon + 1);
+  if (!whole(lo, &r.min) || !whole(hi, &r.max)) {
+    throw UsageError("--order is '" + s +
+                     "': a scan is MIN:MAX with two whole numbers, e.g. --order 2:12");
+  }
+  if (r.min < 1) {
+    throw UsageError("--order is '" + s + "': orders start at 1 (give e.g. --order 1:" +
+                     std::to_string(std::max(r.max, 1)) + ")");
+  }
+  if (r.min > r.max) {
+    throw UsageError("--order is '" + s + "': MIN exceeds MAX (give --order " +
+                     std::to_string(r.max) + ":" + std::to_string(r.min) + ")");
+  }
+  if (r.max > 1000) {
+    throw UsageError("--order is '" + s + "': the largest order is 1000");
+  }
+  return r;
+}
+
+// One row of an order scan's table.
+struct ScanRow {
+  int order = 0;
+  double fit = 0, fit_x0 = 0;  // on the validation record, else on the identification record
+  double mdl = 0;              // on the identification record
+  bool stable = false;
+  int reflected = 0;
+  bool failed = false;
+  std::string message;
+};
+
+nlohmann::json ScanJson(const std::vector<ScanRow>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const ScanRow& r : rows) {
+    nlohmann::json j = {{"order", r.order}};
+    if (r.failed) {
+      j["error"] = r.message;
+    } else {
+      j["fit_percent"] = r.fit;
+      j["fit_percent_x0"] = r.fit_x0;
+      j["mdl"] = r.mdl;
+      j["stable"] = r.stable;
+      j["reflected_poles"] = r.reflected;
+    }
+    a.push_back(std::move(j));
+  }
+  return a;
+}
+
+std::string ScanTable(const std::vector<ScanRow>& rows, int chosen) {
+  std::ostringstream o;
+  o << "  order    fit %  fit_x0 %          MDL  stable  reflected\n";
+  char buf[160];
+  for (const ScanRow& r : rows) {
+    if (r.failed) {
+      std::snprintf(buf, sizeof buf, "  %5d  failed: %s\n", r.order, r.message.c_str());
+    } else {
+      std::snprintf(buf, sizeof buf, "  %5d %8.3f  %8.3f %12.2f  %6s  %9d%s\n", r.order, r.fit,
+                    r.fit_x0, r.mdl, r.stable ? "yes" : "no", r.reflected,
+                    r.order == chosen ? "  <- chosen" : "");
+    }
+    o << buf;
+  }
+  return o.str();
 }
 
 nlohmann::json TestJson(const sysid::CorrelationTest& t) {
@@ -92,6 +175,76 @@ auto NameTheData(const std::string& data, Identify identify) {
   }
 }
 
+// With --validate a scan takes the lowest order whose validation fit (from the estimated
+// initial state) is within this many percentage points of the best: on the white-noise records
+// of scripts/gen_lab_records.py (10 dB SNR, seeds 0-9, each also with its records swapped) the
+// orders above the true one fitted within 0.3 points of it, up or down, and the plain largest
+// fit chose the true order on 6 of 20 (docs/identification.md, "Order scans").
+constexpr double kFitTolerance = 0.5;
+
+// The order scan (--order MIN:MAX): every order from one projection, each validated on the
+// validation record (else on the identification record) and scored by MDL on the
+// identification record; returns the chosen one (the lowest order within kFitTolerance of the
+// largest fit_percent_x0 on a validation record, else the smallest MDL, ties to the lower order)
+// and fills the table.
+sysid::IdentifyResult Scan(const IdentifyFlags& f, const sysid::IoRecord& rec,
+                           const sysid::IoRecord& val, const sysid::SubspaceOptions& so,
+                           const OrderRange& range, std::vector<ScanRow>* rows,
+                           std::optional<sysid::ValidationReport>* chosen_report) {
+  std::vector<sysid::IdentifyResult> all = NameTheData(f.data, [&] {
+    return sysid::IdentifySubspaceOrders(rec.u, rec.y, rec.sample_rate_hz, so, range.min,
+                                         range.max);
+  });
+  if (all.size() == 1 && all[0].order == 0) return std::move(all[0]);  // the projection failed
+  const bool has_val = !f.validate.empty();
+  const sysid::IoRecord& check = has_val ? val : rec;
+  std::vector<sysid::ValidationReport> reports(all.size());
+  int best = -1;
+  for (size_t k = 0; k < all.size(); ++k) {
+    const sysid::IdentifyResult& r = all[k];
+    ScanRow row;
+    row.order = r.order;
+    if (r.status != sysid::IdentifyStatus::kSuccess) {
+      row.failed = true;
+      row.message = r.message;
+    } else {
+      reports[k] = NameTheData(has_val ? f.validate : f.data, [&] {
+        return sysid::ValidateModel(r.model, check.u, check.y, !f.no_detrend);
+      });
+      row.fit = reports[k].fit_percent;
+      row.fit_x0 = reports[k].fit_percent_x0;
+      // With the initial state estimated every sample enters the B, D fit (no burn-in).
+      const double rss = r.rms_residual * r.rms_residual * static_cast<double>(r.samples);
+      row.mdl =
+          sysid::MinimumDescriptionLength(rss, r.samples, sysid::FittedParameters(r.order, so));
+      row.stable = r.model.MaxPoleRadius() < 1.0;
+      row.reflected = r.reflected_poles;
+      const bool better =
+          best < 0 || (has_val ? row.fit_x0 > (*rows)[static_cast<size_t>(best)].fit_x0
+                               : row.mdl < (*rows)[static_cast<size_t>(best)].mdl);
+      if (better) best = static_cast<int>(k);
+    }
+    rows->push_back(row);
+  }
+  if (best >= 0 && has_val) {
+    // The lowest order within kFitTolerance of the best validation fit: more states that gain
+    // less than that fit the validation record's noise (docs/identification.md, "Order scans").
+    const double top = (*rows)[static_cast<size_t>(best)].fit_x0;
+    for (size_t k = 0; k < rows->size(); ++k) {
+      if (!(*rows)[k].failed && (*rows)[k].fit_x0 >= top - kFitTolerance) {
+        best = static_cast<int>(k);
+        break;
+      }
+    }
+  }
+  if (best < 0) {
+    throw NumericalError("identification failed at every order of " + f.order + ": " +
+                         all.front().message);
+  }
+  *chosen_report = std::move(reports[static_cast<size_t>(best)]);
+  return std::move(all[static_cast<size_t>(best)]);
+}
+
 int RunIdentify(const IdentifyFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool arx = f.method == "arx";
@@ -102,6 +255,7 @@ int RunIdentify(const IdentifyFlags& f) {
     throw UsageError("--method is '" + f.method + "': choose n4sid, moesp, cva or arx");
   }
   int order = -1;
+  const OrderRange range = ParseOrderRange(f.order);
   sysid::ArxOptions ao;
   if (arx) {
     if ((f.na < 0 || f.nb < 0) && f.order.empty()) {
@@ -111,6 +265,11 @@ int RunIdentify(const IdentifyFlags& f) {
     if (!f.order.empty() && f.order == "auto") {
       throw UsageError("--order auto is for the subspace methods; give --na and --nb for arx");
     }
+    if (range.scan()) {
+      throw UsageError("--order " + f.order +
+                       " (an order scan) is for the subspace methods n4sid, moesp and cva; for "
+                       "arx give one order, or --na and --nb");
+    }
     const int n = f.order.empty() ? 0 : ParseOrder(f.order);
     ao.na = f.na >= 0 ? f.na : n;
     ao.nb = f.nb >= 0 ? f.nb : n;
@@ -119,8 +278,10 @@ int RunIdentify(const IdentifyFlags& f) {
     ao.stabilize = !f.allow_unstable;
     if (const std::string err = ao.Validate(); !err.empty()) throw UsageError("--" + err);
   } else {
-    if (f.order.empty()) throw UsageError("--order is required: a positive integer or 'auto'");
-    order = ParseOrder(f.order);
+    if (f.order.empty()) {
+      throw UsageError("--order is required: a positive integer, a range MIN:MAX or 'auto'");
+    }
+    order = range.scan() ? range.max : ParseOrder(f.order);
     if (f.horizon < 0 || (f.horizon > 0 && f.horizon < 2)) {
       throw UsageError("--horizon is " + std::to_string(f.horizon) + ": give at least 2");
     }
@@ -174,6 +335,8 @@ int RunIdentify(const IdentifyFlags& f) {
   int reflected = 0;
   double radius_before = 0;
   std::string method_name = f.method;
+  std::vector<ScanRow> scan_rows;
+  std::optional<sysid::ValidationReport> scan_report;  // the chosen order's
   if (arx) {
     sysid::ArxResult r = NameTheData(f.data, [&] {
       return sysid::IdentifyArx(rec.u, rec.y, rec.sample_rate_hz, ao);
@@ -194,9 +357,14 @@ int RunIdentify(const IdentifyFlags& f) {
     so.detrend = !f.no_detrend;
     so.stabilize = !f.allow_unstable;
     if (const std::string err = so.Validate(); !err.empty()) throw UsageError(err);
-    sysid::IdentifyResult r = NameTheData(f.data, [&] {
-      return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so);
-    });
+    sysid::IdentifyResult r;
+    if (range.scan()) {
+      Progress("identifying orders " + f.order);
+      r = Scan(f, rec, val, so, range, &scan_rows, &scan_report);
+    } else {
+      r = NameTheData(
+          f.data, [&] { return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so); });
+    }
     if (r.status != sysid::IdentifyStatus::kSuccess) {
       throw NumericalError("identification failed: " + r.message);
     }
@@ -214,9 +382,14 @@ int RunIdentify(const IdentifyFlags& f) {
 
   const bool has_val = !f.validate.empty();
   const sysid::IoRecord& check = has_val ? val : rec;
-  const sysid::ValidationReport report = NameTheData(has_val ? f.validate : f.data, [&] {
-    return sysid::ValidateModel(model, check.u, check.y, !f.no_detrend);
-  });
+  const sysid::ValidationReport report =
+      scan_report ? *scan_report : NameTheData(has_val ? f.validate : f.data, [&] {
+        return sysid::ValidateModel(model, check.u, check.y, !f.no_detrend);
+      });
+  const std::string chosen_by =
+      has_val ? "the lowest order within " + Fmt(kFitTolerance, 2) +
+                    " points of the largest fit_percent_x0 on the validation record"
+              : "the smallest MDL";
   const double radius = model.MaxPoleRadius();
   const bool stable = radius < 1.0;
 
@@ -239,6 +412,10 @@ int RunIdentify(const IdentifyFlags& f) {
     prov["nk"] = ao.nk;
   } else {
     prov["horizon"] = horizon;
+  }
+  if (range.scan()) {
+    prov["order_scan"] = f.order;
+    prov["order_chosen_by"] = has_val ? "fit_percent_x0" : "mdl";
   }
   if (stabilized) prov["reflected_poles"] = reflected;
   model.provenance = prov;
@@ -277,6 +454,10 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"total_seconds", total},
                         {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)}};
     if (!arx) j["horizon"] = horizon;
+    if (range.scan()) {
+      j["order_scan"] = ScanJson(scan_rows);
+      j["order_chosen_by"] = has_val ? "fit_percent_x0" : "mdl";
+    }
     j["normalized_dc"] = f.normalize_dc;
     if (f.normalize_dc) j["dc_normalization_factor"] = dc_factor;
     PrintJson(j);
@@ -290,6 +471,14 @@ int RunIdentify(const IdentifyFlags& f) {
     o << "method: arx, na " << ao.na << ", nb " << ao.nb << ", nk " << ao.nk << " -> order "
       << order << "\n";
   } else {
+    if (range.scan()) {
+      o << "order scan " << range.min << "-" << range.max << " (" << method_name << ", horizon "
+        << horizon << ", one projection): fit on "
+        << (has_val ? "validation record " + f.validate : "identification data")
+        << " from zero state and from the estimated initial state; MDL = N ln(RSS/N) + d ln N "
+           "on the identification data, d = 3n + 1 (poles, residues, D, initial state)\n"
+        << ScanTable(scan_rows, order) << "chosen: order " << order << ", " << chosen_by << "\n";
+    }
     o << "method: " << method_name << ", horizon " << horizon << ", order " << order
       << (f.order == "auto" ? " (largest singular-value gap)" : "") << "\n";
     o << "singular values (| marks the order):\n" << SingularValueTable(sv, order);
@@ -335,7 +524,9 @@ Command AddIdentifyCommand(CLI::App& root) {
   CLI::App* sub = root.add_subcommand(
       "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
   sub->add_option("data", flags->data, "Identification record (CSV, or a MAT file: .mat)")->required();
-  sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
+  sub->add_option("--order", flags->order,
+                  "Model order N, a scan MIN:MAX (one table, the best order written), or 'auto' "
+                  "(largest singular-value gap)");
   sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
   sub->add_option("--horizon", flags->horizon,
                   "Block rows i of past and future (default max(N+1, 1.25 N, 30), shorter for short records)");
