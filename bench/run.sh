@@ -1,11 +1,22 @@
 #!/usr/bin/env bash
 # Builds the Release tree and runs every benchmark and study of bench/, printing the numbers
 # quoted in issue closing notes. Pin to one core with taskset when available (the issue's
-# targets are for one core). Usage: bench/run.sh [--quick]
+# targets are for one core). Usage: bench/run.sh [--quick] [--long]
+#   --quick  skips the long studies
+#   --long   adds the 20,000,000-sample record to the identify scaling series (about 700 MB of
+#            CSV in a temporary folder, a minute or two)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-quick=${1:-}
+quick=
+long=
+for arg in "$@"; do
+  case "$arg" in
+    --quick) quick=1 ;;
+    --long) long=1 ;;
+    *) echo "usage: bench/run.sh [--quick] [--long]" >&2; exit 2 ;;
+  esac
+done
 build=${FLAPKIT_BENCH_BUILD:-build-bench}
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLAPKIT_BUILD_TESTS=OFF >/dev/null
 cmake --build "$build" -j2 >/dev/null
@@ -27,6 +38,38 @@ done
 /usr/bin/time -f "with --validate: wall %e s, peak RSS %M kB" "${pin[@]}" "$build/bin/flapkit" \
   identify data/ident.csv --order 48 --validate data/validate.csv -o "$out/m48.json" 2>&1 \
   >/dev/null | tail -1
+
+echo "== whole command, wall time (target: under 100 ms on one core; median of 21 runs)"
+# The whole process: start-up, reading, identification, the default summary, the model file.
+cmd=("$build/bin/flapkit" identify data/ident.csv --order 48 -o "$out/m48.json")
+if command -v hyperfine >/dev/null; then
+  hyperfine -N --warmup 3 --runs 21 "${pin[*]} ${cmd[*]}" 2>/dev/null | grep -E "Time|Range"
+else
+  times=()
+  for k in $(seq 21); do
+    s=$(date +%s.%N)
+    "${pin[@]}" "${cmd[@]}" >/dev/null
+    times+=("$(echo "$(date +%s.%N) - $s" | bc)")
+  done
+  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR] = $1} END {
+    printf "  median %.1f ms, min %.1f ms, max %.1f ms (21 runs)\n", 1000 * a[int((NR + 1) / 2)],
+      1000 * a[1], 1000 * a[NR]}'
+fi
+echo "  order scan 2:48 on the same record (one projection, 47 models, each validated):"
+/usr/bin/time -f "  wall %e s, peak RSS %M kB" "${pin[@]}" "$build/bin/flapkit" identify \
+  data/ident.csv --order 2:48 -o "$out/scan.json" 2>&1 >/dev/null | tail -1
+
+echo "== identify scaling (whole command, order 48; time and memory linear in N)"
+# Records of scripts/gen_long_record.py (data/ident.csv repeated) in a temporary folder; the
+# 20M record's 740 MB are above the default input limit of 256 MB (docs/reliability.md).
+for n in 20000 200000 2000000 ${long:+20000000}; do
+  python3 scripts/gen_long_record.py --samples "$n" --out "$out/long.csv"
+  FLAPKIT_MAX_INPUT_BYTES=4000000000 /usr/bin/time \
+    -f "  N = $n: wall %e s, user %U s, peak RSS %M kB" "${pin[@]}" \
+    "$build/bin/flapkit" identify "$out/long.csv" --order 48 -o "$out/m48.json" 2>&1 \
+    >/dev/null | tail -1
+  rm -f "$out/long.csv"
+done
 rm -rf "$out"
 
 echo "== reduction (target: 48 -> 12 under 5 ms)"
