@@ -202,45 +202,11 @@ void Unquote(const char** b, const char** e) {
   }
 }
 
-// Clinger's fast path [Clinger1990]: a plain decimal (an optional '-', digits with an optional
-// point, no exponent) whose digits form an integer m <= 2^53 with at most 22 after the point is
-// m / 10^k with both operands exact, so the one correctly rounded division gives the same double
-// as std::from_chars (which is correctly rounded too), in a fraction of its time. Returns
-// nullptr when the text is not such a number (the caller then uses from_chars).
-const char* ParseDecimalFast(const char* p, const char* end, double* value) {
-  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-  constexpr std::uint64_t kMaxExact = std::uint64_t{1} << 53;
-  const char* q = p;
-  const bool negative = q < end && *q == '-';
-  if (negative) ++q;
-  std::uint64_t m = 0;
-  int fraction = 0;
-  bool any = false;
-  for (; q < end && IsDigit(*q); ++q, any = true) {
-    if (m > kMaxExact / 10) return nullptr;
-    m = 10 * m + static_cast<std::uint64_t>(*q - '0');
-  }
-  if (q < end && *q == '.') {
-    for (++q; q < end && IsDigit(*q); ++q, any = true) {
-      if (m > kMaxExact / 10 || fraction == 22) return nullptr;
-      m = 10 * m + static_cast<std::uint64_t>(*q - '0');
-      ++fraction;
-    }
-  }
-  if (!any || m > kMaxExact || (q < end && (*q == 'e' || *q == 'E'))) return nullptr;
-  const double v = static_cast<double>(m) / kPow10[fraction];
-  *value = negative ? -v : v;
-  return q;
-}
-
 // Parses a number at p (no leading blanks); returns the end of the number, or nullptr when no
 // number starts at p. Non-finite results (nan, inf, overflow) are returned as such; underflow
 // gives the nearest representable value (from_chars reports it as out of range).
 const char* ParseNumber(const char* p, const char* end, double* value) {
   if (p < end && *p == '+' && end - p >= 2 && (IsDigit(p[1]) || p[1] == '.')) ++p;
-  if (const char* q = ParseDecimalFast(p, end, value)) return q;
   const auto r = std::from_chars(p, end, *value, std::chars_format::general);
   if (r.ec == std::errc()) return r.ptr;
   if (r.ec != std::errc::result_out_of_range) return nullptr;
