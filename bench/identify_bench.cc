@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <random>
 
@@ -89,6 +90,30 @@ BENCHMARK(BM_IdentifyOrder48Scaling)
     ->Arg(2000000)
     ->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
+
+// The two projection paths (sysid/subspace.h) on the same records: the cost of the LQ
+// factorisation, O(N (4i)^2), against the Gram matrix's O(N i). Args: samples, order (the
+// default horizon: 30 at order 6, 60 at 48), projection (1 gram, 2 lq). The label gives
+// N (4i)^2, the quantity kLqAutoMaxWork bounds (docs/identification.md).
+void BM_IdentifyProjection(benchmark::State& state) {
+  const IoRecord& rec = SyntheticRecord(state.range(0));
+  const auto projection = static_cast<SubspaceProjection>(state.range(2));
+  SubspaceOptions opt;
+  opt.order = static_cast<int>(state.range(1));
+  opt.projection = projection;
+  for (auto _ : state) {
+    IdentifyResult r = IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt);
+    benchmark::DoNotOptimize(r.model.A.data());
+  }
+  const double rows = 4.0 * DefaultHorizon(opt.order, state.range(0));
+  char label[64];
+  std::snprintf(label, sizeof label, "%s N(4i)^2=%.3g", ToString(projection),
+                static_cast<double>(state.range(0)) * rows * rows);
+  state.SetLabel(label);
+}
+BENCHMARK(BM_IdentifyProjection)
+    ->ArgsProduct({{1000, 5000, 20000}, {6, 48}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
 
 // ARX 48/48 (Octave's arx takes 6.9 s and 1.1 GB on such a record, per the issue).
 void BM_Arx48(benchmark::State& state) {

@@ -78,7 +78,29 @@ std::string SubspaceOptions::Validate() const {
   }
   if (!(max_pole_radius > 0 && max_pole_radius <= 1)) return "max_pole_radius must be in (0, 1]";
   if (!(rank_tolerance > 0 && rank_tolerance < 1)) return "rank_tolerance must be in (0, 1)";
+  if (projection != SubspaceProjection::kAuto && projection != SubspaceProjection::kGram &&
+      projection != SubspaceProjection::kLq) {
+    return "projection must be auto, gram or lq";
+  }
   return "";
+}
+
+const char* ToString(SubspaceProjection p) {
+  switch (p) {
+    case SubspaceProjection::kAuto:
+      return "auto";
+    case SubspaceProjection::kGram:
+      return "gram";
+    case SubspaceProjection::kLq:
+      return "lq";
+  }
+  return "?";
+}
+
+SubspaceProjection AutoProjection(long samples, int horizon) {
+  const double rows = 4.0 * horizon;
+  return static_cast<double>(samples) * rows * rows <= kLqAutoMaxWork ? SubspaceProjection::kLq
+                                                                     : SubspaceProjection::kGram;
 }
 
 int DefaultHorizon(int order) {
@@ -175,6 +197,186 @@ void CheckExcitation(const VectorXd& u, const MatrixXd& Guu, const SubspaceOptio
       std::to_string(rows / 2) + " on its " + std::to_string(r) + " significant directions");
 }
 
+// What every weighting needs from the data z = [U_f; W_p; Y_f] (blocks of i, 2i and i rows; all
+// scaled by 1/j), in the LQ notation z = L Q of [VanOverschee1996], Section 4.3 (L21, L31: the
+// parts of W_p and Y_f along U_f; L22, L32: along W_p Pi_{U_f^perp}):
+//  - T (rf x 3i) with T^T T = [L21; L31] [L21; L31]^T, the part of [W_p; Y_f] along U_f (rf:
+//    the numerical rank of U_f); T.leftCols(2i)^T is L21 in those coordinates;
+//  - the significant directions of L22 L22^T = S_ww (variances above rank_tolerance times the
+//    largest): their left vectors Vr (2i x r) and 1 / (their singular values), inv_sqrt;
+//  - L32 in the same coordinates (i x r): L32 L22^+ = L32 diag(inv_sqrt) Vr^T;
+//  - for CVA, the eigenvectors Eyy and eigenvalues lam_yy of S_yy = L32 L32^T + L33 L33^T.
+struct ProjectionFactors {
+  MatrixXd T, Vr, L32, Eyy;
+  VectorXd inv_sqrt, lam_yy;
+  std::string error;  ///< non-empty: the numerical failure
+};
+
+// The significant columns of a symmetric square root: from eigenvalues `lam` and vectors `V` of
+// S_ww (Gram path) or from the singular values and vectors of L22 (LQ path, lam = sigma^2).
+void KeepSignificant(const VectorXd& lam, const MatrixXd& left, const MatrixXd& l32_basis,
+                     const MatrixXd& syw_or_l32, bool from_gram, double tol,
+                     ProjectionFactors* f) {
+  const double wmax = lam.maxCoeff();
+  std::vector<Index> keep;
+  for (Index k = 0; k < lam.size(); ++k)
+    if (lam(k) > tol * wmax) keep.push_back(k);
+  const Index r = static_cast<Index>(keep.size());
+  f->Vr.resize(left.rows(), r);
+  f->inv_sqrt.resize(r);
+  MatrixXd basis(l32_basis.rows(), r);
+  for (Index k = 0; k < r; ++k) {
+    f->Vr.col(k) = left.col(keep[k]);
+    f->inv_sqrt(k) = 1.0 / std::sqrt(lam(keep[k]));
+    basis.col(k) = l32_basis.col(keep[k]);
+  }
+  // Gram: L32 = S_yw V_r Lambda_r^{-1/2}. LQ: L32 V_w,r (V_w: right singular vectors of L22).
+  f->L32 = from_gram ? MatrixXd(syw_or_l32 * f->Vr * f->inv_sqrt.asDiagonal())
+                     : MatrixXd(syw_or_l32 * basis);
+}
+
+// Gram path: G is the Gram matrix of z (scaled by 1/j). A full-rank input: T = L11^{-1} G_f,rest
+// with the Cholesky factor L11 of G_ff; else the pseudo-inverse on the significant eigenvectors
+// of G_ff (T = Lambda_r^{-1/2} V_r^T G_f,rest). Then the Schur complement
+// S = G_rest - T^T T = [L22 0; L32 L33] [L22 0; L32 L33]^T and symmetric square roots.
+ProjectionFactors FactorsFromGram(const MatrixXd& G, int i, bool full_rank_input, bool cva,
+                                  double tol) {
+  ProjectionFactors f;
+  MatrixXd& T = f.T;
+  if (full_rank_input) {
+    Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
+    if (l11.info() != Eigen::Success) {
+      f.error = "Cholesky factorisation of the future-input covariance failed";
+      return f;
+    }
+    T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
+  } else {
+    const MatrixXd Gff = G.topLeftCorner(i, i);  // a MatrixXd: the extern instantiation
+    Eigen::SelfAdjointEigenSolver<MatrixXd> eff(Gff);
+    if (eff.info() != Eigen::Success) {
+      f.error = "eigen-decomposition of the future-input covariance did not converge";
+      return f;
+    }
+    const double fmax = eff.eigenvalues().maxCoeff();
+    std::vector<Index> kept;
+    for (Index k = 0; k < i; ++k)
+      if (eff.eigenvalues()(k) > tol * fmax) kept.push_back(k);
+    T.resize(static_cast<Index>(kept.size()), 3 * i);
+    for (size_t k = 0; k < kept.size(); ++k) {
+      T.row(static_cast<Index>(k)) = eff.eigenvectors().col(kept[k]).transpose() *
+                                     G.topRightCorner(i, 3 * i) /
+                                     std::sqrt(eff.eigenvalues()(kept[k]));
+    }
+  }
+  const MatrixXd S = G.bottomRightCorner(3 * i, 3 * i) - T.transpose() * T;
+  const MatrixXd Sww = S.topLeftCorner(2 * i, 2 * i);
+  const MatrixXd Syw = S.bottomLeftCorner(i, 2 * i);
+  // Symmetric square root of S_ww restricted to its numerical range: L22 = V_r Lambda_r^{1/2};
+  // then L32 = S_yw V_r Lambda_r^{-1/2}.
+  Eigen::SelfAdjointEigenSolver<MatrixXd> eww(Sww);
+  if (eww.info() != Eigen::Success) {
+    f.error = "eigen-decomposition of the past-data covariance did not converge";
+    return f;
+  }
+  KeepSignificant(eww.eigenvalues(), eww.eigenvectors(), eww.eigenvectors(), Syw, true, tol, &f);
+  if (cva) {
+    const MatrixXd Syy = S.bottomRightCorner(i, i);
+    Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
+    if (eyy.info() != Eigen::Success) {
+      f.error = "eigen-decomposition of the future-output covariance did not converge";
+      return f;
+    }
+    f.Eyy = eyy.eigenvectors();
+    f.lam_yy = eyy.eigenvalues();
+  }
+  return f;
+}
+
+// The upper-triangular R of the Householder QR of [top; rows], m columns (top: m x m or empty).
+MatrixXd TriangularFactor(Eigen::HouseholderQR<MatrixXd>* qr, const MatrixXd& stacked) {
+  qr->compute(stacked);
+  const Index m = stacked.cols();
+  MatrixXd R = MatrixXd::Zero(m, m);
+  const Index rows = std::min(stacked.rows(), m);
+  R.topRows(rows) = qr->matrixQR().topRows(rows).triangularView<Eigen::Upper>();
+  return R;
+}
+
+// LQ path: L of z = L Q (scaled by 1/sqrt(j)), from the QR z^T = Q^T L^T accumulated over blocks
+// of kLqBlock columns of z (TSQR: R_new = R of [R_old; next block of z^T]), so that the memory
+// stays O(kLqBlock 4i) whatever N. Then everything from factors of L, never from L L^T:
+//  - U_f's numerical rank from the SVD L11 = U1 S1 V1^T; full: T = [L21; L31]^T. Rank r < i: the
+//    row space of U_f is V1_r in Q's coordinates, T = V1_r^T [L21; L31]^T, and the rest of the
+//    first i coordinates, [L21; L31] V1_n, belongs to the complement: [L21; L31] V1_n and the
+//    lower-right 3i x 3i block of L are re-triangularised by one more QR.
+//  - L22 = U_w S_w V_w^T (SVD): Vr = U_w,r, inv_sqrt = 1 / S_w,r, L32 V_w,r.
+//  - CVA: the SVD of the block row [L32 L33] gives S_yy's eigenvectors and (squared) values.
+constexpr Index kLqBlock = 4096;
+
+ProjectionFactors FactorsFromLq(const VectorXd& u, const VectorXd& y, int i, Index j, bool cva,
+                                double tol) {
+  ProjectionFactors f;
+  const Index m = 4 * i;
+  const Index block = std::max<Index>(kLqBlock, 2 * m);
+  Eigen::HouseholderQR<MatrixXd> qr;
+  MatrixXd R, W;
+  for (Index k0 = 0; k0 < j; k0 += block) {
+    const Index b = std::min(block, j - k0);
+    const Index top = k0 == 0 ? 0 : m;
+    W.resize(top + b, m);
+    if (top) W.topRows(m) = R;
+    for (int r = 0; r < i; ++r) {
+      W.col(r).tail(b) = u.segment(k0 + i + r, b);          // U_f
+      W.col(i + r).tail(b) = u.segment(k0 + r, b);          // U_p
+      W.col(2 * i + r).tail(b) = y.segment(k0 + r, b);      // Y_p
+      W.col(3 * i + r).tail(b) = y.segment(k0 + i + r, b);  // Y_f
+    }
+    R = TriangularFactor(&qr, W);
+  }
+  const MatrixXd L = R.transpose() * (1.0 / std::sqrt(static_cast<double>(j)));
+  const MatrixXd X = L.bottomLeftCorner(3 * i, i);  // [L21; L31]
+
+  Eigen::BDCSVD<MatrixXd> s11(L.topLeftCorner(i, i), Eigen::ComputeThinU | Eigen::ComputeThinV);
+  if (s11.info() != Eigen::Success) {
+    f.error = "SVD of the future-input factor did not converge";
+    return f;
+  }
+  const VectorXd& sig1 = s11.singularValues();  // descending
+  Index r1 = 0;
+  while (r1 < i && sig1(r1) * sig1(r1) > tol * sig1(0) * sig1(0)) ++r1;
+  MatrixXd Lr;  // [L22 0; L32 L33], 3i x 3i lower triangular
+  if (r1 == i) {
+    f.T = X.transpose();
+    Lr = L.bottomRightCorner(3 * i, 3 * i);
+  } else {
+    const MatrixXd& V1 = s11.matrixV();
+    f.T = V1.leftCols(r1).transpose() * X.transpose();
+    MatrixXd P(4 * i - r1, 3 * i);  // [X V1_n, L_rest]^T
+    P.topRows(i - r1) = (X * V1.rightCols(i - r1)).transpose();
+    P.bottomRows(3 * i) = L.bottomRightCorner(3 * i, 3 * i).transpose();
+    Lr = TriangularFactor(&qr, P).transpose();
+  }
+
+  Eigen::BDCSVD<MatrixXd> s22(Lr.topLeftCorner(2 * i, 2 * i),
+                              Eigen::ComputeThinU | Eigen::ComputeThinV);
+  if (s22.info() != Eigen::Success) {
+    f.error = "SVD of the past-data factor did not converge";
+    return f;
+  }
+  KeepSignificant(s22.singularValues().cwiseAbs2(), s22.matrixU(), s22.matrixV(),
+                  Lr.bottomLeftCorner(i, 2 * i), false, tol, &f);
+  if (cva) {
+    Eigen::BDCSVD<MatrixXd> syy(Lr.bottomRows(i), Eigen::ComputeThinU);
+    if (syy.info() != Eigen::Success) {
+      f.error = "SVD of the future-output factor did not converge";
+      return f;
+    }
+    f.Eyy = syy.matrixU();
+    f.lam_yy = syy.singularValues().cwiseAbs2();
+  }
+  return f;
+}
+
 }  // namespace
 
 IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
@@ -234,87 +436,50 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   result.horizon = i;
   result.samples = N;
 
-  // Gram matrix of [U; Y] (each 2i rows: past then future), scaled by 1/j; Guu is above.
-  const MatrixXd Gyy = internal::HankelGram(y, y, 2 * i, j, true) * inv_j;
-  const MatrixXd Guy = internal::HankelGram(u, y, 2 * i, j, false) * inv_j;
-
-  // Reorder to z = [U_f; U_p; Y_p; Y_f] = [U_f; W_p; Y_f].
-  const Index m4 = 4 * i;
-  MatrixXd G(m4, m4);
-  {
-    MatrixXd full(m4, m4);
-    full.topLeftCorner(2 * i, 2 * i) = Guu;
-    full.topRightCorner(2 * i, 2 * i) = Guy;
-    full.bottomLeftCorner(2 * i, 2 * i) = Guy.transpose();
-    full.bottomRightCorner(2 * i, 2 * i) = Gyy;
-    std::vector<Index> p(m4);
-    for (int r = 0; r < i; ++r) {
-      p[r] = i + r;          // U_f
-      p[i + r] = r;          // U_p
-      p[2 * i + r] = 2 * i + r;  // Y_p
-      p[3 * i + r] = 3 * i + r;  // Y_f
-    }
-    for (Index a = 0; a < m4; ++a)
-      for (Index b = 0; b < m4; ++b) G(a, b) = full(p[a], p[b]);
-  }
-
-  // Condition on U_f: the Schur complement S = G_rest - G_rest,f G_ff^+ G_f,rest is the Gram
-  // of [W_p; Y_f] Pi_{U_f^perp}; T (T^T T = G_rest,f G_ff^+ G_f,rest) gives L21, L31 of the LQ
-  // factor. A full-rank input: T = L11^{-1} G_f,rest with the Cholesky factor L11; else the
-  // pseudo-inverse on the significant eigenvectors of G_ff (T = Lambda_r^{-1/2} V_r^T G_f,rest).
-  MatrixXd T;
-  if (result.input_rank == 2 * i) {
-    Eigen::LLT<MatrixXd> l11(G.topLeftCorner(i, i));
-    if (l11.info() != Eigen::Success) {
-      result.status = IdentifyStatus::kNumericalFailure;
-      result.message = "Cholesky factorisation of the future-input covariance failed";
-      return result;
-    }
-    T = l11.matrixL().solve(G.topRightCorner(i, 3 * i));
+  result.projection = options.projection == SubspaceProjection::kAuto
+                          ? AutoProjection(static_cast<long>(N), i)
+                          : options.projection;
+  const bool cva = options.weighting == SubspaceWeighting::kCva;
+  ProjectionFactors pf;
+  if (result.projection == SubspaceProjection::kLq) {
+    pf = FactorsFromLq(u, y, i, j, cva, options.rank_tolerance);
   } else {
-    Eigen::SelfAdjointEigenSolver<MatrixXd> eff(G.topLeftCorner(i, i));
-    if (eff.info() != Eigen::Success) {
-      result.status = IdentifyStatus::kNumericalFailure;
-      result.message = "eigen-decomposition of the future-input covariance did not converge";
-      return result;
-    }
-    const double fmax = eff.eigenvalues().maxCoeff();
-    std::vector<Index> kept;
-    for (Index k = 0; k < i; ++k)
-      if (eff.eigenvalues()(k) > options.rank_tolerance * fmax) kept.push_back(k);
-    T.resize(static_cast<Index>(kept.size()), 3 * i);
-    for (size_t k = 0; k < kept.size(); ++k) {
-      T.row(static_cast<Index>(k)) = eff.eigenvectors().col(kept[k]).transpose() *
-                                     G.topRightCorner(i, 3 * i) /
-                                     std::sqrt(eff.eigenvalues()(kept[k]));
-    }
-  }
-  const Index rf = T.rows();
-  const MatrixXd S = G.bottomRightCorner(3 * i, 3 * i) - T.transpose() * T;
-  const MatrixXd Sww = S.topLeftCorner(2 * i, 2 * i);
-  const MatrixXd Syw = S.bottomLeftCorner(i, 2 * i);
-  const MatrixXd Syy = S.bottomRightCorner(i, i);
+    // Gram matrix of [U; Y] (each 2i rows: past then future), scaled by 1/j; Guu is above.
+    const MatrixXd Gyy = internal::HankelGram(y, y, 2 * i, j, true) * inv_j;
+    const MatrixXd Guy = internal::HankelGram(u, y, 2 * i, j, false) * inv_j;
 
-  // Symmetric square root of S_ww restricted to its numerical range: L22 = V_r Lambda_r^{1/2};
-  // then L32 = S_yw V_r Lambda_r^{-1/2}.
-  Eigen::SelfAdjointEigenSolver<MatrixXd> eww(Sww);
-  if (eww.info() != Eigen::Success) {
+    // Reorder to z = [U_f; U_p; Y_p; Y_f] = [U_f; W_p; Y_f].
+    const Index m4 = 4 * i;
+    MatrixXd G(m4, m4);
+    {
+      MatrixXd full(m4, m4);
+      full.topLeftCorner(2 * i, 2 * i) = Guu;
+      full.topRightCorner(2 * i, 2 * i) = Guy;
+      full.bottomLeftCorner(2 * i, 2 * i) = Guy.transpose();
+      full.bottomRightCorner(2 * i, 2 * i) = Gyy;
+      std::vector<Index> p(m4);
+      for (int r = 0; r < i; ++r) {
+        p[r] = i + r;              // U_f
+        p[i + r] = r;              // U_p
+        p[2 * i + r] = 2 * i + r;  // Y_p
+        p[3 * i + r] = 3 * i + r;  // Y_f
+      }
+      for (Index a = 0; a < m4; ++a)
+        for (Index b = 0; b < m4; ++b) G(a, b) = full(p[a], p[b]);
+    }
+    pf = FactorsFromGram(G, i, result.input_rank == 2 * i, cva, options.rank_tolerance);
+  }
+  if (!pf.error.empty()) {
     result.status = IdentifyStatus::kNumericalFailure;
-    result.message = "eigen-decomposition of the past-data covariance did not converge";
+    result.message = pf.error;
     return result;
   }
-  const double wmax = eww.eigenvalues().maxCoeff();
-  std::vector<Index> keep;
-  for (Index k = 0; k < 2 * i; ++k)
-    if (eww.eigenvalues()(k) > options.rank_tolerance * wmax) keep.push_back(k);
-  const Index r = static_cast<Index>(keep.size());
-  MatrixXd Vr(2 * i, r);
-  VectorXd inv_sqrt(r);
-  for (Index k = 0; k < r; ++k) {
-    Vr.col(k) = eww.eigenvectors().col(keep[k]);
-    inv_sqrt(k) = 1.0 / std::sqrt(eww.eigenvalues()(keep[k]));
-  }
-  const MatrixXd L32 = Syw * Vr * inv_sqrt.asDiagonal();
+  const MatrixXd& T = pf.T;
+  const Index rf = T.rows();
+  const MatrixXd& Vr = pf.Vr;
+  const VectorXd& inv_sqrt = pf.inv_sqrt;
+  const MatrixXd& L32 = pf.L32;
+  const Index r = Vr.cols();
 
   // The weighted matrix whose SVD gives Gamma_i; W1inv is W_1^{-1} (empty: identity).
   auto weighted = [&](SubspaceWeighting weighting, MatrixXd* M, MatrixXd* W1inv) -> bool {
@@ -332,17 +497,16 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
         return true;
       }
       case SubspaceWeighting::kCva: {
-        Eigen::SelfAdjointEigenSolver<MatrixXd> eyy(Syy);
-        if (eyy.info() != Eigen::Success) return false;
-        const double ymax = eyy.eigenvalues().maxCoeff();
+        if (pf.Eyy.cols() != i) return false;
+        const double ymax = pf.lam_yy.maxCoeff();
         VectorXd w(i), winv(i);
         for (Index k = 0; k < i; ++k) {
-          const double lam = eyy.eigenvalues()(k);
+          const double lam = pf.lam_yy(k);
           const bool ok = lam > options.rank_tolerance * ymax;
           w(k) = ok ? 1.0 / std::sqrt(lam) : 0.0;
           winv(k) = ok ? std::sqrt(lam) : 0.0;
         }
-        const MatrixXd& E = eyy.eigenvectors();
+        const MatrixXd& E = pf.Eyy;
         *M = E * w.asDiagonal() * (E.transpose() * L32);
         *W1inv = E * winv.asDiagonal() * E.transpose();
         return true;

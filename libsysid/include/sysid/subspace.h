@@ -8,11 +8,18 @@
 //   N4SID: W_1 = I, W_2 = I;
 //   MOESP: W_1 = I, W_2 = Pi_{U_f^perp};
 //   CVA:   W_1 = (Y_f Pi_{U_f^perp} Y_f^T / j)^{-1/2}, W_2 = Pi_{U_f^perp}.
-// Everything is computed from the Gram matrix of [U_f; W_p; Y_f], formed from sample cross-
-// products in O(N i) (internal/hankel_gram.h) instead of a QR factorisation of the 4i x j data
-// matrix, which would cost O(N i^2) time and O(N i) memory. The LQ factors the textbook
-// algorithms use are replaced by the equivalent conditional covariances (Schur complements) and
-// symmetric square roots, which also handle rank-deficient noise-free data.
+// The projections come from one of two factorisations of the data z = [U_f; W_p; Y_f]
+// (SubspaceOptions::projection; IdentifyResult::projection says which ran):
+//  - Gram (long records): the 4i x 4i Gram matrix z z^T, formed from sample cross-products in
+//    O(N i) (internal/hankel_gram.h); the LQ factors of the textbook algorithms are replaced by
+//    the equivalent conditional covariances (Schur complements) and symmetric square roots,
+//    which also handle rank-deficient noise-free data. Forming z z^T squares the condition
+//    number: a direction with a relative singular value s is known to about 1e-16 / s^2.
+//  - LQ (short records): z = L Q, from the Householder QR of z^T accumulated over blocks of
+//    columns (O(N (4i)^2) time, O((4i)^2) memory beyond a block), as SLICOT's IB01MD/IB01ND do;
+//    every later step works on factors of L (SVDs, a re-triangularisation), so nothing is
+//    squared: a direction is known to about 1e-16 / s. kAuto takes it when N (4i)^2 is at most
+//    kLqAutoMaxWork.
 // A and C come from the shift invariance of the extended observability matrix Gamma_i; B and D
 // by least squares on the simulation error (input_matrices.h). By default the model is made
 // stable by reflecting poles on or outside the unit circle (StabilizeByReflection) followed by a
@@ -32,6 +39,24 @@ enum class SubspaceWeighting { kN4sid, kMoesp, kCva };
 
 /// "n4sid", "moesp", "cva".
 const char* ToString(SubspaceWeighting w);
+
+/// How the projections are computed (see the top of this header). kAuto: kLq when
+/// N (4i)^2 <= kLqAutoMaxWork, else kGram.
+enum class SubspaceProjection { kAuto, kGram, kLq };
+
+/// "auto", "gram", "lq".
+const char* ToString(SubspaceProjection p);
+
+/// The largest N (4i)^2 (samples times the squared row count of the data matrix) for which
+/// kAuto takes the LQ path: 20,000 samples at horizon 30 (orders up to 24), 5,200 at horizon
+/// 60 (order 48). There the LQ factorisation takes at most about 0.1 s on one core of the
+/// development machine, against a few ms for the Gram matrix (measured by
+/// BM_IdentifyProjection in bench/identify_bench.cc; docs/identification.md, "Exact
+/// projections on short records").
+inline constexpr double kLqAutoMaxWork = 3.0e8;
+
+/// The path kAuto takes for a record of `samples` samples at horizon i: kLq or kGram.
+SubspaceProjection AutoProjection(long samples, int horizon);
 
 struct SubspaceOptions {
   /// Model order n >= 1; 0 chooses the order at the largest gap of the singular values.
@@ -61,6 +86,8 @@ struct SubspaceOptions {
   /// free data; the insignificant directions of a band-limited input; an input of a few
   /// sinusoids (docs/identification.md).
   double rank_tolerance = 1e-11;
+  /// Gram matrix or LQ factorisation (see the top of this header); kAuto by the record's size.
+  SubspaceProjection projection = SubspaceProjection::kAuto;
 
   /// Empty when valid, else what is wrong.
   std::string Validate() const;
@@ -78,6 +105,8 @@ struct IdentifyResult {
   int order = 0;
   int horizon = 0;
   long samples = 0;
+  /// The path that ran: kGram or kLq (never kAuto).
+  SubspaceProjection projection = SubspaceProjection::kGram;
   int input_rank = 0;                 ///< numerical rank of the input's 2i-row Hankel matrix
   /// The rank at which the input's Hankel matrix saturates (a line spectrum: its PE order),
   /// 0 when it has full rank or its rank grows with the rows (band-limited, coloured).
