@@ -170,6 +170,7 @@ sysid::StateSpace Identify(const py::object& u_obj, const py::object& y_obj, dou
     }
     model = std::move(r.model);
     prov["horizon"] = r.horizon;
+    prov["projection"] = sysid::ToString(r.projection);
     prov["stabilized"] = r.stabilized;
     prov["seconds"] = r.seconds;
     std::vector<double> sv(r.singular_values.data(),
@@ -177,8 +178,12 @@ sysid::StateSpace Identify(const py::object& u_obj, const py::object& y_obj, dou
     prov["singular_values"] = sv;
   }
   prov["order"] = model.order();
-  const sysid::ValidationReport report = sysid::ValidateModel(model, u, y, detrend);
-  prov["fit_percent"] = report.fit_percent;
+  // Unstable models allowed: the fit from the estimated initial state, as `identify` does.
+  const sysid::FitBasis basis =
+      stabilize ? sysid::FitBasis::kZeroState : sysid::FitBasis::kInitialState;
+  const sysid::ValidationReport report = sysid::ValidateModel(model, u, y, detrend, 25, basis);
+  prov["fit_percent"] = report.fit();
+  prov["fit_basis"] = sysid::ToString(basis);
   prov["input_mean"] = detrend ? u.mean() : 0.0;
   prov["output_mean"] = detrend ? y.mean() : 0.0;
   model.provenance = prov;

@@ -23,6 +23,7 @@ struct IdentifyFlags {
   std::string data;
   std::string order = "";
   std::string method = "cva";
+  std::string projection;  // auto (empty), gram or lq
   int horizon = 0;
   int na = -1, nb = -1, nk = 1;
   std::string validate;
@@ -125,6 +126,15 @@ int RunIdentify(const IdentifyFlags& f) {
       throw UsageError("--horizon is " + std::to_string(f.horizon) + ": give at least 2");
     }
   }
+  sysid::SubspaceProjection projection = sysid::SubspaceProjection::kAuto;
+  if (f.projection == "gram") projection = sysid::SubspaceProjection::kGram;
+  else if (f.projection == "lq") projection = sysid::SubspaceProjection::kLq;
+  else if (!f.projection.empty() && f.projection != "auto") {
+    throw UsageError("--projection is '" + f.projection + "': choose auto, gram or lq");
+  }
+  if (arx && !f.projection.empty()) {
+    throw UsageError("--projection is for the subspace methods (n4sid, moesp, cva), not arx");
+  }
   if (!f.out.empty()) CheckWritable(f.out, "-o");
   CheckOutputs({f.data, f.validate}, {{"-o", f.out}});
   const sysid::CsvOptions csv = CsvOpts(f);
@@ -173,6 +183,7 @@ int RunIdentify(const IdentifyFlags& f) {
   bool stabilized = false;
   int reflected = 0;
   double radius_before = 0;
+  sysid::SubspaceProjection projection_used = sysid::SubspaceProjection::kGram;
   std::string method_name = f.method;
   if (arx) {
     sysid::ArxResult r = NameTheData(f.data, [&] {
@@ -193,6 +204,7 @@ int RunIdentify(const IdentifyFlags& f) {
     so.weighting = weighting;
     so.detrend = !f.no_detrend;
     so.stabilize = !f.allow_unstable;
+    so.projection = projection;
     if (const std::string err = so.Validate(); !err.empty()) throw UsageError(err);
     sysid::IdentifyResult r = NameTheData(f.data, [&] {
       return sysid::IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, so);
@@ -208,14 +220,19 @@ int RunIdentify(const IdentifyFlags& f) {
     stabilized = r.stabilized;
     reflected = r.reflected_poles;
     radius_before = r.max_pole_radius_before;
+    projection_used = r.projection;
     order = r.order;
   }
   for (const std::string& w : warnings) Warn(w);
 
   const bool has_val = !f.validate.empty();
   const sysid::IoRecord& check = has_val ? val : rec;
+  // With --allow-unstable the fit and the residual tests are from the estimated initial state:
+  // an unstable model's zero-state simulation means nothing (docs/identification.md).
+  const sysid::FitBasis basis =
+      f.allow_unstable ? sysid::FitBasis::kInitialState : sysid::FitBasis::kZeroState;
   const sysid::ValidationReport report = NameTheData(has_val ? f.validate : f.data, [&] {
-    return sysid::ValidateModel(model, check.u, check.y, !f.no_detrend);
+    return sysid::ValidateModel(model, check.u, check.y, !f.no_detrend, 25, basis);
   });
   const double radius = model.MaxPoleRadius();
   const bool stable = radius < 1.0;
@@ -228,8 +245,9 @@ int RunIdentify(const IdentifyFlags& f) {
                          {"input_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.u)},
                          {"output_mean", f.no_detrend ? 0.0 : sysid::ScaledMean(rec.y)},
                          {"stabilized", stabilized},
-                         {"fit_percent", report.fit_percent},
+                         {"fit_percent", report.fit()},
                          {"fit_percent_x0", report.fit_percent_x0},
+                         {"fit_basis", sysid::ToString(basis)},
                          {"fit_on", has_val ? f.validate : f.data},
                          {"seconds", seconds},
                          {"flapkit_version", kVersion}};
@@ -239,6 +257,7 @@ int RunIdentify(const IdentifyFlags& f) {
     prov["nk"] = ao.nk;
   } else {
     prov["horizon"] = horizon;
+    prov["projection"] = sysid::ToString(projection_used);
   }
   if (stabilized) prov["reflected_poles"] = reflected;
   model.provenance = prov;
@@ -262,8 +281,10 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"singular_values", std::vector<double>(sv.data(), sv.data() + sv.size())},
                         {"stable", stable},
                         {"max_pole_radius", radius},
-                        {"fit_percent", report.fit_percent},
+                        {"fit_percent", report.fit()},
                         {"fit_percent_x0", report.fit_percent_x0},
+                        {"fit_percent_zero_state", report.fit_percent},
+                        {"fit_basis", sysid::ToString(basis)},
                         {"fit_on", has_val ? "validation" : "identification"},
                         {"samples", rec.size()},
                         {"sample_rate_hz", rec.sample_rate_hz},
@@ -276,7 +297,10 @@ int RunIdentify(const IdentifyFlags& f) {
                         {"seconds", seconds},
                         {"total_seconds", total},
                         {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)}};
-    if (!arx) j["horizon"] = horizon;
+    if (!arx) {
+      j["horizon"] = horizon;
+      j["projection"] = sysid::ToString(projection_used);
+    }
     j["normalized_dc"] = f.normalize_dc;
     if (f.normalize_dc) j["dc_normalization_factor"] = dc_factor;
     PrintJson(j);
@@ -291,7 +315,8 @@ int RunIdentify(const IdentifyFlags& f) {
       << order << "\n";
   } else {
     o << "method: " << method_name << ", horizon " << horizon << ", order " << order
-      << (f.order == "auto" ? " (largest singular-value gap)" : "") << "\n";
+      << (f.order == "auto" ? " (largest singular-value gap)" : "") << ", projections "
+      << sysid::ToString(projection_used) << "\n";
     o << "singular values (| marks the order):\n" << SingularValueTable(sv, order);
   }
   o << "model: " << (stable ? "stable" : "UNSTABLE") << ", largest pole radius " << Fmt(radius, 8)
@@ -300,6 +325,10 @@ int RunIdentify(const IdentifyFlags& f) {
   o << "fit on " << (has_val ? "validation record " + f.validate : "identification data") << ": "
     << Fmt(report.fit_percent, 5) << " % from zero state, " << Fmt(report.fit_percent_x0, 5)
     << " % from the estimated initial state\n";
+  if (basis == sysid::FitBasis::kInitialState) {
+    o << "  (--allow-unstable: the fit and the residual tests below are from the estimated "
+         "initial state; a zero-state simulation of an unstable model means nothing)\n";
+  }
   const auto& w = report.whiteness;
   o << "residual whiteness (lags 1-25, band +-" << Fmt(w.bound, 3) << ": "
     << Fmt(100 * w.false_alarm_rate, 2) << "% false alarms over all lags): "
@@ -337,6 +366,8 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("data", flags->data, "Identification record (CSV, or a MAT file: .mat)")->required();
   sub->add_option("--order", flags->order, "Model order N, or 'auto' (largest singular-value gap)");
   sub->add_option("--method", flags->method, "n4sid, moesp, cva (default) or arx");
+  sub->add_option("--projection", flags->projection,
+                  "auto (default: lq for short records), gram or lq (docs/identification.md)");
   sub->add_option("--horizon", flags->horizon,
                   "Block rows i of past and future (default max(N+1, 1.25 N, 30), shorter for short records)");
   sub->add_option("--na", flags->na, "ARX: number of poles");
@@ -358,7 +389,9 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--output-var", flags->output_var, "MAT file: the output vector (default y)");
   sub->add_option("--time-var", flags->time_var, "MAT file: a time vector (default t/time)");
   sub->add_flag("--no-detrend", flags->no_detrend, "Keep the means of u and y");
-  sub->add_flag("--allow-unstable", flags->allow_unstable, "Keep poles on or outside the unit circle");
+  sub->add_flag("--allow-unstable", flags->allow_unstable,
+                "Keep poles on or outside the unit circle (the fit is then from the estimated "
+                "initial state)");
   sub->add_flag("--normalize-dc", flags->normalize_dc,
                 "Scale the model to 0 dB DC gain (C and D divided by G(1)), as the paper does");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");

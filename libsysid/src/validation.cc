@@ -21,6 +21,10 @@ double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat) {
   return 100.0 * (1.0 - (ys - y_hat / s).norm() / den);
 }
 
+const char* ToString(FitBasis b) {
+  return b == FitBasis::kInitialState ? "x0" : "zero_state";
+}
+
 double NormalQuantileTwoSided(double confidence) {
   if (!(confidence > 0 && confidence < 1)) {
     throw std::invalid_argument("confidence must be in (0, 1)");
@@ -170,7 +174,8 @@ Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::V
 }
 
 ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u_in,
-                               const Eigen::VectorXd& y_in, bool detrend, int max_lag) {
+                               const Eigen::VectorXd& y_in, bool detrend, int max_lag,
+                               FitBasis basis) {
   if (u_in.size() != y_in.size()) {
     throw std::invalid_argument("ValidateModel: u and y must have the same length");
   }
@@ -189,8 +194,9 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   scaled.C /= sy;
   scaled.D = model.D * su / sy;
   const Eigen::VectorXd y_hat = Simulate(scaled, u);
-  const Eigen::VectorXd e = y - y_hat;
+  Eigen::VectorXd e = y - y_hat;
   ValidationReport r;
+  r.basis = basis;
   r.samples = y.size();
   r.fit_percent = FitPercent(y, y_hat);
   {
@@ -198,6 +204,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
     // The scaled model (B s_u, C / s_y on u / s_u) has the same state as the model.
     r.x0 = LeastSquaresInitialState(scaled, e, &free);
     r.fit_percent_x0 = FitPercent(y, y_hat + free);
+    if (basis == FitBasis::kInitialState) e -= free;
   }
   r.rms_error = sy * std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
   r.whiteness = WhitenessTest(e, max_lag);

@@ -19,6 +19,10 @@
 // (no noise model, as the subspace and B, D fits here) coloured output noise makes the
 // residuals coloured even when the plant model is right; the input test is then the one that
 // tells whether the plant dynamics are captured.
+// The residuals of the correlation tests (and rms_error) are those of the chosen FitBasis: from
+// zero state (the default), or from the least-squares initial state, which an unstable model
+// needs: its zero-state simulation grows like |p|^k with the unstable pole p while the record's
+// own initial state is left unexplained, so that residual says nothing about the model.
 #ifndef SYSID_VALIDATION_H_
 #define SYSID_VALIDATION_H_
 
@@ -52,20 +56,30 @@ CorrelationTest WhitenessTest(const Eigen::VectorXd& e, int max_lag = 25,
 CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                                      int max_lag = 25, double confidence = 0.99);
 
+/// Which simulation the residuals (and the headline fit of a report) come from.
+enum class FitBasis { kZeroState, kInitialState };
+
+/// "zero_state", "x0".
+const char* ToString(FitBasis b);
+
 struct ValidationReport {
+  FitBasis basis = FitBasis::kZeroState;  ///< of the residuals, rms_error and fit()
   double fit_percent = 0;          ///< from zero initial state
   double fit_percent_x0 = 0;       ///< from the least-squares initial state
   Eigen::VectorXd x0;              ///< that initial state (the model's coordinates)
-  double rms_error = 0;
+  double rms_error = 0;             ///< of the residuals on `basis`
   long samples = 0;
-  CorrelationTest whiteness;
+  CorrelationTest whiteness;        ///< of the residuals on `basis`
   CorrelationTest input_correlation;
+  /// The fit on `basis`: fit_percent or fit_percent_x0.
+  double fit() const { return basis == FitBasis::kInitialState ? fit_percent_x0 : fit_percent; }
 };
 
 /// Simulates `model` on u (means removed first when `detrend`, as for identification) and
-/// compares with y.
+/// compares with y; the residual statistics on `basis` (both fits are always computed).
 ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u,
-                               const Eigen::VectorXd& y, bool detrend = true, int max_lag = 25);
+                               const Eigen::VectorXd& y, bool detrend = true, int max_lag = 25,
+                               FitBasis basis = FitBasis::kZeroState);
 
 /// The initial state x0 minimising ||e - (C A^k x0)_k|| (the free response that best explains
 /// e, e.g. the zero-state residual of a simulation): the normal equations' Gram
