@@ -24,6 +24,10 @@ double FitPercent(const Eigen::VectorXd& y, const Eigen::VectorXd& y_hat) {
   return 100.0 * (1.0 - (ys - y_hat / s).norm() / den);
 }
 
+const char* ToString(FitBasis b) {
+  return b == FitBasis::kInitialState ? "x0" : "zero_state";
+}
+
 double NormalQuantileTwoSided(double confidence) {
   if (!(confidence > 0 && confidence < 1)) {
     throw std::invalid_argument("confidence must be in (0, 1)");
@@ -356,8 +360,48 @@ Eigen::VectorXd LeastSquaresInitialState(const StateSpace& model, const Eigen::V
   return x0;
 }
 
+namespace {
+
+// FitBasis::kInitialState: the residual is that of the simulation from the least-squares
+// initial state, which is known only after a pass over the record, so the record's residual is
+// kept (an unstable model's record is short: its simulation overflows within ~1e5 samples).
+ValidationReport ValidateFromInitialState(const StateSpace& model, const Eigen::VectorXd& u_in,
+                                          const Eigen::VectorXd& y_in, bool detrend,
+                                          int max_lag) {
+  const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
+  Eigen::VectorXd u = u_in / su, y = y_in / sy;
+  if (detrend) {
+    u.array() -= u.mean();
+    y.array() -= y.mean();
+  }
+  StateSpace scaled = model;
+  scaled.B *= su;
+  scaled.C /= sy;
+  scaled.D = model.D * su / sy;
+  const Eigen::VectorXd y_hat = Simulate(scaled, u);
+  Eigen::VectorXd e = y - y_hat;
+  ValidationReport r;
+  r.basis = FitBasis::kInitialState;
+  r.samples = y.size();
+  r.fit_percent = FitPercent(y, y_hat);
+  {
+    Eigen::VectorXd free;
+    // The scaled model (B s_u, C / s_y on u / s_u) has the same state as the model.
+    r.x0 = LeastSquaresInitialState(scaled, e, &free);
+    r.fit_percent_x0 = FitPercent(y, y_hat + free);
+    e -= free;
+  }
+  r.rms_error = sy * std::sqrt(e.squaredNorm() / static_cast<double>(e.size()));
+  r.whiteness = WhitenessTest(e, max_lag);
+  r.input_correlation = InputCorrelationTest(e, u, max_lag);
+  return r;
+}
+
+}  // namespace
+
 ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u_in,
-                               const Eigen::VectorXd& y_in, bool detrend, int max_lag) {
+                               const Eigen::VectorXd& y_in, bool detrend, int max_lag,
+                               FitBasis basis) {
   if (u_in.size() != y_in.size()) {
     throw std::invalid_argument("ValidateModel: u and y must have the same length");
   }
@@ -373,6 +417,9 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   // that no record's scale overflows a sum of squares (data_scale.h).
   CheckDynamicRange(u_in, "u");
   CheckDynamicRange(y_in, "y");
+  if (basis == FitBasis::kInitialState) {
+    return ValidateFromInitialState(model, u_in, y_in, detrend, max_lag);
+  }
   const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
   const internal::AffineSignal u = internal::AffineSignal::Scaled(u_in, su, detrend);
   const internal::AffineSignal y = internal::AffineSignal::Scaled(y_in, sy, detrend);
