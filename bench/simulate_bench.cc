@@ -1,6 +1,6 @@
-// Speed of the AFC simulators and of WelchPsd (afc/simulate.h). Issue target: 10 s at 10 kHz
-// (100,000 samples) of the 4-harmonic HRS law, eqs. (16)-(18) of [PerezArancibia2011], on a
-// 48-state plant in under 50 ms.
+// Speed of the AFC simulators and of WelchPsd (afc/simulate.h, afc/psd.h). Issue target: 10 s
+// at 10 kHz (100,000 samples) of the 4-harmonic HRS law, eqs. (16)-(18) of [PerezArancibia2011],
+// on a 48-state plant in under 50 ms.
 //  - BM_SimulateHrsSynthetic48: a synthetic stable 48-state plant (24 lightly damped modes,
 //    damping 0.002-0.05, 80 Hz - 4.5 kHz, unit DC gain) in a dense random basis (fixed seed), as
 //    in margins_bench.cc; the simulator takes the modal path.

@@ -1,16 +1,27 @@
 include(GoogleTest)
-# One test executable per folder; every TEST becomes its own ctest entry.
-file(GLOB TEST_UTIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/util/*.cc)
-add_library(flapkit_test_util STATIC ${TEST_UTIL_SOURCES})
+# One test executable per library and one for the program; every TEST becomes its own ctest
+# entry. Each executable links only what it tests, so that the build enforces the layering:
+#   sysid_tests  libsysid (and the shared helpers of util/test_util.cc)
+#   afc_tests    libafc, its C99 controller afc_rt, libsysid
+#   apps_tests   the flapkit binary (run as a program: util/flapkit_binary.cc) and libsysid
+add_library(flapkit_test_util STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/test_util.cc)
 # Tests may include the libraries' internal headers (src/internal/) to test them directly.
 target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapkit_warnings)
 flapkit_pch(flapkit_test_util <gtest/gtest.h>)
-# The paths reach only util/test_util.cc (SourcePath, FlapkitBinary): the test files' compile
-# commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
+# FlapkitBinary and RunFlapkit (declared in util/test_util.h): linked into apps_tests only, so a
+# library test that would run the program does not link.
+add_library(flapkit_test_binary STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/flapkit_binary.cc)
+target_link_libraries(flapkit_test_binary PUBLIC flapkit_test_util PRIVATE flapkit_warnings)
+flapkit_pch_reuse(flapkit_test_binary flapkit_test_util)
+# The paths reach only util/test_util.cc (SourcePath) and util/flapkit_binary.cc
+# (FlapkitBinary): the test files' compile commands stay the same in every checkout, so a
+# compiler cache can share them (docs/build.md).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/test_util.cc PROPERTIES
-  COMPILE_DEFINITIONS "FLAPKIT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";FLAPKIT_BINARY=\"$<TARGET_FILE:flapkit>\"")
+  COMPILE_DEFINITIONS "FLAPKIT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/flapkit_binary.cc PROPERTIES
+  COMPILE_DEFINITIONS "FLAPKIT_BINARY=\"$<TARGET_FILE:flapkit>\"")
 
 foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
@@ -21,13 +32,14 @@ foreach(dir sysid afc apps)
     flapkit_unity(${dir}_tests 4 ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
     flapkit_pch_reuse(${dir}_tests flapkit_test_util)
-    if(TARGET afc)
-      target_link_libraries(${dir}_tests PRIVATE afc afc_rt)
+    if(dir STREQUAL "afc")
+      target_link_libraries(afc_tests PRIVATE afc afc_rt)
       # tests/afc/afc_rt_test.cc compiles a generated C99 header with the project's C compiler.
-      target_compile_definitions(${dir}_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
+      target_compile_definitions(afc_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
     endif()
-    add_dependencies(${dir}_tests flapkit)
     if(dir STREQUAL "apps")
+      target_link_libraries(apps_tests PRIVATE flapkit_test_binary)
+      add_dependencies(apps_tests flapkit)
       # tests/apps/report_cli_test.cc decodes Chromium's screenshot of the report.
       find_package(PkgConfig REQUIRED)
       pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
@@ -39,9 +51,7 @@ foreach(dir sysid afc apps)
 endforeach()
 
 # The readers' fuzz targets and their corpora (tests/fuzz/CMakeLists.txt).
-if(TARGET afc)
-  add_subdirectory(fuzz)
-endif()
+add_subdirectory(fuzz)
 
 # The installed library as a user's project sees it (tests/install/downstream_test.sh,
 # docs/install.md): install into a prefix in the build folder, build and run

@@ -1,23 +1,15 @@
-// WelchPsd (afc/simulate.h): Welch's averaged-periodogram estimate of the one-sided power
-// spectral density (P. D. Welch, IEEE Trans. Audio Electroacoust. 15(2), 1967), in the "density"
-// scaling of scipy.signal.welch:
-//   segments of L samples, hop L - floor(overlap L), the trailing partial segment dropped;
-//   each segment's mean removed, multiplied by the periodic Hann window
-//   w(j) = 0.5 - 0.5 cos(2 pi j / L), transformed (FFTW, real to complex);
-//   P(f_m) = c_m |X_m|^2 / (f_s sum_j w(j)^2), averaged over the segments, with c_m = 2 except
-//   at DC and (L even) Nyquist, where c_m = 1; f_m = m f_s / L, m = 0 .. floor(L/2).
-// By Parseval, sum_m P(f_m) f_s / L = sum_j (w x)^2 / sum_j w^2 per segment, the windowed
-// mean square, so the integral of P over [0, f_s/2] estimates the variance.
+// WelchPsd and PsdCsv (afc/psd.h, which gives the definition and its Parseval identity).
+#include "afc/psd.h"
+
 #include <fftw3.h>
 
+#include <charconv>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "afc/simulate.h"
 
 namespace afc {
 namespace {
@@ -107,6 +99,21 @@ Psd WelchPsd(const Eigen::VectorXd& x, double sample_rate_hz, int segment, doubl
     psd.density[m] = (single ? 1.0 : 2.0) * acc[m] * scale;
   }
   return psd;
+}
+
+std::string PsdCsv(const Psd& psd) {
+  if (psd.hz.size() != psd.density.size()) {
+    throw std::invalid_argument("PsdCsv: hz and density have different lengths");
+  }
+  std::string s = "hz,density\n";
+  char buf[32];
+  for (size_t j = 0; j < psd.hz.size(); ++j) {
+    s.append(buf, std::to_chars(buf, buf + sizeof buf, psd.hz[j]).ptr);
+    s.push_back(',');
+    s.append(buf, std::to_chars(buf, buf + sizeof buf, psd.density[j]).ptr);
+    s.push_back('\n');
+  }
+  return s;
 }
 
 }  // namespace afc

@@ -755,13 +755,4 @@ std::string ParametersCsv(const SimulationResult& result, const AfcConfig& confi
   return s;
 }
 
-std::string PsdCsv(const Psd& psd) {
-  if (psd.hz.size() != psd.density.size()) {
-    throw std::invalid_argument("PsdCsv: hz and density have different lengths");
-  }
-  std::string s = "hz,density\n";
-  for (size_t j = 0; j < psd.hz.size(); ++j) AppendRow(s, {psd.hz[j], psd.density[j]});
-  return s;
-}
-
 }  // namespace afc

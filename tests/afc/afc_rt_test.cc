@@ -153,11 +153,6 @@ TEST(ControllerHeader, CompilesAsC99AndHoldsTheExactParameters) {
   EXPECT_NEAR(u_c, u, 1e-12 * std::max(1.0, std::abs(u)));
 }
 
-TEST(ControllerHeader, RejectsBadPrefix) {
-  EXPECT_THROW(afc::ControllerHeader(Hrs(1.0), "9lives", ""), std::invalid_argument);
-  EXPECT_THROW(afc::ControllerHeader(Hrs(1.0), "a-b", ""), std::invalid_argument);
-}
-
 }  // namespace
 }  // namespace afc_rt_test
 }  // namespace flapkit_test

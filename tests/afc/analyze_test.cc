@@ -1,9 +1,8 @@
-// Tests of the LTI equivalent (afc/lti_equivalent.h) and the analyzer (afc/analyze.h) against
-// references built here, never through the code under test:
-//  - transfer functions evaluated by plain complex arithmetic: a realisation's G(z) by a direct
-//    solve of (zI - A) x = B (Eigen's partial-pivoting LU), Q(z) of eq. (25) of
-//    [PerezArancibia2011] both as printed and in the partial fractions derived below;
-//  - the impulse response of Q derived by hand from the adaptive law, eqs. (12)-(14);
+// Tests of the analyzer (afc/analyze.h) against references built here, never through the code
+// under test:
+//  - transfer functions evaluated by plain complex arithmetic (lti_references.h): a
+//    realisation's G(z) by a direct solve of (zI - A) x = B (Eigen's partial-pivoting LU), Q(z)
+//    of eq. (25) of [PerezArancibia2011] as printed;
 //  - closed-loop matrices assembled here from the plant and the resonators in companion form
 //    (controllable canonical form of each term of eq. (25)), their eigenvalues by Eigen;
 //  - notch depths as brute-force maxima of |S_e| = 1 / |1 - P Q| (eq. (23)) over a dense uniform
@@ -12,6 +11,7 @@
 //  - the margins of the paper's cases 2 and 3 as cross-checked by brute force in
 //    docs/margins.md ("The paper's case 2", "The paper's case 3") and
 //    tests/sysid/margins_test.cc.
+// The LTI equivalent itself (afc/lti_equivalent.h): tests/afc/lti_equivalent_test.cc.
 // The plant is the paper's Appendix 4th-order model (tests/util AppendixPlant()).
 #include "afc/analyze.h"
 
@@ -28,12 +28,14 @@
 
 #include "afc/config.h"
 #include "afc/lti_equivalent.h"
+#include "lti_references.h"
 #include "util/test_util.h"
 
 namespace flapkit_test {
 namespace analyze_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
+using namespace lti_references;  // NOLINT(build/namespaces): the shared designs and references
 using afc::AfcConfig;
 using afc::Analysis;
 using afc::AnalyzeOptions;
@@ -42,31 +44,10 @@ using afc::Scheme;
 using sysid::StateSpace;
 using Complex = std::complex<double>;
 
-constexpr double kPi = M_PI;
-constexpr double kFs = 10000.0;
-constexpr double kN = 95.238;  // f_r = 105 Hz, Section IV-A
-
 // ---------------------------------------------------------------------------------------------
-// Tolerances (measured worst values in brackets: Release build, gcc, x86-64).
+// Tolerances (measured worst values in brackets: Release build, gcc, x86-64); those of the
+// transfer functions (kTfRelTol, kLoopRelTol) are in lti_references.h.
 
-// Transfer functions of Q against eq. (25) evaluated in long double (Eq25 below). The
-// realisation's poles are cos w +- j sin w rounded, i.e. e^{+-jw} moved by ~1e-16; a pole moved
-// by eps changes G by ~eps / |z - p| relative, and the LU solve adds ~eps cond(zI - A); near a
-// zero of Q, where the harmonics' terms cancel, every relative error grows by the cancellation.
-// EquivalentQAt evaluates the printed form in double, which loses ~eps / |z^2 - 2 z cos w + 1|
-// near its roots. Test points stay >= 1e-3 rad from every pole on the circle.
-// [state space 1.2e-13 (at |Q| = 4e-6, a near-zero of Q); EquivalentQAt 7.0e-13 (1.6e-3 rad from
-// the 105 Hz pole); the partial fractions in double 2.2e-13]
-constexpr double kTfRelTol = 1e-12;
-// L, S_e and the model-based map against products and quotients of the references (up to 14
-// states; cond(zI - A) up to ~1e3 near the plant's lightly damped poles). [6.1e-14]
-constexpr double kLoopRelTol = 1e-12;
-// Impulse response: the rotation recurrence accumulates ~n eps over n steps (n <= 1000).
-// [3.2e-14 relative to sum |gamma_i|]
-constexpr double kImpulseTol = 1e-12;
-// Poles of the rotation blocks: |cos w + j sin w| = 1 to rounding. [0: Eigen returns each
-// block's c +- j s exactly]
-constexpr double kPoleTol = 1e-14;
 // Notch depths: library (pole-aware grid + golden section) against the dense grid + golden
 // section here; both maximise the same function, refined to ~1e-15 rad, but evaluate it
 // differently (the library's modal evaluator of P and eq. (25) in double vs a direct solve and
@@ -79,75 +60,6 @@ constexpr double kNotchTolDb = 1e-6;
 // asserted where |ln|p|| is large (case 2), the ln|p| bound everywhere.
 constexpr double kTimeConstantRelTol = 1e-9;
 constexpr double kLogRadiusTol = 1e-12;
-
-// ---------------------------------------------------------------------------------------------
-// Designs and their references.
-
-struct Design {
-  double N = kN;
-  std::vector<int> index;
-  std::vector<double> gamma, phi;
-  double w(size_t i) const { return 2 * kPi * index[i] / N; }
-};
-
-AfcConfig ConfigOf(const Design& d, Scheme scheme = Scheme::kHrs) {
-  AfcConfig c;
-  c.sample_rate_hz = kFs;
-  c.samples_per_cycle = d.N;
-  c.scheme = scheme;
-  for (size_t i = 0; i < d.index.size(); ++i)
-    c.harmonics.push_back({d.index[i], d.gamma[i], d.phi[i]});
-  return c;
-}
-
-// The paper's case 2 (AFC, eq. (22)) and case 3 as printed (HRS, eq. (25)); paper_facts.md.
-const Design kCase2{kN, {1}, {-0.001}, {0.4}};
-const Design kCase3{kN, {1, 2, 3, 4}, {0.001, 0.001, 0.0005, 0.00001}, {0.4, 0.0, -0.1, -0.8}};
-// Four harmonics, indices not 1..n, non-integer N, gammas of both signs, phases in all
-// quadrants.
-const Design kMixed{37.3, {1, 2, 4, 7}, {-0.001, 0.002, 0.0005, -0.00003}, {0.4, -1.2, 2.5, -3.0}};
-
-// Eq. (25) as printed: Q(z) = -sum_i gamma_i (z cos phi_i - cos(w_i + phi_i)) /
-// (z^2 - 2 z cos w_i + 1), evaluated in long double. In double this form loses ~eps / |den| in
-// the denominator near its roots, which for a low harmonic (roots e^{+-jw} only 2 sin w apart)
-// is ~eps / (2 sin w |z - e^{jw}|): 7e-13 relative at 1.6e-3 rad from the 105 Hz pole
-// (measured). Long double (64-bit mantissa) keeps the reference ~2000 times below that. w_i is
-// the double 2 pi i / N the controller uses.
-Complex Eq25(const Design& d, Complex z_in) {
-  using LComplex = std::complex<long double>;
-  const LComplex z(z_in.real(), z_in.imag());
-  LComplex q = 0;
-  for (size_t i = 0; i < d.index.size(); ++i) {
-    const long double w = d.w(i), phi = d.phi[i], gamma = d.gamma[i];
-    q += -gamma * (z * std::cos(phi) - std::cos(w + phi)) / (z * z - 2.0L * z * std::cos(w) + 1.0L);
-  }
-  return Complex(static_cast<double>(q.real()), static_cast<double>(q.imag()));
-}
-
-// The same Q from its impulse response (ImpulseResponseMatchesTheAdaptiveLaw below):
-// q(n) = -gamma cos(w (n - 1) - phi) for n >= 1, so
-//   Q(z) = sum_{n>=1} q(n) z^-n
-//        = -gamma/2 [e^{-j phi} sum_{n>=1} e^{j w (n-1)} z^-n + e^{j phi} sum e^{-j w (n-1)} z^-n]
-//        = -gamma/2 [e^{-j phi} / (z - e^{j w}) + e^{j phi} / (z - e^{-j w})].
-// Over the common denominator (z - e^{jw})(z - e^{-jw}) = z^2 - 2 z cos w + 1 the numerator is
-// e^{-j phi} (z - e^{-j w}) + e^{j phi} (z - e^{j w}) = 2 z cos phi - 2 cos(w + phi): eq. (25).
-Complex PartialFractions(const Design& d, Complex z) {
-  Complex q = 0;
-  for (size_t i = 0; i < d.index.size(); ++i) {
-    const Complex p = std::polar(1.0, d.w(i));
-    q += -d.gamma[i] / 2 *
-         (std::polar(1.0, -d.phi[i]) / (z - p) + std::polar(1.0, d.phi[i]) / (z - std::conj(p)));
-  }
-  return q;
-}
-
-// G(z) = C (zI - A)^{-1} B + D by a direct complex solve.
-Complex Solve(const StateSpace& s, Complex z) {
-  Eigen::MatrixXcd M = -s.A.cast<Complex>();
-  M.diagonal().array() += z;
-  const Eigen::VectorXcd x = M.partialPivLu().solve(s.B.cast<Complex>());
-  return (s.C.cast<Complex>() * x)(0) + s.D;
-}
 
 // The closed loop of Fig. 11 (r = 0): e = y = C_p x_p (+ D_p u), u = Q e, with Q's terms in
 // companion form: x_r+ = [[2 cos w, -1], [1, 0]] x_r + [1, 0]^T e,
@@ -171,44 +83,6 @@ Eigen::MatrixXd ClosedLoopMatrix(const StateSpace& P, const Design& d) {
   Eigen::MatrixXd Acl(np + nr, np + nr);
   Acl << P.A, P.B * Cr, Br * P.C, Ar;
   return Acl;
-}
-
-Eigen::VectorXcd Eigenvalues(const Eigen::MatrixXd& A) {
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  EXPECT_EQ(es.info(), Eigen::Success);
-  return es.eigenvalues();
-}
-
-Complex NearestTo(const Eigen::VectorXcd& poles, Complex target) {
-  Eigen::Index k = 0;
-  (poles.array() - target).abs().minCoeff(&k);
-  return poles(k);
-}
-
-double RelErr(Complex a, Complex b) { return std::abs(a - b) / std::abs(b); }
-
-// Points on and off the unit circle, at least `keep_out` rad from the angles in `poles_w` when
-// on the circle.
-std::vector<Complex> TestPoints(const std::vector<double>& poles_w, double keep_out = 1e-3) {
-  std::vector<Complex> z;
-  for (int k = 0; k <= 2000; ++k) {
-    const double w = kPi * k / 2000 * (1 - 1e-9) + 1e-9 * (k % 7);
-    bool near = false;
-    for (double p : poles_w) near = near || std::abs(std::abs(w) - p) < keep_out;
-    if (!near) z.push_back(std::polar(1.0, w));
-  }
-  for (double r : {0.0, 0.3, 0.9, 0.999, 1.001, 1.1, 2.5}) {
-    for (int k = 0; k < 64; ++k) z.push_back(std::polar(r, -kPi + 2 * kPi * (k + 0.37) / 64));
-  }
-  z.push_back(Complex(-3.0, 0.0));
-  z.push_back(Complex(0.0, 1e3));
-  return z;
-}
-
-std::vector<double> AnglesOf(const Design& d) {
-  std::vector<double> w;
-  for (size_t i = 0; i < d.index.size(); ++i) w.push_back(d.w(i));
-  return w;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -255,237 +129,6 @@ Peak BruteForceNotch(const StateSpace& P, const Design& d, size_t i, double band
     }
   }
   return {20 * std::log10(v_best), w_best * kFs / (2 * kPi)};
-}
-
-// ---------------------------------------------------------------------------------------------
-// Q(z), eq. (25).
-
-TEST(EquivalentQTest, TransferFunctionMatchesEquation25) {
-  for (const Design& d : {kMixed, kCase3, kCase2}) {
-    SCOPED_TRACE("N = " + std::to_string(d.N));
-    const AfcConfig c = ConfigOf(d);
-    const StateSpace q = afc::EquivalentQ(c);
-    ASSERT_EQ(q.order(), 2 * static_cast<int>(d.index.size()));
-    EXPECT_EQ(q.D, 0.0);
-    EXPECT_EQ(q.sample_rate_hz, kFs);
-    double worst_ss = 0, worst_at = 0, worst_pf = 0;
-    for (const Complex z : TestPoints(AnglesOf(d))) {
-      const Complex ref = Eq25(d, z);
-      worst_ss = std::max(worst_ss, RelErr(Solve(q, z), ref));
-      worst_at = std::max(worst_at, RelErr(afc::EquivalentQAt(c, z), ref));
-      worst_pf = std::max(worst_pf, RelErr(PartialFractions(d, z), ref));
-    }
-    EXPECT_LT(worst_ss, kTfRelTol);
-    EXPECT_LT(worst_at, kTfRelTol);
-    EXPECT_LT(worst_pf, kTfRelTol);  // the two forms of the reference agree
-  }
-}
-
-// Derivation. Feed the law of eqs. (12)-(14) (one harmonic; eqs. (16)-(18) sum such terms) the
-// impulse e_y(0) = 1, e_y(k) = 0 otherwise, from alpha(-1) = beta(-1) = 0, e_y(-1) = 0:
-//   alpha(0) = gamma e_y(-1) sin(phi) = 0, beta(0) = 0, so u(0) = 0: q(0) = 0 (D = 0);
-//   for k >= 1: alpha(k) = gamma e_y(0) sin(w + phi), beta(k) = gamma cos(w + phi) (only the
-//   update at k = 1 sees e_y(0); later ones add zero), so by eq. (12)
-//   u(k) = -gamma [sin(w + phi) sin(w k) + cos(w + phi) cos(w k)] = -gamma cos(w (k - 1) - phi).
-// The law is time-invariant as an operator (its LTI equivalence, eq. (22)), so this is Q's
-// impulse response: q(n) = -sum_i gamma_i cos(w_i (n - 1) - phi_i), n >= 1.
-TEST(EquivalentQTest, ImpulseResponseMatchesTheAdaptiveLaw) {
-  for (const Design& d : {kMixed, kCase3}) {
-    const StateSpace q = afc::EquivalentQ(ConfigOf(d));
-    double scale = 0;
-    for (double g : d.gamma) scale += std::abs(g);
-    EXPECT_EQ(q.D, 0.0);      // q(0)
-    Eigen::VectorXd x = q.B;  // x(n) after the impulse: A^{n-1} B
-    double worst = 0;
-    for (int n = 1; n <= 1000; ++n) {
-      long double ref = 0;
-      for (size_t i = 0; i < d.index.size(); ++i) {
-        ref -= d.gamma[i] * std::cos(static_cast<long double>(d.w(i)) * (n - 1) - d.phi[i]);
-      }
-      worst = std::max(worst, std::abs(q.C.dot(x) - static_cast<double>(ref)) / scale);
-      x = q.A * x;
-    }
-    EXPECT_LT(worst, kImpulseTol);
-  }
-  // The law itself, transcribed from eqs. (16)-(18) for the impulse, gives the same numbers.
-  const Design& d = kMixed;
-  std::vector<double> alpha(d.index.size(), 0.0), beta(d.index.size(), 0.0);
-  double e_prev = 0;
-  for (int k = 0; k <= 200; ++k) {
-    double u = 0;
-    for (size_t i = 0; i < d.index.size(); ++i) {
-      const double t = 2 * kPi * d.index[i] * k / d.N;
-      alpha[i] += d.gamma[i] * e_prev * std::sin(t + d.phi[i]);
-      beta[i] += d.gamma[i] * e_prev * std::cos(t + d.phi[i]);
-      u -= alpha[i] * std::sin(t) + beta[i] * std::cos(t);
-    }
-    double ref = 0;
-    for (size_t i = 0; i < d.index.size(); ++i) {
-      ref -= k == 0 ? 0.0 : d.gamma[i] * std::cos(d.w(i) * (k - 1) - d.phi[i]);
-    }
-    EXPECT_NEAR(u, ref, 1e-15) << "k = " << k;
-    e_prev = k == 0 ? 1.0 : 0.0;
-  }
-}
-
-TEST(EquivalentQTest, PolesAreOnTheUnitCircleAtTheHarmonics) {
-  for (const Design& d : {kMixed, kCase3}) {
-    const StateSpace q = afc::EquivalentQ(ConfigOf(d));
-    const Eigen::VectorXcd poles = Eigenvalues(q.A);
-    ASSERT_EQ(poles.size(), static_cast<Eigen::Index>(2 * d.index.size()));
-    for (Eigen::Index k = 0; k < poles.size(); ++k) {
-      EXPECT_NEAR(std::abs(poles(k)), 1.0, kPoleTol) << poles(k);
-    }
-    // Each e^{+-j w_i} is a pole (and so, counting, every pole is one of them).
-    for (size_t i = 0; i < d.index.size(); ++i) {
-      for (double sign : {1.0, -1.0}) {
-        const Complex target = std::polar(1.0, sign * d.w(i));
-        EXPECT_LT(std::abs(NearestTo(poles, target) - target), kPoleTol) << "harmonic " << i;
-      }
-    }
-  }
-}
-
-TEST(EquivalentQTest, ZeroGainHarmonicContributesNothing) {
-  Design d = kCase2;
-  d.index.push_back(3);
-  d.gamma.push_back(0.0);
-  d.phi.push_back(1.0);
-  const StateSpace q = afc::EquivalentQ(ConfigOf(d));
-  const Complex z = std::polar(1.0, 0.3);
-  EXPECT_LT(RelErr(Solve(q, z), Eq25(kCase2, z)), kTfRelTol);
-}
-
-// ---------------------------------------------------------------------------------------------
-// L = -P Q (eq. (24)), S_e = 1 / (1 + L) (eq. (23)), the model-based map (Fig. 6).
-
-StateSpace WithFeedthrough(StateSpace s, double d) {
-  s.D = d;
-  return s;
-}
-
-// A mismatched model P_hat: the Appendix plant with its dynamics and gain perturbed.
-StateSpace MismatchedModel() {
-  StateSpace m = AppendixPlant();
-  m.A *= 0.9995;
-  m.A(0, 1) += 0.002;
-  m.C *= 1.08;
-  EXPECT_LT(m.MaxPoleRadius(), 1.0);
-  return m;
-}
-
-// A first-order "Q" with feedthrough, (0.3 z - 0.1) / (z - 0.5), to exercise the D_q paths.
-StateSpace LeadQ() {
-  StateSpace q;
-  q.A = Eigen::MatrixXd::Constant(1, 1, 0.5);
-  q.B = Eigen::VectorXd::Constant(1, 1.0);
-  q.C = Eigen::RowVectorXd::Constant(1, 0.3 * 0.5 - 0.1);  // D + C / (z - a) form
-  q.D = 0.3;
-  q.sample_rate_hz = kFs;
-  return q;
-}
-Complex LeadQTf(Complex z) { return (0.3 * z - 0.1) / (z - 0.5); }
-
-TEST(LoopGainTest, EqualsMinusPQPointwise) {
-  const std::vector<Complex> zs = TestPoints(AnglesOf(kCase3));
-  for (const StateSpace& P : {AppendixPlant(), WithFeedthrough(AppendixPlant(), 0.3)}) {
-    for (const Design& d : {kCase2, kCase3}) {
-      const StateSpace L = afc::LoopGain(P, afc::EquivalentQ(ConfigOf(d)));
-      EXPECT_EQ(L.order(), P.order() + 2 * static_cast<int>(d.index.size()));
-      double worst = 0;
-      for (const Complex z : zs)
-        worst = std::max(worst, RelErr(Solve(L, z), -Solve(P, z) * Eq25(d, z)));
-      EXPECT_LT(worst, kLoopRelTol);
-    }
-    // A Q with feedthrough.
-    const StateSpace L = afc::LoopGain(P, LeadQ());
-    double worst = 0;
-    for (const Complex z : zs)
-      worst = std::max(worst, RelErr(Solve(L, z), -Solve(P, z) * LeadQTf(z)));
-    EXPECT_LT(worst, kLoopRelTol);
-    EXPECT_DOUBLE_EQ(L.D, -P.D * 0.3);
-  }
-}
-
-TEST(ErrorSensitivityTest, EqualsOneOverOnePlusLPointwise) {
-  const std::vector<Complex> zs = TestPoints(AnglesOf(kCase3));
-  for (const StateSpace& P : {AppendixPlant(), WithFeedthrough(AppendixPlant(), 0.3)}) {
-    for (const Design& d : {kCase2, kCase3}) {
-      const StateSpace S = afc::ErrorSensitivity(afc::LoopGain(P, afc::EquivalentQ(ConfigOf(d))));
-      double worst = 0;
-      for (const Complex z : zs) {
-        worst = std::max(worst, RelErr(Solve(S, z), 1.0 / (1.0 - Solve(P, z) * Eq25(d, z))));
-      }
-      EXPECT_LT(worst, kLoopRelTol);
-      // S_e = 0 at the harmonics (Q infinite there): the internal model principle.
-      for (double w : AnglesOf(d)) EXPECT_LT(std::abs(Solve(S, std::polar(1.0, w))), 1e-9);
-    }
-    // D_L != 0: 1 / (1 + L) with L = -P Q_lead.
-    const StateSpace S = afc::ErrorSensitivity(afc::LoopGain(P, LeadQ()));
-    double worst = 0;
-    for (const Complex z : zs) {
-      worst = std::max(worst, RelErr(Solve(S, z), 1.0 / (1.0 - Solve(P, z) * LeadQTf(z))));
-    }
-    EXPECT_LT(worst, kLoopRelTol);
-  }
-  // 1 + D_L = 0 is ill-posed.
-  StateSpace L = LeadQ();
-  L.D = -1.0;
-  EXPECT_THROW(afc::ErrorSensitivity(L), std::invalid_argument);
-}
-
-TEST(ModelBasedErrorMapTest, ExactModelGivesTheErrorSensitivity) {
-  const StateSpace P = AppendixPlant();
-  for (const Design& d : {kCase2, kCase3}) {
-    const StateSpace q = afc::EquivalentQ(ConfigOf(d));
-    const StateSpace M = afc::ModelBasedErrorMap(P, P, q);
-    const StateSpace S = afc::ErrorSensitivity(afc::LoopGain(P, q));
-    EXPECT_EQ(M.order(), 2 * P.order() + q.order());
-    double worst_s = 0, worst_ref = 0;
-    for (const Complex z : TestPoints(AnglesOf(d))) {
-      worst_s = std::max(worst_s, RelErr(Solve(M, z), Solve(S, z)));
-      worst_ref = std::max(worst_ref, RelErr(Solve(M, z), 1.0 / (1.0 - Solve(P, z) * Eq25(d, z))));
-    }
-    EXPECT_LT(worst_s, kLoopRelTol);
-    EXPECT_LT(worst_ref, kLoopRelTol);
-  }
-}
-
-// Fig. 6: u = Q e_hat, e_hat = P_hat u + r, e_y = P u + r. Then u = Q r / (1 - Q P_hat) and
-// e_y = r (1 - Q P_hat + P Q) / (1 - Q P_hat) = r (1 - Q (P_hat - P)) / (1 - Q P_hat).
-TEST(ModelBasedErrorMapTest, MismatchedModelMatchesTheDerivation) {
-  const std::vector<Complex> zs = TestPoints(AnglesOf(kCase3));
-  const StateSpace Ph = MismatchedModel();
-  for (const StateSpace& P : {AppendixPlant(), WithFeedthrough(AppendixPlant(), 0.3)}) {
-    for (const StateSpace& model : {Ph, WithFeedthrough(Ph, -0.2)}) {
-      for (const Design& d : {kCase2, kCase3}) {
-        const StateSpace M = afc::ModelBasedErrorMap(P, model, afc::EquivalentQ(ConfigOf(d)));
-        double worst = 0;
-        for (const Complex z : zs) {
-          const Complex q = Eq25(d, z), p = Solve(P, z), ph = Solve(model, z);
-          worst = std::max(worst, RelErr(Solve(M, z), (1.0 - q * (ph - p)) / (1.0 - q * ph)));
-        }
-        EXPECT_LT(worst, kLoopRelTol);
-      }
-      // A Q with feedthrough.
-      const StateSpace M = afc::ModelBasedErrorMap(P, model, LeadQ());
-      double worst = 0;
-      for (const Complex z : zs) {
-        const Complex q = LeadQTf(z), p = Solve(P, z), ph = Solve(model, z);
-        worst = std::max(worst, RelErr(Solve(M, z), (1.0 - q * (ph - p)) / (1.0 - q * ph)));
-      }
-      EXPECT_LT(worst, kLoopRelTol);
-    }
-  }
-}
-
-TEST(LtiEquivalentTest, SampleRateMismatchThrows) {
-  StateSpace P = AppendixPlant();
-  P.sample_rate_hz = 20000;
-  const StateSpace q = afc::EquivalentQ(ConfigOf(kCase2));
-  EXPECT_THROW(afc::LoopGain(P, q), std::invalid_argument);
-  EXPECT_THROW(afc::ModelBasedErrorMap(P, AppendixPlant(), q), std::invalid_argument);
-  EXPECT_THROW(afc::ModelBasedErrorMap(AppendixPlant(), P, q), std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -29,7 +29,7 @@ StateSpace FirstOrder(double k, double b, double a, double fs) {
 }
 
 // u -> first -> second -> y.
-StateSpace Series(const StateSpace& first, const StateSpace& second) {
+StateSpace SeriesOf(const StateSpace& first, const StateSpace& second) {
   const int n1 = first.order(), n2 = second.order();
   StateSpace s;
   s.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
@@ -87,7 +87,7 @@ TEST(MarginsRulesTest, RoundingNoiseNearAZeroOnTheCircleIsNotAPhaseCrossing) {
   const double fs = 100.0, T = 1.0 / fs;
   const double k = (T / 2) / (1 + T / 2), a = (1 - T / 2) / (1 + T / 2);
   const StateSpace g = FirstOrder(k, -1.0, a, fs);
-  const StateSpace L = Series(Series(g, g), g);
+  const StateSpace L = SeriesOf(SeriesOf(g, g), g);
   const Margins m = ComputeMargins(L);
   ASSERT_EQ(m.status, MarginsStatus::kSuccess) << m.message;
   for (const PhaseCrossing& c : m.phase_crossings) {

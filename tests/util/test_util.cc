@@ -21,8 +21,6 @@ std::string SourcePath(const std::string& relative) {
   return std::string(FLAPKIT_SOURCE_DIR) + "/" + relative;
 }
 
-std::string FlapkitBinary() { return FLAPKIT_BINARY; }
-
 sysid::StateSpace AppendixPlant() {
   sysid::StateSpace p;
   p.A.resize(4, 4);
@@ -170,10 +168,6 @@ std::string Quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
-}
-
-CommandResult RunFlapkit(const std::string& args) {
-  return Run(Quote(FlapkitBinary()) + " " + args);
 }
 
 std::string Show(const CommandResult& r) {

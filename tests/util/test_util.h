@@ -14,7 +14,9 @@
 
 namespace flapkit_test {
 
-/// Repository root (for data/ files) and the flapkit binary under test.
+/// Repository root (for data/ files) and the flapkit binary under test. FlapkitBinary (and
+/// RunFlapkit below) are defined in util/flapkit_binary.cc, which only apps_tests links: the
+/// library tests never need the program (tests/CMakeLists.txt).
 std::string SourcePath(const std::string& relative);
 std::string FlapkitBinary();
 

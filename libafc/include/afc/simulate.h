@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "afc/config.h"
+#include "afc/psd.h"  // WelchPsd, once declared here
 #include "sysid/state_space.h"
 
 namespace afc {
@@ -31,7 +32,7 @@ namespace afc {
 /// shared by every simulator so that they see bit-identical inputs.
 struct Scenario {
   double sample_rate_hz = 1.0;
-  Eigen::VectorXd theta;       ///< reference phase, rad
+  Eigen::VectorXd theta;              ///< reference phase, rad
   Eigen::VectorXd samples_per_cycle;  ///< N in force at each sample
   Eigen::VectorXd y_d, r, v;
 };
@@ -80,23 +81,11 @@ SimulationResult SimulateAdaptive(const sysid::StateSpace& plant, const AfcConfi
 SimulationResult SimulateLti(const sysid::StateSpace& plant, const AfcConfig& config,
                              const Scenario& scenario);
 
-/// One-sided Welch power spectral density (units^2/Hz): Hann window of `segment` samples,
-/// `overlap` fraction in [0, 1), each segment's mean removed, averaged periodograms scaled so
-/// that the integral over [0, f_s/2] equals the variance (scipy.signal.welch's "density").
-/// Computed with FFTW. Throws std::invalid_argument when x is shorter than one segment.
-struct Psd {
-  std::vector<double> hz, density;
-};
-Psd WelchPsd(const Eigen::VectorXd& x, double sample_rate_hz, int segment = 8192,
-             double overlap = 0.5);
-
 /// CSV text of a run: header `t,y_d,r,u,y,e`, round-trip numbers.
 std::string TimeSeriesCsv(const SimulationResult& result);
 /// CSV text of the adaptive parameters: `t,alpha_1,beta_1,...` (labels use the harmonic
 /// indices of `config`), every `stride`-th sample.
 std::string ParametersCsv(const SimulationResult& result, const AfcConfig& config, int stride = 1);
-/// CSV text `hz,density` of a PSD.
-std::string PsdCsv(const Psd& psd);
 
 }  // namespace afc
 
