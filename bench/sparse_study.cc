@@ -30,10 +30,10 @@ int main(int argc, char** argv) {
         "%.2g, bound %.3g, sigma_1 %.4g\n",
         sys.order(), order, std::chrono::duration<double>(t1 - t0).count(),
         std::chrono::duration<double>(t2 - t1).count(), r.converged ? "converged" : "NOT converged",
-        r.iterations_controllability, r.iterations_observability, r.rank_controllability,
-        r.rank_observability, r.shifts.size(), r.factorizations, r.factorization_bytes / 1e6,
-        r.refinement_steps, r.residual_controllability,
-        r.residual_observability, r.error_bound,
+        r.adi.iterations_controllability, r.adi.iterations_observability,
+        r.adi.rank_controllability, r.adi.rank_observability, r.adi.shifts.size(),
+        r.adi.factorizations, r.adi.factorization_bytes / 1e6, r.adi.refinement_steps,
+        r.adi.residual_controllability, r.adi.residual_observability, r.error_bound,
         r.hankel_singular_values.size() ? r.hankel_singular_values(0) : 0.0);
     if (!r.converged) std::printf("%s\n", r.message.c_str());
     // The comparison with the full model's response is opt-in (a 4th argument "check"): one

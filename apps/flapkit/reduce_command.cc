@@ -235,17 +235,17 @@ int RunSparseReduce(const ReduceFlags& f) {
                  3) +
              " s");
   }
-  const bool adi_short = !(r.residual_controllability < opt.tolerance) ||
-                         !(r.residual_observability < opt.tolerance);
+  const bool adi_short = !(r.adi.residual_controllability < opt.tolerance) ||
+                         !(r.adi.residual_observability < opt.tolerance);
   if (!r.converged && !adi_short) throw NumericalError(f.mtx + ": " + r.message);
   if (!r.converged) {
     throw NumericalError(
         f.mtx + ": the LR-ADI iteration did not converge within --max-iterations " +
         std::to_string(opt.max_iterations) + ": relative residual reached " +
-        Fmt(r.residual_controllability, 3) + " (controllability Gramian, " +
-        std::to_string(r.iterations_controllability) + " steps) and " +
-        Fmt(r.residual_observability, 3) + " (observability, " +
-        std::to_string(r.iterations_observability) + " steps), --tolerance " +
+        Fmt(r.adi.residual_controllability, 3) + " (controllability Gramian, " +
+        std::to_string(r.adi.iterations_controllability) + " steps) and " +
+        Fmt(r.adi.residual_observability, 3) + " (observability, " +
+        std::to_string(r.adi.iterations_observability) + " steps), --tolerance " +
         Fmt(opt.tolerance, 3) + " (raise --max-iterations or --tolerance); nothing written");
   }
   // The approximate Hankel singular values come from Gramians known to a relative residual
@@ -284,16 +284,16 @@ int RunSparseReduce(const ReduceFlags& f) {
                           {"order", sys.order()},
                           {"format", "Matrix Market descriptor (PREFIX_{E,A,B,C,D}.mtx)"},
                           {"identity_E", sys.identity_E()}};
-  prov["reduction"] = {{"method", kSparseMethod},
-                       {"order", r.model.order()},
-                       {"error_bound", r.error_bound},
-                       {"tolerance", opt.tolerance},
-                       {"max_iterations", opt.max_iterations},
-                       {"iterations", Pair(r.iterations_controllability,
-                                           r.iterations_observability)},
-                       {"residuals", Pair(r.residual_controllability, r.residual_observability)},
-                       {"ranks", Pair(r.rank_controllability, r.rank_observability)},
-                       {"shifts", r.shifts.size()}};
+  prov["reduction"] = {
+      {"method", kSparseMethod},
+      {"order", r.model.order()},
+      {"error_bound", r.error_bound},
+      {"tolerance", opt.tolerance},
+      {"max_iterations", opt.max_iterations},
+      {"iterations", Pair(r.adi.iterations_controllability, r.adi.iterations_observability)},
+      {"residuals", Pair(r.adi.residual_controllability, r.adi.residual_observability)},
+      {"ranks", Pair(r.adi.rank_controllability, r.adi.rank_observability)},
+      {"shifts", r.adi.shifts.size()}};
   r.model.provenance = prov;
   if (f.normalize_dc) r.model = sysid::NormalizeDcGain(r.model);  // records the factor
   if (!f.out.empty()) sysid::WriteModel(r.model, f.out);  // MAT file when it ends in .mat
@@ -307,42 +307,43 @@ int RunSparseReduce(const ReduceFlags& f) {
   const Eigen::VectorXd& h = r.hankel_singular_values;
   auto or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   if (f.json) {
-    PrintJson({{"hankel_singular_values", std::vector<double>(h.data(), h.data() + h.size())},
-               {"error_bound", r.error_bound},
-               {"order", r.model.order()},
-               {"method", "lr-adi"},
-               {"source", f.mtx},
-               {"states", sys.order()},
-               {"sample_rate_hz", fs},
-               {"identity_E", sys.identity_E()},
-               {"converged", r.converged},
-               {"iterations", Pair(r.iterations_controllability, r.iterations_observability)},
-               {"residuals", Pair(r.residual_controllability, r.residual_observability)},
-               {"ranks", Pair(r.rank_controllability, r.rank_observability)},
-               {"shifts", r.shifts.size()},
-               {"factorizations", r.factorizations},
-               {"tolerance", opt.tolerance},
-               {"max_iterations", opt.max_iterations},
-               {"max_pole_radius", r.model.MaxPoleRadius()},
-               {"dc_gain", r.model.DcGain()},
-               {"dc_gain_full", or_null(dc_full)},
-               {"warnings", warnings},
-               {"seconds", r.seconds},
-               {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)},
-               {"plot", f.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.plot)}});
+    PrintJson(
+        {{"hankel_singular_values", std::vector<double>(h.data(), h.data() + h.size())},
+         {"error_bound", r.error_bound},
+         {"order", r.model.order()},
+         {"method", "lr-adi"},
+         {"source", f.mtx},
+         {"states", sys.order()},
+         {"sample_rate_hz", fs},
+         {"identity_E", sys.identity_E()},
+         {"converged", r.converged},
+         {"iterations", Pair(r.adi.iterations_controllability, r.adi.iterations_observability)},
+         {"residuals", Pair(r.adi.residual_controllability, r.adi.residual_observability)},
+         {"ranks", Pair(r.adi.rank_controllability, r.adi.rank_observability)},
+         {"shifts", r.adi.shifts.size()},
+         {"factorizations", r.adi.factorizations},
+         {"tolerance", opt.tolerance},
+         {"max_iterations", opt.max_iterations},
+         {"max_pole_radius", r.model.MaxPoleRadius()},
+         {"dc_gain", r.model.DcGain()},
+         {"dc_gain_full", or_null(dc_full)},
+         {"warnings", warnings},
+         {"seconds", r.seconds},
+         {"output", f.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.out)},
+         {"plot", f.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.plot)}});
     return 0;
   }
   std::ostringstream o;
   o << "model: " << f.mtx << "_*.mtx, " << sys.order() << " states (sparse descriptor"
     << (sys.identity_E() ? ", E = I" : "") << "), sample rate " << Fmt(fs) << " Hz -> order " << f.order << " (" << kSparseMethod
     << ")\n";
-  o << "LR-ADI (" << r.shifts.size() << " shifts, " << r.factorizations
-    << " sparse LU factorizations): controllability Gramian "
-    << r.iterations_controllability << " steps, rank " << r.rank_controllability
-    << ", relative residual " << Fmt(r.residual_controllability, 3)
-    << "; observability Gramian " << r.iterations_observability << " steps, rank "
-    << r.rank_observability << ", relative residual " << Fmt(r.residual_observability, 3)
-    << " (tolerance " << Fmt(opt.tolerance, 3) << ")\n";
+  o << "LR-ADI (" << r.adi.shifts.size() << " shifts, " << r.adi.factorizations
+    << " sparse LU factorizations): controllability Gramian " << r.adi.iterations_controllability
+    << " steps, rank " << r.adi.rank_controllability << ", relative residual "
+    << Fmt(r.adi.residual_controllability, 3) << "; observability Gramian "
+    << r.adi.iterations_observability << " steps, rank " << r.adi.rank_observability
+    << ", relative residual " << Fmt(r.adi.residual_observability, 3) << " (tolerance "
+    << Fmt(opt.tolerance, 3) << ")\n";
   o << "approximate Hankel singular values (| marks the cut):\n";
   for (Eigen::Index k = 0; k < h.size(); ++k) {
     if (k % 6 == 0) o << (k ? "\n" : "") << "  " << (k + 1 < 10 ? " " : "") << k + 1 << ":";

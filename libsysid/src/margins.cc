@@ -351,6 +351,411 @@ double PhaseMarginCertificate(const StateSpace& L, double alpha_rad, double w) {
   return CertificateResidual(Balance(L), std::polar(1.0, alpha_rad), w);
 }
 
+namespace {
+
+// The steps of ComputeMargins, in the order and with the numbers of the method in
+// sysid/margins.h. Each works on the balanced loop L and records into the result `m`.
+
+// Records the first failure only: later steps still run, and their results are reported.
+void Fail(Margins* m, MarginsStatus status, const std::string& message) {
+  if (m->status == MarginsStatus::kSuccess) {
+    m->status = status;
+    m->message = message;
+  }
+}
+
+// Step 1's output: the critical points, the angles of the poles on the circle (sorted), and the
+// eigen-decomposition of A that the modal evaluator reuses (null when n = 0).
+struct CriticalPoints {
+  std::vector<CriticalPoint> points;
+  std::vector<double> on_circle;
+  std::unique_ptr<Eigen::EigenSolver<Eigen::MatrixXd>> poles;
+};
+
+// 1. Critical points: poles and finite zeros near the unit circle.
+CriticalPoints FindCriticalPoints(const StateSpace& L, const MarginsOptions& options, Margins* m) {
+  CriticalPoints out;
+  const int n = L.order();
+  if (n > 0) {
+    out.poles = std::make_unique<Eigen::EigenSolver<Eigen::MatrixXd>>(L.A, true);
+    const Eigen::EigenSolver<Eigen::MatrixXd>& es = *out.poles;
+    if (es.info() != Eigen::Success) {
+      Fail(m, MarginsStatus::kEigenvalueFailure,
+           "the eigenvalues of A (the poles of L) did not converge");
+    } else {
+      for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+        const Complex p = es.eigenvalues()(i);
+        if (p.imag() < 0) continue;  // its conjugate has the same |angle|
+        const double dist = std::abs(std::abs(p) - 1.0);
+        if (dist > options.local_radius) continue;
+        const bool oc = dist <= options.unit_circle_tol;
+        const double theta = std::abs(std::arg(p));
+        out.points.push_back({theta, dist, oc});
+        if (oc) out.on_circle.push_back(theta);
+      }
+    }
+    // Zeros: finite generalized eigenvalues of ([A B; C D], diag(I, 0)).
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1), N = M;
+    M.topLeftCorner(n, n) = L.A;
+    M.topRightCorner(n, 1) = L.B;
+    M.bottomLeftCorner(1, n) = L.C;
+    M(n, n) = L.D;
+    N.topLeftCorner(n, n).setIdentity();
+    Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
+    ges.compute(M, N, false);
+    if (ges.info() != Eigen::Success) {
+      m->warnings.push_back(
+          "the zeros of L could not be computed (QZ did not converge); the frequency grid is "
+          "refined around the poles only");
+    } else {
+      for (Eigen::Index i = 0; i < ges.alphas().size(); ++i) {
+        const double beta = ges.betas()(i);
+        if (beta == 0.0) continue;
+        const Complex z = ges.alphas()(i) / beta;
+        if (!std::isfinite(z.real()) || !std::isfinite(z.imag()) || z.imag() < 0) continue;
+        const double dist = std::abs(std::abs(z) - 1.0);
+        if (dist > options.local_radius) continue;
+        out.points.push_back({std::abs(std::arg(z)), dist, false});
+      }
+    }
+  }
+  std::sort(out.on_circle.begin(), out.on_circle.end());
+  return out;
+}
+
+// 2. The grid: sorted, unique, in [0, pi], never at (or within half the smallest offset of) a
+// pole on the circle.
+std::vector<double> MakeGrid(const CriticalPoints& critical, const MarginsOptions& options) {
+  std::vector<double> grid;
+  const double h = kPi / options.linear_points;
+  grid.reserve(static_cast<size_t>(options.linear_points + options.log_points) + 2 +
+               critical.points.size() * 400);
+  grid.push_back(0.0);
+  grid.push_back(kPi);  // exactly: pi k / k need not round back to pi
+  for (int k = 1; k < options.linear_points; ++k) grid.push_back(kPi * k / options.linear_points);
+  const double log_span = std::log(kPi / options.min_log_w);
+  for (int k = 0; k < options.log_points; ++k) {
+    grid.push_back(options.min_log_w * std::exp(log_span * k / (options.log_points - 1)));
+  }
+  // Beyond delta_max the local spacing (ratio - 1) delta exceeds the linear grid's h.
+  const double delta_max = h / (options.local_ratio - 1.0);
+  for (const CriticalPoint& c : critical.points) {
+    if (!c.on_circle) grid.push_back(c.theta);
+    const double delta_min =
+        c.on_circle ? options.min_offset : std::max(options.min_offset, kInnerFraction * c.dist);
+    for (double delta = delta_min; delta < delta_max; delta *= options.local_ratio) {
+      if (c.theta - delta > 0) grid.push_back(c.theta - delta);
+      if (c.theta + delta < kPi) grid.push_back(c.theta + delta);
+    }
+  }
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  grid.erase(
+      std::remove_if(grid.begin(), grid.end(), [](double w) { return !(w >= 0.0 && w <= kPi); }),
+      grid.end());
+  const std::vector<double>& on_circle = critical.on_circle;
+  if (!on_circle.empty()) {
+    const double keep_out = 0.5 * options.min_offset;
+    grid.erase(std::remove_if(grid.begin(), grid.end(),
+                              [&](double w) {
+                                auto it = std::lower_bound(on_circle.begin(), on_circle.end(),
+                                                           w - keep_out);
+                                return it != on_circle.end() && *it <= w + keep_out;
+                              }),
+               grid.end());
+  }
+  return grid;
+}
+
+// L(e^{jw}) by the loop's evaluator, counting the evaluations (Margins::evaluations).
+class CountingEvaluator {
+ public:
+  explicit CountingEvaluator(const LoopEvaluator& eval) : eval_(eval) {}
+  Complex operator()(double w) const {
+    ++count_;
+    return eval_(std::polar(1.0, w));
+  }
+  double Noise(double w) const { return eval_.Noise(std::polar(1.0, w)); }
+  int count() const { return count_; }
+
+ private:
+  const LoopEvaluator& eval_;
+  mutable int count_ = 0;
+};
+
+// L on the grid. is_finite: L is a number there (the modulus margin's grid); valid: also
+// nonzero (log|L| and arg L exist: the crossings' grid); blocked[i]: [grid[i], grid[i+1]]
+// contains the angle of a pole on the circle.
+struct GridValues {
+  std::vector<double> w;
+  std::vector<Complex> L;
+  std::vector<char> is_finite, valid, blocked;
+  size_t size() const { return w.size(); }
+  bool usable(size_t i) const { return valid[i] && valid[i + 1] && !blocked[i]; }
+};
+
+GridValues EvaluateOnGrid(std::vector<double> grid, const std::vector<double>& on_circle,
+                          const CountingEvaluator& at) {
+  GridValues g;
+  g.w = std::move(grid);
+  const size_t G = g.w.size();
+  g.L.resize(G);
+  g.is_finite.resize(G);
+  g.valid.resize(G);
+  for (size_t i = 0; i < G; ++i) {
+    g.L[i] = at(g.w[i]);
+    g.is_finite[i] = std::isfinite(g.L[i].real()) && std::isfinite(g.L[i].imag());
+    g.valid[i] = g.is_finite[i] && std::abs(g.L[i]) > 0;
+  }
+  g.blocked.assign(G, 0);
+  for (double theta : on_circle) {
+    auto it = std::upper_bound(g.w.begin(), g.w.end(), theta);
+    if (it != g.w.begin() && it != g.w.end())
+      g.blocked[static_cast<size_t>(it - g.w.begin()) - 1] = 1;
+  }
+  return g;
+}
+
+// 3a. Gain crossings: sign changes of log|L| (docs/margins.md, "What counts as a crossing").
+// A grid value with |log|L|| within the rounding level of |L| (kNoiseFloor, or 16 times
+// L's own rounding level relative to |L|) has no sign: |L| = 1 to rounding. A crossing is a
+// change from a strictly positive to a strictly negative value (or back) across a run of such
+// points; touching |L| = 1 (at w = 0 where |L| is even in w, e.g. a loop with DC gain exactly
+// 1 and |L| < 1 elsewhere) is not a crossing, nor is rounding noise about 1.
+std::vector<GainCrossing> FindGainCrossings(const GridValues& g, const CountingEvaluator& at,
+                                            double fs, const MarginsOptions& options) {
+  const size_t G = g.size();
+  auto log_abs = [&](double w) { return std::log(std::abs(at(w))); };
+  std::vector<double> gain_roots;
+  {
+    std::vector<int> sign(G, 0);
+    std::vector<double> f(G, 0.0);
+    for (size_t i = 0; i < G; ++i) {
+      if (!g.valid[i]) continue;
+      f[i] = std::log(std::abs(g.L[i]));
+      double tol = kNoiseFloor;
+      if (std::abs(f[i]) < 1e-6) tol = std::max(tol, 16 * at.Noise(g.w[i]) / std::abs(g.L[i]));
+      sign[i] = f[i] > tol ? 1 : (f[i] < -tol ? -1 : 0);
+    }
+    long last = -1;  // the last grid point with a sign, connected to i by usable brackets
+    for (size_t i = 0; i < G; ++i) {
+      if (i > 0 && !g.usable(i - 1)) last = -1;
+      if (!g.valid[i] || sign[i] == 0) continue;
+      if (last >= 0 && sign[static_cast<size_t>(last)] != sign[i]) {
+        const size_t a = static_cast<size_t>(last);
+        gain_roots.push_back(Zeroin(log_abs, g.w[a], g.w[i], f[a], f[i], options.root_tol));
+      }
+      last = static_cast<long>(i);
+    }
+  }
+  std::sort(gain_roots.begin(), gain_roots.end());
+  std::vector<GainCrossing> out;
+  for (size_t r = 0; r < gain_roots.size(); ++r) {
+    const double w = gain_roots[r];
+    if (r > 0 && w - gain_roots[r - 1] <= 2 * options.root_tol) continue;
+    const Complex l = at(w);
+    if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
+    GainCrossing c;
+    c.w = w;
+    c.hz = w * fs / (2 * kPi);
+    double psi = std::arg(l);
+    if (psi <= -kPi) psi = kPi;
+    c.phase_deg = DegreesOf(psi);
+    const double pm = kPi - std::abs(psi);
+    c.phase_margin_deg = DegreesOf(pm);
+    const double lag = std::fmod(psi + kPi, 2 * kPi);  // delay's phase lag that reaches -1
+    c.delay_margin_samples = w > 0 ? pm / w : (pm == 0 ? 0.0 : kInf);
+    c.destabilizing_delay_samples = w > 0 ? lag / w : (lag == 0 ? 0.0 : kInf);
+    out.push_back(c);
+  }
+  return out;
+}
+
+// 3b. Phase crossings: Im L = 0 with Re L < 0; w = 0 and w = pi where L is real.
+std::vector<PhaseCrossing> FindPhaseCrossings(const GridValues& g, const CountingEvaluator& at,
+                                              double D, double fs, const MarginsOptions& options) {
+  const size_t G = g.size();
+  double median_abs = 0;
+  bool dynamic = false;  // L - D not identically zero (otherwise Im L is zero everywhere)
+  {
+    std::vector<double> mags;
+    mags.reserve(G);
+    for (size_t i = 0; i < G; ++i) {
+      if (!g.valid[i]) continue;
+      mags.push_back(std::abs(g.L[i]));
+      if (std::abs(g.L[i] - D) > kNoiseFloor * std::max(1.0, std::abs(D))) dynamic = true;
+    }
+    if (!mags.empty()) {
+      std::nth_element(mags.begin(), mags.begin() + mags.size() / 2, mags.end());
+      median_abs = mags[mags.size() / 2];
+    }
+  }
+  const double zero_floor = kZeroFloor * median_abs;
+  auto sin_arg = [&](double w) {
+    const Complex l = at(w);
+    return l.imag() / std::abs(l);
+  };
+  std::vector<std::pair<double, double>> phase_roots;  // (w, Re L)
+  auto candidate = [&](double w, Complex l) {
+    const double zero_level = std::max(zero_floor, kNoiseMultiple * at.Noise(w));
+    if (l.real() < 0 && std::abs(l) > zero_level) phase_roots.emplace_back(w, l.real());
+  };
+  if (G > 0) {
+    if (g.w.front() == 0.0 && g.valid.front()) candidate(0.0, g.L.front().real());
+    if (g.w.back() == kPi && g.valid.back()) candidate(kPi, g.L.back().real());
+  }
+  if (dynamic) {
+    std::vector<double> s(G);
+    for (size_t i = 0; i < G; ++i) s[i] = g.valid[i] ? g.L[i].imag() / std::abs(g.L[i]) : 0.0;
+    for (size_t i = 1; i + 1 < G; ++i) {
+      // An exact zero of Im L on the grid, with a sign change across it.
+      if (g.valid[i] && s[i] == 0.0 && g.usable(i - 1) && g.usable(i) &&
+          ((s[i - 1] < 0 && s[i + 1] > 0) || (s[i - 1] > 0 && s[i + 1] < 0))) {
+        candidate(g.w[i], g.L[i]);
+      }
+    }
+    for (size_t i = 0; i + 1 < G; ++i) {
+      if (!g.usable(i) || !((s[i] < 0 && s[i + 1] > 0) || (s[i] > 0 && s[i + 1] < 0))) continue;
+      if (std::max(std::abs(s[i]), std::abs(s[i + 1])) <= kNoiseFloor) continue;
+      // w = 0 and pi are endpoints where Im L = 0 identically; their values are rounding.
+      if (g.w[i] == 0.0 || g.w[i + 1] == kPi) continue;
+      const double w = Zeroin(sin_arg, g.w[i], g.w[i + 1], s[i], s[i + 1], options.root_tol);
+      const Complex l = at(w);
+      if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
+      if (std::abs(l.imag()) > kPhaseRootTol * std::abs(l)) continue;  // a jump, not a root
+      candidate(w, l);
+    }
+  }
+  std::sort(phase_roots.begin(), phase_roots.end());
+  std::vector<PhaseCrossing> out;
+  for (size_t r = 0; r < phase_roots.size(); ++r) {
+    if (r > 0 && phase_roots[r].first - phase_roots[r - 1].first <= 2 * options.root_tol) continue;
+    PhaseCrossing c;
+    c.w = phase_roots[r].first;
+    c.hz = c.w * fs / (2 * kPi);
+    c.loop_gain = phase_roots[r].second;
+    c.gain_margin_db = -20.0 * std::log10(std::abs(c.loop_gain));
+    out.push_back(c);
+  }
+  return out;
+}
+
+// The gain margin (the smallest k = 1/|L| > 1 over the phase crossings), the phase and delay
+// margins (the smallest over the gain crossings); ties go to the lowest frequency.
+void SelectMargins(Margins* m) {
+  for (const PhaseCrossing& c : m->phase_crossings) {
+    const double k = 1.0 / std::abs(c.loop_gain);
+    if (k > 1.0 && (!m->gain_margin || k < *m->gain_margin * (1 - kTieTol))) {
+      m->gain_margin = k;
+      m->gain_margin_db = c.gain_margin_db;
+      m->gain_margin_w = c.w;
+      m->gain_margin_hz = c.hz;
+    }
+  }
+  for (const GainCrossing& c : m->gain_crossings) {
+    if (!m->phase_margin_deg || c.phase_margin_deg < *m->phase_margin_deg - 180 * kTieTol) {
+      m->phase_margin_deg = c.phase_margin_deg;
+      m->phase_margin_w = c.w;
+      m->phase_margin_hz = c.hz;
+      const double psi = c.phase_deg;  // rotate L onto -1: alpha = sign(psi) PM
+      m->phase_margin_rotation_deg = psi >= 0 ? c.phase_margin_deg : -c.phase_margin_deg;
+    }
+    if (!m->delay_margin_samples ||
+        c.delay_margin_samples < *m->delay_margin_samples * (1 - kTieTol)) {
+      m->delay_margin_samples = c.delay_margin_samples;
+      m->delay_margin_hz = c.hz;
+    }
+    if (!m->destabilizing_delay_samples ||
+        c.destabilizing_delay_samples < *m->destabilizing_delay_samples) {
+      m->destabilizing_delay_samples = c.destabilizing_delay_samples;
+    }
+  }
+}
+
+// 4. Modulus margin: the kModulusCandidates smallest local minima of |1 + L| on the grid, each
+// refined by Brent's minimizer between its neighbours.
+void FindModulusMargin(const GridValues& g, const CountingEvaluator& at, double fs, Margins* m) {
+  const size_t G = g.size();
+  auto dist = [&](double w) { return std::abs(1.0 + at(w)); };
+  std::vector<std::pair<double, size_t>> minima;
+  // Over every point where L is finite, zeros of L included: L = 0 has min |1 + L| = 1.
+  std::vector<double> md(G, kInf);
+  for (size_t i = 0; i < G; ++i) {
+    if (g.is_finite[i]) md[i] = std::abs(1.0 + g.L[i]);
+  }
+  for (size_t i = 0; i < G; ++i) {
+    if (!g.is_finite[i]) continue;
+    const bool left = i == 0 || md[i] <= md[i - 1];
+    const bool right = i + 1 == G || md[i] <= md[i + 1];
+    if (left && right) minima.emplace_back(md[i], i);
+  }
+  std::sort(minima.begin(), minima.end());
+  m->modulus_margin = kInf;
+  for (size_t c = 0; c < minima.size() && c < static_cast<size_t>(kModulusCandidates); ++c) {
+    const size_t i = minima[c].second;
+    double best_w = g.w[i], best = minima[c].first;
+    const double lo = i > 0 && g.is_finite[i - 1] && !g.blocked[i - 1] ? g.w[i - 1] : g.w[i];
+    const double hi = i + 1 < G && g.is_finite[i + 1] && !g.blocked[i] ? g.w[i + 1] : g.w[i];
+    if (hi > lo) {
+      // The bracket is two grid steps, and the grid step is at most a tenth of the scale on
+      // which L varies there; a location error of 1e-8 bracket widths then changes the
+      // (quadratic) minimum by ~1e-16 relative.
+      const auto [x, fx] = BrentMin(dist, lo, hi, g.w[i], minima[c].first, 1e-8 * (hi - lo));
+      if (std::isfinite(fx) && fx < best) {
+        best = fx;
+        best_w = x;
+      }
+    }
+    if (best < m->modulus_margin) {
+      m->modulus_margin = best;
+      m->modulus_margin_w = best_w;
+    }
+  }
+  m->modulus_margin_hz = m->modulus_margin_w * fs / (2 * kPi);
+}
+
+// 5. Closed loop: the eigenvalues of A - B (1 + D)^{-1} C and their largest modulus.
+void AnalyzeClosedLoop(const StateSpace& L, Margins* m) {
+  Eigen::VectorXcd cl;
+  if (!ClosedLoopEigenvalues(L, Complex(1.0, 0.0), &cl)) {
+    Fail(m, MarginsStatus::kEigenvalueFailure,
+         "the eigenvalues of A - B (1 + D)^{-1} C (the closed-loop poles) did not converge");
+    m->closed_loop_stable = false;
+    m->max_pole_radius = kInf;
+  } else {
+    m->closed_loop_poles = cl;
+    m->max_pole_radius = L.order() > 0 ? cl.cwiseAbs().maxCoeff() : 0.0;
+    m->closed_loop_stable = m->max_pole_radius < 1.0;
+  }
+}
+
+// 6. Certificates: a closed-loop pole on the unit circle at each reported margin.
+void CertifyMargins(const StateSpace& L, const MarginsOptions& options, Margins* m) {
+  if (m->gain_margin) {
+    const double r = CertificateResidual(L, Complex(*m->gain_margin, 0.0), *m->gain_margin_w);
+    m->gain_margin_certificate_residual = r;
+    if (!(r <= options.certificate_tol)) {
+      Fail(m, MarginsStatus::kCertificateFailed,
+           "gain margin " + Num(*m->gain_margin_db) + " dB at " + Num(*m->gain_margin_hz) +
+               " Hz: the nearest closed-loop pole of k L is " + Num(r) +
+               " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
+    }
+  }
+  if (m->phase_margin_deg) {
+    const double alpha = *m->phase_margin_rotation_deg * kPi / 180.0;
+    const double r = CertificateResidual(L, std::polar(1.0, alpha), *m->phase_margin_w);
+    m->phase_margin_certificate_residual = r;
+    if (!(r <= options.certificate_tol)) {
+      Fail(m, MarginsStatus::kCertificateFailed,
+           "phase margin " + Num(*m->phase_margin_deg) + " deg at " + Num(*m->phase_margin_hz) +
+               " Hz: the nearest closed-loop pole of e^{j alpha} L is " + Num(r) +
+               " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
+    }
+  }
+}
+
+}  // namespace
+
 Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   // Everything below works on the balanced realisation (balancing.h): the same L(z) and poles,
@@ -367,360 +772,22 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
         ": the loop is ill-posed (1 + D = 0, so 1/(1 + L) has no realization; a loop gain "
         "needs |1 + D| > 0, usually D = 0)");
   }
-
   Margins m;
-  const int n = L.order();
   const double fs = L.sample_rate_hz;
-  auto hz_of = [fs](double w) { return w * fs / (2 * kPi); };
-  auto fail = [&m](MarginsStatus status, const std::string& message) {
-    if (m.status == MarginsStatus::kSuccess) {
-      m.status = status;
-      m.message = message;
-    }
-  };
-
-  // 1. Critical points: poles and finite zeros near the unit circle.
-  std::vector<CriticalPoint> critical;
-  std::vector<double> on_circle;  // angles of poles on the circle
-  std::unique_ptr<Eigen::EigenSolver<Eigen::MatrixXd>> poles;
-  if (n > 0) {
-    poles = std::make_unique<Eigen::EigenSolver<Eigen::MatrixXd>>(L.A, true);
-    const Eigen::EigenSolver<Eigen::MatrixXd>& es = *poles;
-    if (es.info() != Eigen::Success) {
-      fail(MarginsStatus::kEigenvalueFailure,
-           "the eigenvalues of A (the poles of L) did not converge");
-    } else {
-      for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-        const Complex p = es.eigenvalues()(i);
-        if (p.imag() < 0) continue;  // its conjugate has the same |angle|
-        const double dist = std::abs(std::abs(p) - 1.0);
-        if (dist > options.local_radius) continue;
-        const bool oc = dist <= options.unit_circle_tol;
-        const double theta = std::abs(std::arg(p));
-        critical.push_back({theta, dist, oc});
-        if (oc) on_circle.push_back(theta);
-      }
-    }
-    // Zeros: finite generalized eigenvalues of ([A B; C D], diag(I, 0)).
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1), N = M;
-    M.topLeftCorner(n, n) = L.A;
-    M.topRightCorner(n, 1) = L.B;
-    M.bottomLeftCorner(1, n) = L.C;
-    M(n, n) = L.D;
-    N.topLeftCorner(n, n).setIdentity();
-    Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges;
-    ges.compute(M, N, false);
-    if (ges.info() != Eigen::Success) {
-      m.warnings.push_back(
-          "the zeros of L could not be computed (QZ did not converge); the frequency grid is "
-          "refined around the poles only");
-    } else {
-      for (Eigen::Index i = 0; i < ges.alphas().size(); ++i) {
-        const double beta = ges.betas()(i);
-        if (beta == 0.0) continue;
-        const Complex z = ges.alphas()(i) / beta;
-        if (!std::isfinite(z.real()) || !std::isfinite(z.imag()) || z.imag() < 0) continue;
-        const double dist = std::abs(std::abs(z) - 1.0);
-        if (dist > options.local_radius) continue;
-        critical.push_back({std::abs(std::arg(z)), dist, false});
-      }
-    }
-  }
-  std::sort(on_circle.begin(), on_circle.end());
-  m.unit_circle_pole_w = on_circle;
-
-  // 2. The grid.
-  std::vector<double> grid;
-  const double h = kPi / options.linear_points;
-  grid.reserve(static_cast<size_t>(options.linear_points + options.log_points) + 2 +
-               critical.size() * 400);
-  grid.push_back(0.0);
-  grid.push_back(kPi);  // exactly: pi k / k need not round back to pi
-  for (int k = 1; k < options.linear_points; ++k) grid.push_back(kPi * k / options.linear_points);
-  const double log_span = std::log(kPi / options.min_log_w);
-  for (int k = 0; k < options.log_points; ++k) {
-    grid.push_back(options.min_log_w * std::exp(log_span * k / (options.log_points - 1)));
-  }
-  // Beyond delta_max the local spacing (ratio - 1) delta exceeds the linear grid's h.
-  const double delta_max = h / (options.local_ratio - 1.0);
-  for (const CriticalPoint& c : critical) {
-    if (!c.on_circle) grid.push_back(c.theta);
-    const double delta_min =
-        c.on_circle ? options.min_offset : std::max(options.min_offset, kInnerFraction * c.dist);
-    for (double delta = delta_min; delta < delta_max; delta *= options.local_ratio) {
-      if (c.theta - delta > 0) grid.push_back(c.theta - delta);
-      if (c.theta + delta < kPi) grid.push_back(c.theta + delta);
-    }
-  }
-  std::sort(grid.begin(), grid.end());
-  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
-  grid.erase(
-      std::remove_if(grid.begin(), grid.end(), [](double w) { return !(w >= 0.0 && w <= kPi); }),
-      grid.end());
-  // Never evaluate at (or within half the smallest offset of) a pole on the circle.
-  if (!on_circle.empty()) {
-    const double keep_out = 0.5 * options.min_offset;
-    grid.erase(std::remove_if(grid.begin(), grid.end(),
-                              [&](double w) {
-                                auto it = std::lower_bound(on_circle.begin(), on_circle.end(),
-                                                           w - keep_out);
-                                return it != on_circle.end() && *it <= w + keep_out;
-                              }),
-               grid.end());
-  }
-  const size_t G = grid.size();
-  m.grid_points = static_cast<int>(G);
-
-  // Evaluate.
-  const LoopEvaluator eval(L, poles.get());
-  int evaluations = 0;
-  auto at = [&](double w) {
-    ++evaluations;
-    return eval(std::polar(1.0, w));
-  };
-  std::vector<Complex> Lw(G);
-  // is_finite: L is a number there (the modulus margin's grid); valid: also nonzero (log|L| and
-  // arg L exist: the crossings' grid).
-  std::vector<char> is_finite(G), valid(G);
-  for (size_t i = 0; i < G; ++i) {
-    Lw[i] = at(grid[i]);
-    is_finite[i] = std::isfinite(Lw[i].real()) && std::isfinite(Lw[i].imag());
-    valid[i] = is_finite[i] && std::abs(Lw[i]) > 0;
-  }
-  // Brackets [grid[i], grid[i+1]] containing the angle of a pole on the circle.
-  std::vector<char> blocked(G, 0);
-  for (double theta : on_circle) {
-    auto it = std::upper_bound(grid.begin(), grid.end(), theta);
-    if (it != grid.begin() && it != grid.end())
-      blocked[static_cast<size_t>(it - grid.begin()) - 1] = 1;
-  }
-  auto usable = [&](size_t i) { return valid[i] && valid[i + 1] && !blocked[i]; };
-
-  // 3a. Gain crossings: sign changes of log|L| (docs/margins.md, "What counts as a crossing").
-  // A grid value with |log|L|| within the rounding level of |L| (kNoiseFloor, or 16 times
-  // L's own rounding level relative to |L|) has no sign: |L| = 1 to rounding. A crossing is a
-  // change from a strictly positive to a strictly negative value (or back) across a run of such
-  // points; touching |L| = 1 (at w = 0 where |L| is even in w, e.g. a loop with DC gain exactly
-  // 1 and |L| < 1 elsewhere) is not a crossing, nor is rounding noise about 1.
-  auto log_abs = [&](double w) { return std::log(std::abs(at(w))); };
-  std::vector<double> gain_roots;
-  {
-    std::vector<int> sign(G, 0);
-    std::vector<double> f(G, 0.0);
-    for (size_t i = 0; i < G; ++i) {
-      if (!valid[i]) continue;
-      f[i] = std::log(std::abs(Lw[i]));
-      double tol = kNoiseFloor;
-      if (std::abs(f[i]) < 1e-6) {
-        tol = std::max(tol, 16 * eval.Noise(std::polar(1.0, grid[i])) / std::abs(Lw[i]));
-      }
-      sign[i] = f[i] > tol ? 1 : (f[i] < -tol ? -1 : 0);
-    }
-    long last = -1;  // the last grid point with a sign, connected to i by usable brackets
-    for (size_t i = 0; i < G; ++i) {
-      if (i > 0 && !usable(i - 1)) last = -1;
-      if (!valid[i] || sign[i] == 0) continue;
-      if (last >= 0 && sign[static_cast<size_t>(last)] != sign[i]) {
-        const size_t a = static_cast<size_t>(last);
-        gain_roots.push_back(Zeroin(log_abs, grid[a], grid[i], f[a], f[i], options.root_tol));
-      }
-      last = static_cast<long>(i);
-    }
-  }
-  std::sort(gain_roots.begin(), gain_roots.end());
-  for (size_t r = 0; r < gain_roots.size(); ++r) {
-    const double w = gain_roots[r];
-    if (r > 0 && w - gain_roots[r - 1] <= 2 * options.root_tol) continue;
-    const Complex l = at(w);
-    if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
-    GainCrossing c;
-    c.w = w;
-    c.hz = hz_of(w);
-    double psi = std::arg(l);
-    if (psi <= -kPi) psi = kPi;
-    c.phase_deg = DegreesOf(psi);
-    const double pm = kPi - std::abs(psi);
-    c.phase_margin_deg = DegreesOf(pm);
-    const double lag = std::fmod(psi + kPi, 2 * kPi);  // delay's phase lag that reaches -1
-    c.delay_margin_samples = w > 0 ? pm / w : (pm == 0 ? 0.0 : kInf);
-    c.destabilizing_delay_samples = w > 0 ? lag / w : (lag == 0 ? 0.0 : kInf);
-    m.gain_crossings.push_back(c);
-  }
-
-  // 3b. Phase crossings: Im L = 0 with Re L < 0; w = 0 and w = pi where L is real.
-  double median_abs = 0;
-  bool dynamic = false;  // L - D not identically zero (otherwise Im L is zero everywhere)
-  {
-    std::vector<double> mags;
-    mags.reserve(G);
-    for (size_t i = 0; i < G; ++i) {
-      if (!valid[i]) continue;
-      mags.push_back(std::abs(Lw[i]));
-      if (std::abs(Lw[i] - L.D) > kNoiseFloor * std::max(1.0, std::abs(L.D))) dynamic = true;
-    }
-    if (!mags.empty()) {
-      std::nth_element(mags.begin(), mags.begin() + mags.size() / 2, mags.end());
-      median_abs = mags[mags.size() / 2];
-    }
-  }
-  const double zero_floor = kZeroFloor * median_abs;
-  auto sin_arg = [&](double w) {
-    const Complex l = at(w);
-    return l.imag() / std::abs(l);
-  };
-  std::vector<std::pair<double, double>> phase_roots;  // (w, Re L)
-  auto candidate = [&](double w, Complex l) {
-    const double zero_level = std::max(zero_floor, kNoiseMultiple * eval.Noise(std::polar(1.0, w)));
-    if (l.real() < 0 && std::abs(l) > zero_level) phase_roots.emplace_back(w, l.real());
-  };
-  if (G > 0) {
-    if (grid.front() == 0.0 && valid.front()) candidate(0.0, Lw.front().real());
-    if (grid.back() == kPi && valid.back()) candidate(kPi, Lw.back().real());
-  }
-  if (dynamic) {
-    std::vector<double> g(G);
-    for (size_t i = 0; i < G; ++i) g[i] = valid[i] ? Lw[i].imag() / std::abs(Lw[i]) : 0.0;
-    for (size_t i = 1; i + 1 < G; ++i) {
-      // An exact zero of Im L on the grid, with a sign change across it.
-      if (valid[i] && g[i] == 0.0 && usable(i - 1) && usable(i) &&
-          ((g[i - 1] < 0 && g[i + 1] > 0) || (g[i - 1] > 0 && g[i + 1] < 0))) {
-        candidate(grid[i], Lw[i]);
-      }
-    }
-    for (size_t i = 0; i + 1 < G; ++i) {
-      if (!usable(i) || !((g[i] < 0 && g[i + 1] > 0) || (g[i] > 0 && g[i + 1] < 0))) continue;
-      if (std::max(std::abs(g[i]), std::abs(g[i + 1])) <= kNoiseFloor) continue;
-      // w = 0 and pi are endpoints where Im L = 0 identically; their values are rounding.
-      if (grid[i] == 0.0 || grid[i + 1] == kPi) continue;
-      const double w = Zeroin(sin_arg, grid[i], grid[i + 1], g[i], g[i + 1], options.root_tol);
-      const Complex l = at(w);
-      if (!std::isfinite(l.real()) || !std::isfinite(l.imag())) continue;
-      if (std::abs(l.imag()) > kPhaseRootTol * std::abs(l)) continue;  // a jump, not a root
-      candidate(w, l);
-    }
-  }
-  std::sort(phase_roots.begin(), phase_roots.end());
-  for (size_t r = 0; r < phase_roots.size(); ++r) {
-    if (r > 0 && phase_roots[r].first - phase_roots[r - 1].first <= 2 * options.root_tol) continue;
-    PhaseCrossing c;
-    c.w = phase_roots[r].first;
-    c.hz = hz_of(c.w);
-    c.loop_gain = phase_roots[r].second;
-    c.gain_margin_db = -20.0 * std::log10(std::abs(c.loop_gain));
-    m.phase_crossings.push_back(c);
-  }
-
-  // Gain margin: the smallest k = 1/|L| > 1.
-  for (const PhaseCrossing& c : m.phase_crossings) {
-    const double k = 1.0 / std::abs(c.loop_gain);
-    if (k > 1.0 && (!m.gain_margin || k < *m.gain_margin * (1 - kTieTol))) {
-      m.gain_margin = k;
-      m.gain_margin_db = c.gain_margin_db;
-      m.gain_margin_w = c.w;
-      m.gain_margin_hz = c.hz;
-    }
-  }
-  // Phase and delay margins.
-  for (const GainCrossing& c : m.gain_crossings) {
-    if (!m.phase_margin_deg || c.phase_margin_deg < *m.phase_margin_deg - 180 * kTieTol) {
-      m.phase_margin_deg = c.phase_margin_deg;
-      m.phase_margin_w = c.w;
-      m.phase_margin_hz = c.hz;
-      const double psi = c.phase_deg;  // rotate L onto -1: alpha = sign(psi) PM
-      m.phase_margin_rotation_deg = psi >= 0 ? c.phase_margin_deg : -c.phase_margin_deg;
-    }
-    if (!m.delay_margin_samples ||
-        c.delay_margin_samples < *m.delay_margin_samples * (1 - kTieTol)) {
-      m.delay_margin_samples = c.delay_margin_samples;
-      m.delay_margin_hz = c.hz;
-    }
-    if (!m.destabilizing_delay_samples ||
-        c.destabilizing_delay_samples < *m.destabilizing_delay_samples) {
-      m.destabilizing_delay_samples = c.destabilizing_delay_samples;
-    }
-  }
-
-  // 4. Modulus margin.
-  {
-    auto dist = [&](double w) { return std::abs(1.0 + at(w)); };
-    std::vector<std::pair<double, size_t>> minima;
-    // Over every point where L is finite, zeros of L included: L = 0 has min |1 + L| = 1.
-    std::vector<double> md(G, kInf);
-    for (size_t i = 0; i < G; ++i) {
-      if (is_finite[i]) md[i] = std::abs(1.0 + Lw[i]);
-    }
-    for (size_t i = 0; i < G; ++i) {
-      if (!is_finite[i]) continue;
-      const bool left = i == 0 || md[i] <= md[i - 1];
-      const bool right = i + 1 == G || md[i] <= md[i + 1];
-      if (left && right) minima.emplace_back(md[i], i);
-    }
-    std::sort(minima.begin(), minima.end());
-    m.modulus_margin = kInf;
-    for (size_t c = 0; c < minima.size() && c < static_cast<size_t>(kModulusCandidates); ++c) {
-      const size_t i = minima[c].second;
-      double best_w = grid[i], best = minima[c].first;
-      const double lo = i > 0 && is_finite[i - 1] && !blocked[i - 1] ? grid[i - 1] : grid[i];
-      const double hi = i + 1 < G && is_finite[i + 1] && !blocked[i] ? grid[i + 1] : grid[i];
-      if (hi > lo) {
-        // The bracket is two grid steps, and the grid step is at most a tenth of the scale on
-        // which L varies there; a location error of 1e-8 bracket widths then changes the
-        // (quadratic) minimum by ~1e-16 relative.
-        const auto [x, fx] = BrentMin(dist, lo, hi, grid[i], minima[c].first, 1e-8 * (hi - lo));
-        if (std::isfinite(fx) && fx < best) {
-          best = fx;
-          best_w = x;
-        }
-      }
-      if (best < m.modulus_margin) {
-        m.modulus_margin = best;
-        m.modulus_margin_w = best_w;
-      }
-    }
-    m.modulus_margin_hz = hz_of(m.modulus_margin_w);
-  }
-
-  // 5. Closed loop.
-  {
-    Eigen::VectorXcd cl;
-    if (!ClosedLoopEigenvalues(L, Complex(1.0, 0.0), &cl)) {
-      fail(MarginsStatus::kEigenvalueFailure,
-           "the eigenvalues of A - B (1 + D)^{-1} C (the closed-loop poles) did not converge");
-      m.closed_loop_stable = false;
-      m.max_pole_radius = kInf;
-    } else {
-      m.closed_loop_poles = cl;
-      m.max_pole_radius = n > 0 ? cl.cwiseAbs().maxCoeff() : 0.0;
-      m.closed_loop_stable = m.max_pole_radius < 1.0;
-    }
-  }
-
-  // 6. Certificates.
-  if (options.certify) {
-    if (m.gain_margin) {
-      const double r = CertificateResidual(L, Complex(*m.gain_margin, 0.0), *m.gain_margin_w);
-      m.gain_margin_certificate_residual = r;
-      if (!(r <= options.certificate_tol)) {
-        fail(MarginsStatus::kCertificateFailed,
-             "gain margin " + Num(*m.gain_margin_db) + " dB at " + Num(*m.gain_margin_hz) +
-                 " Hz: the nearest closed-loop pole of k L is " + Num(r) +
-                 " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
-      }
-    }
-    if (m.phase_margin_deg) {
-      const double alpha = *m.phase_margin_rotation_deg * kPi / 180.0;
-      const double r = CertificateResidual(L, std::polar(1.0, alpha), *m.phase_margin_w);
-      m.phase_margin_certificate_residual = r;
-      if (!(r <= options.certificate_tol)) {
-        fail(MarginsStatus::kCertificateFailed,
-             "phase margin " + Num(*m.phase_margin_deg) + " deg at " + Num(*m.phase_margin_hz) +
-                 " Hz: the nearest closed-loop pole of e^{j alpha} L is " + Num(r) +
-                 " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
-      }
-    }
-  }
-
-  m.evaluations = evaluations;
+  const CriticalPoints critical = FindCriticalPoints(L, options, &m);  // 1.
+  m.unit_circle_pole_w = critical.on_circle;
+  const LoopEvaluator eval(L, critical.poles.get());
+  const CountingEvaluator at(eval);
+  const GridValues grid =
+      EvaluateOnGrid(MakeGrid(critical, options), critical.on_circle, at);  // 2.
+  m.grid_points = static_cast<int>(grid.size());
+  m.gain_crossings = FindGainCrossings(grid, at, fs, options);         // 3a.
+  m.phase_crossings = FindPhaseCrossings(grid, at, L.D, fs, options);  // 3b.
+  SelectMargins(&m);
+  FindModulusMargin(grid, at, fs, &m);                  // 4.
+  AnalyzeClosedLoop(L, &m);                             // 5.
+  if (options.certify) CertifyMargins(L, options, &m);  // 6.
+  m.evaluations = at.count();
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return m;
 }

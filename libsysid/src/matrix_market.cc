@@ -1,8 +1,10 @@
-// Matrix Market files (sysid/sparse_model.h): the reader, kept apart from the sparse models'
-// numerics so that the fuzz targets (tests/fuzz/) compile only it.
+// Matrix Market files (sysid/matrix_market.h).
+#include "sysid/matrix_market.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -11,7 +13,6 @@
 
 #include "sysid/error.h"
 #include "sysid/file_io.h"
-#include "sysid/sparse_model.h"
 
 namespace sysid {
 namespace {
@@ -361,6 +362,23 @@ std::pair<long, long> ReadMatrixMarketSize(const std::string& path) {
   MtxParser parser(file.view(), path);
   parser.Run(/*header_only=*/true);
   return {parser.rows(), parser.cols()};
+}
+
+void WriteMatrixMarket(const SparseMatrixD& m, const std::string& path) {
+  std::string out = "%%MatrixMarket matrix coordinate real general\n";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%ld %ld %ld\n", static_cast<long>(m.rows()),
+                static_cast<long>(m.cols()), static_cast<long>(m.nonZeros()));
+  out += buf;
+  out.reserve(out.size() + 40 * static_cast<size_t>(m.nonZeros()));
+  for (int c = 0; c < m.outerSize(); ++c) {
+    for (SparseMatrixD::InnerIterator it(m, c); it; ++it) {
+      const int len = std::snprintf(buf, sizeof buf, "%ld %d %.17g\n",
+                                    static_cast<long>(it.row()) + 1, c + 1, it.value());
+      out.append(buf, static_cast<size_t>(len));
+    }
+  }
+  WriteFileAtomic(path, out);
 }
 
 }  // namespace sysid

@@ -8,6 +8,7 @@
 
 #include "sysid/balancing.h"
 #include "sysid/error.h"
+#include "sysid/fast_simulator.h"
 #include "sysid/file_io.h"
 
 namespace sysid {
@@ -153,42 +154,11 @@ Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,
     throw std::invalid_argument("Simulate: x0 has " + std::to_string(x0.size()) +
                                 " entries, the model has " + std::to_string(n) + " states");
   }
-  Eigen::VectorXd x = x0.size() ? x0 : Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd y(u.size());
-  // Tridiagonal A (which includes the block-diagonal modal form the identification returns):
-  // O(n) per sample instead of O(n^2).
-  bool tridiagonal = true;
-  for (int r = 0; r < n && tridiagonal; ++r)
-    for (int c = 0; c < n && tridiagonal; ++c)
-      if (std::abs(r - c) > 1 && sys.A(r, c) != 0.0) tridiagonal = false;
-  if (tridiagonal && n > 0) {
-    Eigen::VectorXd diag = sys.A.diagonal(), upper = Eigen::VectorXd::Zero(n),
-                    lower = Eigen::VectorXd::Zero(n);
-    for (int r = 0; r + 1 < n; ++r) {
-      upper(r) = sys.A(r, r + 1);
-      lower(r + 1) = sys.A(r + 1, r);
-    }
-    Eigen::VectorXd xn(n);
-    for (Eigen::Index k = 0; k < u.size(); ++k) {
-      y(k) = sys.C.dot(x) + sys.D * u(k);
-      for (int r = 0; r < n; ++r) {
-        double v = diag(r) * x(r) + sys.B(r) * u(k);
-        if (r + 1 < n) v += upper(r) * x(r + 1);
-        if (r > 0) v += lower(r) * x(r - 1);
-        xn(r) = v;
-      }
-      x.swap(xn);
-    }
-    return y;
-  }
-  Eigen::VectorXd xn(n);
-  for (Eigen::Index k = 0; k < u.size(); ++k) {
-    y(k) = sys.C.dot(x) + sys.D * u(k);
-    xn.noalias() = sys.A * x;
-    xn += sys.B * u(k);
-    x.swap(xn);
-  }
-  return y;
+  // O(n) per sample in the block-diagonal or modal form, O(n^2 / 2) in the Hessenberg form
+  // (sysid/fast_simulator.h).
+  FastSimulator simulator(sys);
+  if (x0.size() != 0) simulator.SetState(x0);
+  return simulator.Run(u);
 }
 
 json ToJson(const StateSpace& sys) {

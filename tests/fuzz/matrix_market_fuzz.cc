@@ -1,4 +1,4 @@
-// libFuzzer target: the Matrix Market reader (sysid::ParseMatrixMarket, sysid/sparse_model.h) of
+// libFuzzer target: the Matrix Market reader (sysid::ParseMatrixMarket, sysid/matrix_market.h) of
 // bode, reduce and compare with --mtx. Bad input must be std::invalid_argument; anything else
 // escaping (std::bad_alloc from a size line the file cannot hold, issue 16), a crash or a
 // sanitizer report is a bug. docs/reliability.md, "Fuzzing".
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "sysid/sparse_model.h"
+#include "sysid/matrix_market.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

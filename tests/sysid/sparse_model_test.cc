@@ -1,6 +1,7 @@
-// Tests of the Matrix Market reader, the sparse descriptor model, its frequency evaluator and
-// the low-rank balanced truncation (sysid/sparse_model.h). The beams come from
-// scripts/gen_beam.py (synthetic clamped-free Euler-Bernoulli beam, docs/sparse.md).
+// Tests of the sparse descriptor model, its frequency evaluator and the low-rank balanced
+// truncation (sysid/sparse_model.h); the Matrix Market reader: tests/sysid/matrix_market_test.cc.
+// The beams come from scripts/gen_beam.py (synthetic clamped-free Euler-Bernoulli beam,
+// docs/sparse.md).
 #include "sysid/sparse_model.h"
 
 #include <gtest/gtest.h>
@@ -47,21 +48,6 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-// The message of the InputError `f` throws ("" and a test failure when it does not throw).
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "threw a non-InputError: " << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "did not throw";
-  return "";
-}
-
 // Dense discrete Gramians by the library's dense method (factored squared Smith iteration).
 MatrixXd DenseP(const StateSpace& d) {
   const MatrixXd L = ControllabilityGramianFactor(d.A, d.B);
@@ -70,95 +56,6 @@ MatrixXd DenseP(const StateSpace& d) {
 MatrixXd DenseQ(const StateSpace& d) {
   const MatrixXd L = ControllabilityGramianFactor(d.A.transpose(), d.C.transpose());
   return L * L.transpose();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Matrix Market.
-
-TEST(SparseMatrixMarket, RoundTripKeepsEveryBit) {
-  flapkit_test::TempDir dir;
-  SparseMatrixD m(3, 4);
-  m.insert(0, 0) = 1.0 / 3.0;
-  m.insert(2, 1) = -1e-300;
-  m.insert(1, 3) = 6.02214076e23;
-  m.makeCompressed();
-  WriteMatrixMarket(m, dir.File("m.mtx"));
-  const SparseMatrixD r = ReadMatrixMarket(dir.File("m.mtx"));
-  ASSERT_EQ(r.rows(), 3);
-  ASSERT_EQ(r.cols(), 4);
-  EXPECT_EQ(r.nonZeros(), 3);
-  EXPECT_EQ(MatrixXd(r), MatrixXd(m));  // exact: %.17g round trip
-}
-
-TEST(SparseMatrixMarket, ReadsEveryFormatFieldAndSymmetry) {
-  flapkit_test::TempDir dir;
-  auto read = [&](const std::string& text) {
-    flapkit_test::WriteText(dir.File("x.mtx"), text);
-    return MatrixXd(ReadMatrixMarket(dir.File("x.mtx")));
-  };
-  MatrixXd want(2, 2);
-  // coordinate general with a duplicate (summed), comments and a blank line.
-  want << 3, 0, -1, 4;
-  EXPECT_EQ(read("%%MatrixMarket matrix coordinate real general\n% c\n\n2 2 4\n1 1 1\n"
-                 "2 1 -1\n1 1 2\n2 2 4e0\n"),
-            want);
-  // symmetric lower triangle.
-  want << 2, 5, 5, 1;
-  EXPECT_EQ(read("%%MatrixMarket matrix coordinate real symmetric\n2 2 3\n1 1 2\n2 1 5\n2 2 1\n"),
-            want);
-  // skew-symmetric.
-  want << 0, -7, 7, 0;
-  EXPECT_EQ(read("%%MatrixMarket matrix coordinate integer skew-symmetric\n2 2 1\n2 1 7\n"), want);
-  // pattern.
-  want << 1, 0, 0, 1;
-  EXPECT_EQ(read("%%MATRIXMARKET Matrix Coordinate Pattern General\n2 2 2\n1 1\n2 2\n"), want);
-  // array general (column-major) and array symmetric (lower triangle by columns).
-  want << 1, 3, 2, 4;
-  EXPECT_EQ(read("%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n4\n"), want);
-  want << 1, 2, 2, 3;
-  EXPECT_EQ(read("%%MatrixMarket matrix array real symmetric\n2 2\n1\n2\n3\n"), want);
-  want << 0, -2, 2, 0;
-  EXPECT_EQ(read("%%MatrixMarket matrix array real skew-symmetric\n2 2\n2\n"), want);
-}
-
-TEST(SparseMatrixMarket, BadInputNamesFileLineAndFix) {
-  flapkit_test::TempDir dir;
-  const std::string f = dir.File("bad.mtx");
-  auto err = [&](const std::string& text) {
-    flapkit_test::WriteText(f, text);
-    return ErrorOf([&] { ReadMatrixMarket(f); });
-  };
-  EXPECT_NE(ErrorOf([&] { ReadMatrixMarket(dir.File("missing.mtx")); }).find("missing.mtx"),
-            std::string::npos);
-  std::string e = err("%%MatrixMerket matrix coordinate real general\n1 1 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":1:1: not a Matrix Market file"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate complex general\n1 1 1\n1 1 1 0\n");
-  EXPECT_NE(e.find(f + ":1:"), std::string::npos) << e;
-  EXPECT_NE(e.find("complex"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n% c\n2 x 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":3:3: bad size line"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2\n");
-  EXPECT_NE(e.find(f + ":2:1: bad size line"), std::string::npos) << e;
-  // Malformed entry: file, line and column.
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1.5\n2 2 1.5x\n");
-  EXPECT_NE(e.find(f + ":4:5: value '1.5x' is not a finite number"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nan\n");
-  EXPECT_NE(e.find(f + ":3:5: value 'nan' is not a finite number"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: malformed entry"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 3 1\n");
-  EXPECT_NE(e.find(f + ":3:3: column index 3 is out of range 1..2"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n0 1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: row index 0 is out of range"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n");
-  EXPECT_NE(e.find("too few entries: found 1"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1\n2 2 1\n");
-  EXPECT_NE(e.find(f + ":4:1: too many entries"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n");
-  EXPECT_NE(e.find("too few values: found 3"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real skew-symmetric\n2 2 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: a skew-symmetric matrix has a zero diagonal"), std::string::npos)
-      << e;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -180,24 +77,24 @@ TEST(SparseDescriptor, OptionalEAndDAndMismatchedSizes) {
   EXPECT_EQ(ReadSparseDescriptor(p, kFs).D, 3.0);
 
   flapkit_test::WriteText(p + "_B.mtx", std::string(banner) + "3 1 1\n1 1 1\n");
-  std::string e = ErrorOf([&] { ReadSparseDescriptor(p, kFs); });
+  std::string e = flapkit_test::InputErrorOf([&] { ReadSparseDescriptor(p, kFs); });
   EXPECT_NE(e.find(p + "_B.mtx is 3 x 1 but " + p + "_A.mtx is 2 x 2"), std::string::npos) << e;
   flapkit_test::WriteText(p + "_B.mtx", std::string(banner) + "2 1 1\n1 1 1\n");
   flapkit_test::WriteText(p + "_E.mtx", std::string(banner) + "3 3 1\n1 1 1\n");
-  e = ErrorOf([&] { ReadSparseDescriptor(p, kFs); });
+  e = flapkit_test::InputErrorOf([&] { ReadSparseDescriptor(p, kFs); });
   EXPECT_NE(e.find(p + "_E.mtx is 3 x 3 but " + p + "_A.mtx is 2 x 2"), std::string::npos) << e;
   // Singular E: a zero column.
   flapkit_test::WriteText(p + "_E.mtx", std::string(banner) + "2 2 2\n1 1 1\n2 1 1\n");
-  e = ErrorOf([&] { ReadSparseDescriptor(p, kFs); });
+  e = flapkit_test::InputErrorOf([&] { ReadSparseDescriptor(p, kFs); });
   EXPECT_NE(e.find(p + "_E.mtx: E is singular"), std::string::npos) << e;
   // Numerically singular: rank one up to 1e-17.
   flapkit_test::WriteText(p + "_E.mtx",
                           std::string(banner) + "2 2 4\n1 1 1\n2 1 1\n1 2 1\n2 2 1.0000000000000002\n");
-  e = ErrorOf([&] { ReadSparseDescriptor(p, kFs); });
+  e = flapkit_test::InputErrorOf([&] { ReadSparseDescriptor(p, kFs); });
   EXPECT_NE(e.find(p + "_E.mtx: E is"), std::string::npos) << e;
   EXPECT_NE(e.find("singular"), std::string::npos) << e;
   // Missing A.
-  e = ErrorOf([&] { ReadSparseDescriptor(dir.File("nothing"), kFs); });
+  e = flapkit_test::InputErrorOf([&] { ReadSparseDescriptor(dir.File("nothing"), kFs); });
   EXPECT_NE(e.find("nothing_A.mtx"), std::string::npos) << e;
 }
 
@@ -278,7 +175,7 @@ TEST(SparseReduce, LowRankFactorsSolveTheSteinEquations) {
     SparseReduceOptions o;
     o.tolerance = 1e-13;
     const LowRankGramians g = ComputeLowRankGramians(s, o);
-    ASSERT_TRUE(g.converged) << g.message;
+    ASSERT_TRUE(g.adi.converged) << g.adi.message;
     const MatrixXd P = g.Zp * g.Zp.transpose();
     const MatrixXd E(s.E);
     const MatrixXd Q = E.transpose() * g.Zq * g.Zq.transpose() * E;
@@ -405,10 +302,11 @@ TEST(SparseReduce, StripModel20000To20MatchesWithinErrorBound) {
     worst_ratio = std::max(worst_ratio, err / r.error_bound);
     EXPECT_LE(err, r.error_bound + slack) << hz << " Hz";
   }
-  std::printf("20k -> 20: max |G - G_r| over 10 Hz..2 kHz = %.3g, bound %.3g (ratio %.3g), "
-              "%d+%d ADI steps, %.2f s\n",
-              worst, r.error_bound, worst_ratio, r.iterations_controllability,
-              r.iterations_observability, r.seconds);
+  std::printf(
+      "20k -> 20: max |G - G_r| over 10 Hz..2 kHz = %.3g, bound %.3g (ratio %.3g), "
+      "%d+%d ADI steps, %.2f s\n",
+      worst, r.error_bound, worst_ratio, r.adi.iterations_controllability,
+      r.adi.iterations_observability, r.seconds);
 }
 
 // Shift reuse (docs/sparse.md): a new shift near one used before is replaced by it and its kept
@@ -434,13 +332,14 @@ TEST(SparseReduce, NearShiftsReuseTheirFactorizations) {
   ASSERT_TRUE(fresh.converged) << fresh.message;
   ASSERT_TRUE(reused.converged) << reused.message;
   // Without reuse no shift repeats, so every step factorizes.
-  EXPECT_EQ(fresh.factorizations, distinct(fresh.shifts));
-  EXPECT_EQ(distinct(fresh.shifts), static_cast<int>(fresh.shifts.size()));
+  EXPECT_EQ(fresh.adi.factorizations, distinct(fresh.adi.shifts));
+  EXPECT_EQ(distinct(fresh.adi.shifts), static_cast<int>(fresh.adi.shifts.size()));
   // With it, shifts repeat and a kept factorization serves (measured: 18 for 39 shifts).
-  EXPECT_LT(distinct(reused.shifts), static_cast<int>(reused.shifts.size()));
-  EXPECT_EQ(reused.factorizations, distinct(reused.shifts)) << "all fit in the default memory";
-  EXPECT_LT(reused.factorizations, fresh.factorizations);
-  EXPECT_GT(reused.factorization_bytes, 0.0);
+  EXPECT_LT(distinct(reused.adi.shifts), static_cast<int>(reused.adi.shifts.size()));
+  EXPECT_EQ(reused.adi.factorizations, distinct(reused.adi.shifts))
+      << "all fit in the default memory";
+  EXPECT_LT(reused.adi.factorizations, fresh.adi.factorizations);
+  EXPECT_GT(reused.adi.factorization_bytes, 0.0);
   // Both runs resolve the leading values to the accuracy their residual (1e-12) allows: 1e-9
   // sigma_1 absolute (measured 5e-11 sigma_1, 6.6e-9 relative at the 4th value, 0.024).
   const double sigma1 = fresh.hankel_singular_values(0);
@@ -454,11 +353,11 @@ TEST(SparseReduce, NearShiftsReuseTheirFactorizations) {
   const SparseReduceResult none = ReduceSparse(s, o);
   ASSERT_TRUE(none.converged) << none.message;
   int changes = 0;
-  for (size_t k = 0; k < none.shifts.size(); ++k) {
-    changes += k == 0 || none.shifts[k] != none.shifts[k - 1];
+  for (size_t k = 0; k < none.adi.shifts.size(); ++k) {
+    changes += k == 0 || none.adi.shifts[k] != none.adi.shifts[k - 1];
   }
-  EXPECT_EQ(none.factorizations, changes);
-  EXPECT_EQ(none.shifts, reused.shifts) << "the memory changes the cost, not the iteration";
+  EXPECT_EQ(none.adi.factorizations, changes);
+  EXPECT_EQ(none.adi.shifts, reused.adi.shifts) << "the memory changes the cost, not the iteration";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -492,7 +391,7 @@ TEST(SparseReduce, UnstableModelIsReported) {
   ASSERT_GT(ToDense(s).MaxPoleRadius(), 1.0);
   SparseReduceOptions o;
   o.order = 4;
-  const std::string e = ErrorOf([&] { ReduceSparse(s, o); });
+  const std::string e = flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); });
   EXPECT_NE(e.find("model is not stable"), std::string::npos) << e;
 }
 
@@ -505,7 +404,7 @@ TEST(SparseReduce, TinyBudgetReportsTheResidual) {
   const SparseReduceResult r = ReduceSparse(s, o);
   EXPECT_FALSE(r.converged);
   EXPECT_NE(r.message.find("relative residual reached"), std::string::npos) << r.message;
-  EXPECT_GT(r.residual_controllability, o.tolerance);
+  EXPECT_GT(r.adi.residual_controllability, o.tolerance);
   EXPECT_EQ(r.model.order(), 0);
 }
 
@@ -514,27 +413,35 @@ TEST(SparseReduce, InvalidOptionsThrow) {
   const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 2), kFs);  // 8 states
   SparseReduceOptions o;
   o.order = 0;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("--order is 0"), std::string::npos);
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("--order is 0"),
+            std::string::npos);
   o.order = 8;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("must be below the model's 8 states"),
+  EXPECT_NE(flapkit_test::InputErrorOf([&] {
+              ReduceSparse(s, o);
+            }).find("must be below the model's 8 states"),
             std::string::npos);
   o.order = 2;
   o.tolerance = 0.0;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("tolerance"), std::string::npos);
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("tolerance"),
+            std::string::npos);
   o.tolerance = 1e-10;
   o.max_iterations = 0;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("max_iterations"), std::string::npos);
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("max_iterations"),
+            std::string::npos);
   o.max_iterations = 10;
   o.shifts = -1;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("shifts"), std::string::npos);
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("shifts"),
+            std::string::npos);
   o.shifts = 0;
   for (double bad : {-0.1, 1.0}) {
     o.shift_reuse = bad;
-    EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("shift_reuse"), std::string::npos);
+    EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("shift_reuse"),
+              std::string::npos);
   }
   o.shift_reuse = 0.3;
   o.factorization_memory = -1.0;
-  EXPECT_NE(ErrorOf([&] { ReduceSparse(s, o); }).find("factorization_memory"), std::string::npos);
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("factorization_memory"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -2,14 +2,17 @@
 #ifndef FLAPKIT_TESTS_UTIL_TEST_UTIL_H_
 #define FLAPKIT_TESTS_UTIL_TEST_UTIL_H_
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Dense>
 #include <complex>
 #include <cstdint>
+#include <exception>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "sysid/error.h"
 #include "sysid/state_space.h"
 
 namespace flapkit_test {
@@ -75,6 +78,22 @@ void ExpectErrorStdout(const CommandResult& r);
 /// JSON object of ExpectErrorStdout), exactly one line on stderr
 /// that starts with "flapkit: error: " and contains `needle`.
 void ExpectOneLineError(const CommandResult& r, int code, const std::string& needle);
+
+/// The message of the sysid::InputError that `f()` throws ("" and a test failure when it throws
+/// nothing or another exception).
+template <typename F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const sysid::InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "threw a non-InputError: " << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "did not throw";
+  return "";
+}
 
 /// Names of the files in a folder (sorted).
 std::vector<std::string> ListFolder(const std::string& path);

@@ -18,15 +18,13 @@
 #include <complex>
 #include <memory>
 #include <string>
-#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "sysid/matrix_market.h"  // SparseMatrixD and the reader, once declared here
 #include "sysid/state_space.h"
 
 namespace sysid {
-
-using SparseMatrixD = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 struct SparseDescriptor {
   SparseMatrixD E;  ///< n x n, or 0 x 0 for the identity
@@ -48,28 +46,6 @@ struct SparseDescriptor {
   /// factorization (reciprocal pivot growth / condition estimate), naming `source`.
   void CheckNonsingularE() const;
 };
-
-/// Reads one Matrix Market file: "%%MatrixMarket matrix coordinate|array real|integer|pattern
-/// general|symmetric|skew-symmetric". Throws InputError naming the file, line and column and
-/// what to do, for a missing file, a bad banner, bad size line, a bad or non-finite entry, an
-/// index out of range, or the wrong number of entries.
-SparseMatrixD ReadMatrixMarket(const std::string& path);
-
-/// ReadMatrixMarket on text in memory; `source` names it in errors (the fuzz targets').
-SparseMatrixD ParseMatrixMarket(std::string_view text, const std::string& source);
-
-/// Largest number of rows or columns ReadMatrixMarket accepts (docs/reliability.md): 2,000,000
-/// (ten times docs/sparse.md's 200,000-state target), or FLAPKIT_MAX_SPARSE_STATES when set. A
-/// size line above it is an InputError before anything is allocated.
-long MaxSparseDimension();
-
-/// The (rows, columns) a Matrix Market file's size line declares, checked like ReadMatrixMarket
-/// checks them (the limit, and that the rest of the file can hold the declared entries), without
-/// reading the entries.
-std::pair<long, long> ReadMatrixMarketSize(const std::string& path);
-
-/// Writes a sparse matrix in coordinate real general form with %.17g (round trip).
-void WriteMatrixMarket(const SparseMatrixD& m, const std::string& path);
 
 /// Reads PREFIX_{E,A,B,C,D}.mtx (E and D optional), validates sizes and finiteness and that E is
 /// non-singular. Throws InputError.
@@ -110,14 +86,12 @@ struct SparseReduceOptions {
   std::string Validate() const;    ///< empty when valid, else a message
 };
 
-struct SparseReduceResult {
-  bool converged = false;
-  std::string message;  ///< why it did not converge, with the residual reached
-  std::vector<std::string> warnings;  ///< e.g. the order cut at the numerical rank
-  StateSpace model;     ///< dense reduced model, same sample rate
-  Eigen::VectorXd hankel_singular_values;  ///< approximate, largest first
-  double error_bound = 0.0;                ///< 2 sum of the discarded approximate values
-  int iterations_controllability = 0;
+/// What the low-rank ADI iteration did (ComputeLowRankGramians): embedded in LowRankGramians
+/// and SparseReduceResult.
+struct LowRankAdiSummary {
+  bool converged = false;              ///< both residuals below the tolerance within the budget
+  std::string message;                 ///< why it did not converge, with the residuals reached
+  int iterations_controllability = 0;  ///< ADI steps (a complex shift pair counts two)
   int iterations_observability = 0;
   double residual_controllability = 0.0;  ///< relative residual norm reached
   double residual_observability = 0.0;
@@ -127,7 +101,18 @@ struct SparseReduceResult {
   int factorizations = 0;          ///< sparse LU factorizations made (shifts reused need none)
   double factorization_bytes = 0;  ///< most bytes of factorizations kept at once
   int refinement_steps = 0;        ///< iterative refinement steps taken by the solves
-  double seconds = 0.0;
+  double seconds = 0.0;            ///< wall time of the iteration
+};
+
+struct SparseReduceResult {
+  bool converged = false;
+  std::string message;  ///< why it did not converge, with the residual reached
+  std::vector<std::string> warnings;  ///< e.g. the order cut at the numerical rank
+  StateSpace model;                        ///< dense reduced model, same sample rate
+  Eigen::VectorXd hankel_singular_values;  ///< approximate, largest first
+  double error_bound = 0.0;                ///< 2 sum of the discarded approximate values
+  LowRankAdiSummary adi;                   ///< the Gramian factors' iteration
+  double seconds = 0.0;                    ///< wall time of the whole reduction
 };
 
 /// Low-rank Gramian factors of a stable sparse descriptor model (the first half of ReduceSparse,
@@ -139,18 +124,7 @@ struct SparseReduceResult {
 struct LowRankGramians {
   Eigen::MatrixXd Zp;  ///< n x k_p
   Eigen::MatrixXd Zq;  ///< n x k_q
-  bool converged = false;
-  std::string message;  ///< why it did not converge, with the residual reached
-  std::vector<std::string> warnings;  ///< e.g. the order cut at the numerical rank
-  int iterations_controllability = 0;
-  int iterations_observability = 0;
-  double residual_controllability = 0.0;
-  double residual_observability = 0.0;
-  std::vector<std::complex<double>> shifts;  ///< ADI shifts used (Cayley plane)
-  int factorizations = 0;          ///< sparse LU factorizations made
-  double factorization_bytes = 0;  ///< most bytes of factorizations kept at once
-  int refinement_steps = 0;        ///< iterative refinement steps taken by the solves
-  double seconds = 0.0;
+  LowRankAdiSummary adi;
 };
 LowRankGramians ComputeLowRankGramians(const SparseDescriptor& sys,
                                        const SparseReduceOptions& options);

@@ -55,7 +55,9 @@ struct StateSpace {
   double DcGain() const;
 };
 
-/// Simulates y for input u from state x0 (zero when empty). Cost O(n^2) per sample.
+/// Simulates y for input u from state x0 (zero when empty) with FastSimulator
+/// (sysid/fast_simulator.h): O(n) per sample in the block-diagonal or modal form, O(n^2 / 2)
+/// when the eigenvectors are ill conditioned. Validates `sys` (StateSpace::Validate).
 Eigen::VectorXd Simulate(const StateSpace& sys, const Eigen::VectorXd& u,
                          const Eigen::VectorXd& x0 = Eigen::VectorXd());
 
