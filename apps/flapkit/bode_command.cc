@@ -282,96 +282,9 @@ int RunBode(const BodeFlags& f) {
 // frequency; natural frequencies and damping need the eigenvalues of the pencil (zE - A), which
 // are not cheap for large n, so they are not reported (reduce the model first).
 
-// The peak of |G| is searched on this many log-spaced frequencies from f_s/2 * 1e-6 to f_s/2
-// (plus 0 and f_s/2), then refined by golden-section search between the neighbours of the
-// largest: adjacent points are 0.7 % apart, so a resonance with damping ratio above ~0.004
-// (half-power width 2 zeta f) spans at least one grid step and is not missed. --peak-points.
-constexpr long kSparsePeakPoints = 2000;
-constexpr double kSparsePeakLowFraction = 1e-6;
-// Golden-section steps: each shrinks the bracket by 0.618; 80 steps take the two-grid-step
-// bracket below 1e-16 relative, beyond which |G| values no longer order.
-constexpr int kGoldenSteps = 80;
-
-struct SparsePeak {
-  double hz = 0, gain = 0;
-  bool at_band_edge = false;
-  long evaluations = 0;
-};
-
-// Largest |G| over [0, f_s/2]: the grid, then golden-section refinement of the best interior
-// point between its neighbours.
-SparsePeak FindSparsePeak(const sysid::SparseFrequencyEvaluator& ev, double fs, long points) {
-  const double nyquist = 0.5 * fs;
-  std::vector<double> grid = {0.0};
-  const std::vector<double> log = sysid::LogGrid(kSparsePeakLowFraction * nyquist, nyquist,
-                                                 static_cast<int>(points));
-  grid.insert(grid.end(), log.begin(), log.end());
-  const Eigen::VectorXcd g = ev.AtHz(grid);
-  SparsePeak p;
-  p.evaluations = static_cast<long>(grid.size());
-  Eigen::Index best = 0;
-  for (Eigen::Index k = 1; k < g.size(); ++k) {
-    if (std::abs(g(k)) > std::abs(g(best))) best = k;
-  }
-  p.hz = grid[best];
-  p.gain = std::abs(g(best));
-  if (best == 0 || best == g.size() - 1) {
-    p.at_band_edge = true;
-    return p;
-  }
-  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = grid[best - 1], b = grid[best + 1];
-  double x1 = b - golden * (b - a), x2 = a + golden * (b - a);
-  double g1 = std::abs(ev.AtHz(x1)), g2 = std::abs(ev.AtHz(x2));
-  p.evaluations += 2;
-  for (int i = 0; i < kGoldenSteps && b - a > 4 * std::numeric_limits<double>::epsilon() * b;
-       ++i) {
-    if (g1 > g2) {
-      b = x2;
-      x2 = x1;
-      g2 = g1;
-      x1 = b - golden * (b - a);
-      g1 = std::abs(ev.AtHz(x1));
-    } else {
-      a = x1;
-      x1 = x2;
-      g1 = g2;
-      x2 = a + golden * (b - a);
-      g2 = std::abs(ev.AtHz(x2));
-    }
-    ++p.evaluations;
-  }
-  const double x = g1 > g2 ? x1 : x2, gx = std::max(g1, g2);
-  if (gx > p.gain) {
-    p.hz = x;
-    p.gain = gx;
-  }
-  return p;
-}
-
-// The columns of sysid::BodeResponse from evaluated values (same unwrapping rule: the first
-// phase the principal value in (-180, 180], each next the principal value plus the multiple of
-// 360 nearest its predecessor).
-sysid::FrequencyResponseTable SparseTable(const std::vector<double>& hz,
-                                          const Eigen::VectorXcd& g) {
-  sysid::FrequencyResponseTable t;
-  const size_t n = hz.size();
-  t.hz = hz;
-  t.magnitude_db.resize(n);
-  t.phase_deg.resize(n);
-  t.re.resize(n);
-  t.im.resize(n);
-  for (size_t k = 0; k < n; ++k) {
-    const std::complex<double> v = g(static_cast<Eigen::Index>(k));
-    t.re[k] = v.real();
-    t.im[k] = v.imag();
-    t.magnitude_db[k] = 20.0 * std::log10(std::abs(v));
-    double p = std::arg(v) * (180.0 / M_PI);
-    if (p <= -180.0) p = 180.0;
-    t.phase_deg[k] = k == 0 ? p : p + 360.0 * std::round((t.phase_deg[k - 1] - p) / 360.0);
-  }
-  return t;
-}
+// The peak of |G| is searched on sysid::SparseSummaryOptions::peak_grid_points log-spaced
+// frequencies (--peak-points; default 2000), then refined (sysid/bode.h).
+constexpr long kSparsePeakPoints = sysid::SparseSummaryOptions{}.peak_grid_points;
 
 int RunSparseBode(const BodeFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -445,21 +358,13 @@ int RunSparseBode(const BodeFlags& f) {
   }
   const sysid::SparseFrequencyEvaluator ev(sys);
 
-  // DC gain G(1): one solve with E - A, singular when there is a pole at z = 1.
-  double dc = std::numeric_limits<double>::quiet_NaN();
-  std::string dc_message;
-  try {
-    dc = ev.AtZ(1.0).real();
-  } catch (const std::exception& e) {
-    dc_message = std::string("E - A is singular (a pole at z = 1: the DC gain is infinite): ") +
-                 e.what();
-  }
-  if (dc_message.empty() && !std::isfinite(dc)) {
-    dc_message = "G(1) is not finite (a pole at z = 1: the DC gain is infinite)";
-  } else if (dc_message.empty() && dc == 0.0) {
-    dc_message = "G(1) is 0 (a zero at z = 1: -inf dB)";
-  }
-  const bool dc_defined = dc_message.empty();
+  sysid::SparseSummaryOptions summary_options;
+  summary_options.peak_grid_points = peak_points;
+  const sysid::SparseResponseSummary summary =
+      sysid::SummarizeSparseResponse(ev, fs, summary_options);
+  double dc = summary.dc_gain;
+  const std::string& dc_message = summary.dc_gain_message;
+  const bool dc_defined = summary.dc_gain_defined;
   double factor = 1.0;
   if (f.normalize_dc) {
     if (!dc_defined) {
@@ -470,14 +375,13 @@ int RunSparseBode(const BodeFlags& f) {
   const double dc_before = dc;
   if (f.normalize_dc) dc *= factor;
 
-  SparsePeak peak = FindSparsePeak(ev, fs, peak_points);
-  peak.gain *= std::abs(factor);
-  const double peak_db = 20.0 * std::log10(peak.gain);
+  const double peak_gain = summary.peak_gain * std::abs(factor);
+  const double peak_db = 20.0 * std::log10(peak_gain);
 
   sysid::FrequencyResponseTable table;
   if (!f.csv.empty() || !f.plot.empty()) {
     const std::vector<double> grid = sysid::LogGrid(from, to, static_cast<int>(points));
-    table = SparseTable(grid, factor * ev.AtHz(grid));
+    table = sysid::ResponseTable(grid, factor * ev.AtHz(grid));
   }
   if (!f.csv.empty()) {
     try {
@@ -508,12 +412,12 @@ int RunSparseBode(const BodeFlags& f) {
                {"dc_gain_db", dc_defined ? nlohmann::json(20.0 * std::log10(std::abs(dc)))
                                          : nlohmann::json(nullptr)},
                {"dc_gain_note", dc_defined ? nlohmann::json(nullptr) : nlohmann::json(dc_message)},
-               {"peak_hz", peak.hz},
+               {"peak_hz", summary.peak_hz},
                {"peak_db", NumberOrNull(peak_db)},
-               {"peak_gain", NumberOrNull(peak.gain)},
-               {"peak_at_band_edge", peak.at_band_edge},
+               {"peak_gain", NumberOrNull(peak_gain)},
+               {"peak_at_band_edge", summary.peak_at_band_edge},
                {"peak_grid_points", peak_points},
-               {"peak_evaluations", peak.evaluations},
+               {"peak_evaluations", summary.peak_evaluations},
                {"natural_frequencies_hz", nullptr},
                {"damping_ratios", nullptr},
                {"modes", nullptr},
@@ -548,12 +452,12 @@ int RunSparseBode(const BodeFlags& f) {
     o << "DC gain: undefined: " << dc_message << "\n";
   }
   o << "peak: " << (std::isfinite(peak_db) ? Fmt(peak_db, 8) + " dB" : std::string("infinite"))
-    << " at " << Fmt(peak.hz, 12) << " Hz";
-  if (peak.at_band_edge) {
-    o << (peak.hz == 0.0 ? " (|G| is largest at DC: no resonance peak)"
-                         : " (|G| is largest at the Nyquist frequency)");
+    << " at " << Fmt(summary.peak_hz, 12) << " Hz";
+  if (summary.peak_at_band_edge) {
+    o << (summary.peak_hz == 0.0 ? " (|G| is largest at DC: no resonance peak)"
+                                 : " (|G| is largest at the Nyquist frequency)");
   }
-  o << " (" << peak_points << "-point log grid, refined; " << peak.evaluations
+  o << " (" << peak_points << "-point log grid, refined; " << summary.peak_evaluations
     << " sparse solves)\n";
   o << "poles, natural frequencies, damping: " << poles_note << "\n";
   if (!f.csv.empty()) {

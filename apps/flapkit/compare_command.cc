@@ -21,9 +21,11 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flapkit/common.h"
+#include "sysid/bode.h"
 #include "sysid/file_io.h"
 #include "sysid/frequency_response.h"
 #include "sysid/sparse_model.h"
@@ -139,19 +141,13 @@ Model LoadModel(const std::string& name, double fs) {
   return m;
 }
 
-// 20 log10 |g| and the phase in degrees unwrapped along the grid, as sysid::BodeResponse does:
-// the first the principal value in (-180, 180], each next the principal value plus the
-// multiple of 360 nearest its predecessor.
+// 20 log10 |g| and the phase in degrees unwrapped along the grid: the columns of
+// sysid::ResponseTable (sysid/bode.h), the rule of every Bode table.
 void MagnitudePhase(const Eigen::VectorXcd& g, std::vector<double>* db, std::vector<double>* deg) {
-  const Eigen::Index n = g.size();
-  db->resize(n);
-  deg->resize(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    (*db)[k] = 20.0 * std::log10(std::abs(g(k)));
-    double p = std::arg(g(k)) * (180.0 / M_PI);
-    if (p <= -180.0) p = 180.0;
-    (*deg)[k] = k == 0 ? p : p + 360.0 * std::round(((*deg)[k - 1] - p) / 360.0);
-  }
+  sysid::FrequencyResponseTable t =
+      sysid::ResponseTable(std::vector<double>(static_cast<size_t>(g.size()), 0.0), g);
+  *db = std::move(t.magnitude_db);
+  *deg = std::move(t.phase_deg);
 }
 
 // |a - b| / |b|; 0 where both are 0, +inf where only b is.

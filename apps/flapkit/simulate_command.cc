@@ -508,11 +508,8 @@ int RunSimulate(const SimulateFlags& f) {
                                    : std::string("scheme ") + afc::ToString(config.scheme);
     figures.emplace_back(plot_time, TimeFigure(res, loop, config.samples_per_cycle));
     if (!plot_params.empty()) figures.emplace_back(plot_params, ParamsFigure(res, config));
-    // "Without the controller" is the paper's Case 1 (Fig. 7): the same scenario in open loop
-    // with u = y_d, i.e. y = P y_d + v from zero state (no clipping, as in the experiment).
-    // It is not the loop with the gains zeroed: that has u = 0 and y = v, without the
-    // fundamental, which is what rms_error_without_control measures.
-    const Eigen::VectorXd y_open = sysid::Simulate(plant, scenario.y_d) + scenario.v;
+    // "Without the controller" is the paper's Case 1 (Fig. 7): afc::OpenLoopOutput.
+    const Eigen::VectorXd y_open = afc::OpenLoopOutput(plant, scenario);
     // The PSD plot is of the error e = y - y_d (what the controller cancels), with and without.
     const Eigen::VectorXd e_open = y_open - scenario.y_d;
     // A diverged run is shorter than requested: the segment shrinks to fit (K >= 1 always).
@@ -536,14 +533,7 @@ int RunSimulate(const SimulateFlags& f) {
   }
   for (const auto& [name, figure] : figures) RenderPlot(figure, name);
   const double fs = config.sample_rate_hz;
-  // The error without control over the same window (u = 0: e = r + v), for comparison.
-  double rms_open = 0;
-  for (long k = res.window_begin; k < res.window_end; ++k) {
-    const double e = res.r(k) + (k < scenario.v.size() ? scenario.v(k) : 0.0);
-    rms_open += e * e;
-  }
-  const long wn = res.window_end - res.window_begin;
-  rms_open = wn > 0 ? std::sqrt(rms_open / static_cast<double>(wn)) : 0.0;
+  const double rms_open = res.rms_error_without_control;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };

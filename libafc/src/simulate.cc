@@ -294,6 +294,14 @@ SimulationResult RunLoop(const sysid::StateSpace& plant, const sysid::StateSpace
     res.rms_u = Rms(res.u, win_begin, win_end);
   }
   res.max_abs_u = done > 0 ? res.u.cwiseAbs().maxCoeff() : 0.0;
+  // The error without control over the same window (u = 0: e = r + v), for comparison.
+  double rms_open = 0;
+  for (long k = res.window_begin; k < res.window_end; ++k) {
+    const double e = res.r(k) + (k < sc.v.size() ? sc.v(k) : 0.0);
+    rms_open += e * e;
+  }
+  const long wn = res.window_end - res.window_begin;
+  res.rms_error_without_control = wn > 0 ? std::sqrt(rms_open / static_cast<double>(wn)) : 0.0;
   return res;
 }
 
@@ -531,6 +539,15 @@ void AppendRow(std::string& s, std::initializer_list<double> values) {
   s.push_back('\n');
 }
 }  // namespace
+
+Eigen::VectorXd OpenLoopOutput(const sysid::StateSpace& plant, const Scenario& scenario) {
+  if (scenario.v.size() != scenario.y_d.size()) {
+    throw std::invalid_argument(
+        "OpenLoopOutput: the scenario's y_d and v have different lengths (build it with "
+        "afc::MakeScenario)");
+  }
+  return sysid::Simulate(plant, scenario.y_d) + scenario.v;
+}
 
 std::string TimeSeriesCsv(const SimulationResult& result) {
   const Eigen::Index K = result.t.size();

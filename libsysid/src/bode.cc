@@ -9,8 +9,10 @@
 #include <utility>
 #include <vector>
 
+#include "internal/line_search.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
+#include "sysid/sparse_model.h"
 
 namespace sysid {
 namespace {
@@ -23,6 +25,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // at almost every grid point (rounding noise); the 64 highest are enough, since refinement
 // raises a maximum by at most the grid's local variation.
 constexpr int kMaxRefinedMaxima = 64;
+
+// Golden-section steps of the sparse peak search (SummarizeSparseResponse): each shrinks the
+// bracket by 0.618; 80 steps take the two-grid-step bracket below 1e-16 relative, beyond which
+// |G| values no longer order.
+constexpr int kSparseGoldenSteps = 80;
 
 // The peak search grid spans [kGridLowFraction * f_s/2, f_s/2] on a log scale (plus 0).
 constexpr double kGridLowFraction = 1e-6;
@@ -291,19 +298,12 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
   }
   const FrequencyEvaluator ev(sys);  // validates sys
   const Eigen::Index order = sys.order();
-  FrequencyResponseTable t;
-  const size_t n = hz.size();
-  t.hz = hz;
-  t.magnitude_db.resize(n);
-  t.phase_deg.resize(n);
-  t.re.resize(n);
-  t.im.resize(n);
-  t.modal = ev.modal();
-  for (size_t k = 0; k < n; ++k) {
-    const Complex g = ev.AtHz(hz[k]);
-    if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) {
+  Eigen::VectorXcd g(static_cast<Eigen::Index>(hz.size()));
+  for (size_t k = 0; k < hz.size(); ++k) {
+    const Complex v = ev.AtHz(hz[k]);
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag())) {
       // Never written out: a table of NaN is not a response (issue 16).
-      const bool infinite = std::isinf(g.real()) || std::isinf(g.imag());
+      const bool infinite = std::isinf(v.real()) || std::isinf(v.imag());
       throw std::runtime_error(
           "the frequency response at " + Shortest(hz[k]) + " Hz is " +
           (infinite ? std::string("infinite (a pole on the unit circle there, or an "
@@ -313,10 +313,31 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
                           "-state model's scale overflows double precision; check its "
                           "entries)"));
     }
-    t.re[k] = g.real();
-    t.im[k] = g.imag();
-    t.magnitude_db[k] = 20.0 * std::log10(std::abs(g));
-    const double p = PrincipalPhaseDeg(g);
+    g(static_cast<Eigen::Index>(k)) = v;
+  }
+  FrequencyResponseTable t = ResponseTable(hz, g);
+  t.modal = ev.modal();
+  return t;
+}
+
+FrequencyResponseTable ResponseTable(const std::vector<double>& hz, const Eigen::VectorXcd& g) {
+  if (g.size() != static_cast<Eigen::Index>(hz.size())) {
+    throw std::invalid_argument("ResponseTable: " + std::to_string(g.size()) + " values for " +
+                                std::to_string(hz.size()) + " frequencies (give one per point)");
+  }
+  FrequencyResponseTable t;
+  const size_t n = hz.size();
+  t.hz = hz;
+  t.magnitude_db.resize(n);
+  t.phase_deg.resize(n);
+  t.re.resize(n);
+  t.im.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Complex v = g(static_cast<Eigen::Index>(k));
+    t.re[k] = v.real();
+    t.im[k] = v.imag();
+    t.magnitude_db[k] = 20.0 * std::log10(std::abs(v));
+    const double p = PrincipalPhaseDeg(v);
     // The principal value plus the multiple of 360 nearest the previous phase: exact multiples,
     // so no rounding accumulates over many turns.
     t.phase_deg[k] = k == 0 ? p : p + 360.0 * std::round((t.phase_deg[k - 1] - p) / 360.0);
@@ -474,6 +495,71 @@ BodeSummary SummarizeResponse(const StateSpace& model, const BodeSummaryOptions&
   s.peak_gain = best.gain;
   s.peak_db = 20.0 * std::log10(best.gain);
   s.peak_at_band_edge = best.edge;
+  return s;
+}
+
+std::string SparseSummaryOptions::Validate() const {
+  if (peak_grid_points < 16 || peak_grid_points > 10000000) {
+    return "peak_grid_points is " + std::to_string(peak_grid_points) +
+           ", must be from 16 to 10000000";
+  }
+  return "";
+}
+
+SparseResponseSummary SummarizeSparseResponse(const SparseFrequencyEvaluator& ev,
+                                              double sample_rate_hz,
+                                              const SparseSummaryOptions& options) {
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("SummarizeSparseResponse: " + err);
+  }
+  if (!(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0)) {
+    throw std::invalid_argument("SummarizeSparseResponse: sample_rate_hz is " +
+                                Shortest(sample_rate_hz) + ", must be positive and finite");
+  }
+  SparseResponseSummary s;
+  // DC gain G(1): one solve with E - A, singular when there is a pole at z = 1.
+  s.dc_gain = std::numeric_limits<double>::quiet_NaN();
+  try {
+    s.dc_gain = ev.AtZ(1.0).real();
+  } catch (const std::exception& e) {
+    s.dc_gain_message =
+        std::string("E - A is singular (a pole at z = 1: the DC gain is infinite): ") + e.what();
+  }
+  if (s.dc_gain_message.empty() && !std::isfinite(s.dc_gain)) {
+    s.dc_gain_message = "G(1) is not finite (a pole at z = 1: the DC gain is infinite)";
+  } else if (s.dc_gain_message.empty() && s.dc_gain == 0.0) {
+    s.dc_gain_message = "G(1) is 0 (a zero at z = 1: -inf dB)";
+  }
+  s.dc_gain_defined = s.dc_gain_message.empty();
+
+  // The peak: the grid, then golden-section refinement of the best interior point between its
+  // neighbours.
+  const double nyquist = 0.5 * sample_rate_hz;
+  std::vector<double> grid = {0.0};
+  const std::vector<double> log =
+      LogGrid(kGridLowFraction * nyquist, nyquist, static_cast<int>(options.peak_grid_points));
+  grid.insert(grid.end(), log.begin(), log.end());
+  const Eigen::VectorXcd g = ev.AtHz(grid);
+  s.peak_evaluations = static_cast<long>(grid.size());
+  Eigen::Index best = 0;
+  for (Eigen::Index k = 1; k < g.size(); ++k) {
+    if (std::abs(g(k)) > std::abs(g(best))) best = k;
+  }
+  s.peak_hz = grid[best];
+  s.peak_gain = std::abs(g(best));
+  if (best == 0 || best == g.size() - 1) {
+    s.peak_at_band_edge = true;
+    return s;
+  }
+  double a = grid[best - 1], b = grid[best + 1];
+  int evaluations = 0;
+  const auto [x, gx] = internal::GoldenSectionMaximum(
+      [&](double hz) { return std::abs(ev.AtHz(hz)); }, &a, &b, kSparseGoldenSteps, &evaluations);
+  s.peak_evaluations += evaluations;
+  if (gx > s.peak_gain) {
+    s.peak_hz = x;
+    s.peak_gain = gx;
+  }
   return s;
 }
 

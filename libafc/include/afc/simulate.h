@@ -51,6 +51,9 @@ struct SimulationResult {
   double rms_error = 0.0;  ///< RMS of e over the window (Table I's measure)
   double rms_u = 0.0;      ///< RMS of u over the window
   double max_abs_u = 0.0;  ///< over the whole run
+  /// RMS of the error without control over the same window: u = 0, so e = r + v (the level
+  /// the controller is compared with; Table I's "without control").
+  double rms_error_without_control = 0.0;
   std::vector<std::string> warnings;
   double seconds = 0.0;  ///< wall time of the simulation loop
 };
@@ -80,6 +83,13 @@ SimulationResult SimulateAdaptive(const sysid::StateSpace& plant, const AfcConfi
 /// empty. Throws std::invalid_argument when the scenario switches frequency.
 SimulationResult SimulateLti(const sysid::StateSpace& plant, const AfcConfig& config,
                              const Scenario& scenario);
+
+/// The paper's Case 1 (Fig. 7), the scenario in open loop: the reference itself applied,
+/// u = y_d, so y = [P y_d](k) + v(k) from zero state (no clipping, as in the experiment). It is
+/// not the loop with the gains zeroed: that has u = 0 and y = v, without the fundamental, which
+/// is what SimulationResult::rms_error_without_control measures. Throws std::invalid_argument
+/// when the plant is invalid or the scenario's vectors differ in length.
+Eigen::VectorXd OpenLoopOutput(const sysid::StateSpace& plant, const Scenario& scenario);
 
 /// CSV text of a run: header `t,y_d,r,u,y,e`, round-trip numbers.
 std::string TimeSeriesCsv(const SimulationResult& result);

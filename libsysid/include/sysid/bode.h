@@ -5,12 +5,14 @@
 //  - SummarizeResponse: DC gain G(1), the peak of |G| over (0, f_s/2), and the natural
 //    frequencies and damping ratios of the lightly damped pole pairs (poles mapped to the
 //    s-plane by s = f_s ln z, as MATLAB's damp() does for discrete models).
+//  - SummarizeSparseResponse: the DC gain and the peak of a large sparse model by sparse solves.
 //  - NormalizeDcGain: scales C and D so that G(1) = 1, as Section III-A of
 //    [PerezArancibia2011] does with the identified 48th-, 12th- and 4th-order models ("each
 //    normalized to 0 dB DC gain").
 #ifndef SYSID_BODE_H_
 #define SYSID_BODE_H_
 
+#include <Eigen/Dense>
 #include <complex>
 #include <string>
 #include <vector>
@@ -18,6 +20,8 @@
 #include "sysid/state_space.h"
 
 namespace sysid {
+
+class SparseFrequencyEvaluator;  // sysid/sparse_model.h
 
 /// G(e^{j 2 pi f / f_s}) at each frequency of a grid: the columns of `flapkit bode --csv`
 /// (hz, magnitude_db, phase_deg, re, im). All vectors have the grid's length.
@@ -42,6 +46,13 @@ struct FrequencyResponseTable {
 /// Throws std::invalid_argument when `sys` is invalid (StateSpace::Validate) or a frequency is
 /// negative or not finite (the message names the index and value).
 FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<double>& hz);
+
+/// The table of already evaluated values g[k] = G at hz[k] (g.size() == hz.size(), else
+/// std::invalid_argument): magnitude, phase unwrapped by the rule of FrequencyResponseTable,
+/// real and imaginary parts. Non-finite values are kept as they are (BodeResponse refuses
+/// them before; the sparse evaluator's pole at a grid point comes out as +inf dB). `modal` is
+/// left false.
+FrequencyResponseTable ResponseTable(const std::vector<double>& hz, const Eigen::VectorXcd& g);
 
 /// The table as CSV text: the header `hz,magnitude_db,phase_deg,re,im`, then one row per point,
 /// numbers in the shortest form that reads back to the same double (std::to_chars), so that
@@ -129,6 +140,44 @@ struct BodeSummary {
 ///
 /// Throws std::invalid_argument when `sys` is invalid or `options.Validate()` is not empty.
 BodeSummary SummarizeResponse(const StateSpace& sys, const BodeSummaryOptions& options = {});
+
+/// A sparse model's summary (SummarizeSparseResponse): the DC gain and the peak of |G|, by
+/// sparse solves only (natural frequencies and damping need the eigenvalues of the pencil
+/// z E - A, which are not cheap for large n: reduce the model first).
+struct SparseSummaryOptions {
+  /// Points of the logarithmic grid from f_s/2 * 1e-6 to f_s/2 (plus 0) on which the peak is
+  /// searched before refinement. Adjacent points of the default grid are 0.7 % apart, so a
+  /// resonance with damping ratio above ~0.004 (half-power width 2 zeta f) spans at least one
+  /// grid step and is not missed. Valid: [16, 10,000,000].
+  long peak_grid_points = 2000;
+
+  /// Empty when valid, else what is wrong (naming the field, the value and the valid range).
+  std::string Validate() const;
+};
+
+struct SparseResponseSummary {
+  /// Re G(1) = D + C (E - A)^{-1} B; NaN or infinite when E - A is singular (a pole at z = 1).
+  double dc_gain = 0;
+  /// False when G(1) is not a finite nonzero number; `dc_gain_message` then says why.
+  bool dc_gain_defined = false;
+  std::string dc_gain_message;
+  /// The largest |G| over [0, f_s/2] and its frequency; `peak_at_band_edge` when it is at 0 or
+  /// f_s/2 (no interior maximum on the grid).
+  double peak_hz = 0;
+  double peak_gain = 0;
+  bool peak_at_band_edge = false;
+  long peak_evaluations = 0;  ///< sparse solves the peak search took
+};
+
+/// DC gain and peak of a sparse model G(z) = D + C (z E - A)^{-1} B (sysid/sparse_model.h)
+/// sampled at `sample_rate_hz`. Peak: |G| on the grid of `options.peak_grid_points`, then golden
+/// section (80 steps of 0.618: the two-grid-step bracket shrinks below 1e-16 relative, beyond
+/// which |G| values no longer order; or until it is 4 ulps wide) between the neighbours of the
+/// largest grid value. Throws std::invalid_argument when options.Validate() is not empty or
+/// the sample rate is not positive and finite.
+SparseResponseSummary SummarizeSparseResponse(const SparseFrequencyEvaluator& ev,
+                                              double sample_rate_hz,
+                                              const SparseSummaryOptions& options = {});
 
 /// The stability judgement of `bode` (and of `lift` and `fly`, which use |G(e^{jw})| as a
 /// steady-state gain): the largest pole radius of the balanced realisation (balancing.h), and
