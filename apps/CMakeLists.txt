@@ -10,7 +10,9 @@ list(REMOVE_ITEM FLAPKIT_APP_SOURCES ${FLAPKIT_COMMAND_SOURCES})
 # OBJECT library: every command file is linked in, so each can register itself (common.h).
 add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
 flapkit_unity(flapkit_app 4 ${FLAPKIT_COMMAND_SOURCES})
-target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           # libsysid's header-only number formatting (internal/number_format.h)
+                           PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(flapkit_app PUBLIC sysid afc CLI11::CLI11 PRIVATE flapkit_warnings)
 flapkit_pch(flapkit_app <CLI/CLI.hpp>)
 # Plots (apps/flapkit/plot.h): PLplot's C library with its SVG and Cairo (PNG) drivers

@@ -4,7 +4,9 @@
 # (libflapkit_afc.so.<SOVERSION>, flapkit::afc), like libsysid.
 file(GLOB AFC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(afc_objects OBJECT ${AFC_SOURCES})
-target_include_directories(afc_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(afc_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           # libsysid's header-only internal helpers (internal/number_format.h)
+                           PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
 target_link_libraries(afc_objects PUBLIC sysid_objects PRIVATE flapkit_warnings)
 flapkit_pch_reuse(afc_objects sysid_objects)
 flapkit_pic(afc_objects)

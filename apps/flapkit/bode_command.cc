@@ -83,7 +83,7 @@ std::vector<LabelledResponse> BodeCurves(const BodeFlags& f, const sysid::StateS
   curves.push_back({ModelLabel(f.model, model.order()), sysid::BodeResponse(model, grid)});
   for (const std::string& path : f.overlay) {
     sysid::StateSpace m = sysid::ReadStateSpace(path);
-    if (std::abs(m.sample_rate_hz - model.sample_rate_hz) > 1e-9 * model.sample_rate_hz) {
+    if (!sysid::SameSampleRate(m.sample_rate_hz, model.sample_rate_hz)) {
       throw UsageError("--overlay " + path + ": sampled at " + Shortest(m.sample_rate_hz) +
                        " Hz, but " + f.model + " at " + Shortest(model.sample_rate_hz) +
                        " Hz: overlay models of the same sample rate");

@@ -5,12 +5,13 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <limits>
-#include <cmath>
 
+#include "internal/number_format.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 #include "sysid/text.h"
@@ -161,10 +162,7 @@ void RenderPlot(const plot::Figure& figure, const std::string& path) {
   }
 }
 
-std::string Shortest(double v) {
-  char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
+std::string Shortest(double v) { return sysid::internal::FormatShortest(v); }
 
 double ParseULimit(const std::string& text, const std::string& flag) {
   if (text == "none") return std::numeric_limits<double>::infinity();
@@ -177,10 +175,6 @@ double ParseULimit(const std::string& text, const std::string& flag) {
   return v;
 }
 
-std::string Fmt(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string Fmt(double v, int digits) { return sysid::internal::FormatG(v, digits); }
 
 }  // namespace flapkit

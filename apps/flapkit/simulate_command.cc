@@ -417,7 +417,7 @@ int RunSimulate(const SimulateFlags& f) {
                      " s, after the run (" + Shortest(sim.seconds) + " s)");
   }
   auto check_rate = [&](const sysid::StateSpace& m, const std::string& path) {
-    if (std::abs(m.sample_rate_hz - config.sample_rate_hz) > 1e-9 * config.sample_rate_hz) {
+    if (!sysid::SameSampleRate(m.sample_rate_hz, config.sample_rate_hz)) {
       throw UsageError(path + ": sampled at " + Shortest(m.sample_rate_hz) + " Hz, but " + f.afc +
                        " runs at " + Shortest(config.sample_rate_hz) +
                        " Hz (use a model identified at the controller's rate)");

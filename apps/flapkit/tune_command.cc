@@ -243,7 +243,7 @@ int RunTune(const TuneFlags& f) {
   for (const std::string& p : f.plants) plants.push_back(sysid::ReadStateSpace(p));
   const double fs = plants.front().sample_rate_hz;
   for (size_t l = 1; l < plants.size(); ++l) {
-    if (std::abs(plants[l].sample_rate_hz - fs) > 1e-9 * fs) {
+    if (!sysid::SameSampleRate(plants[l].sample_rate_hz, fs)) {
       throw UsageError(f.plants[l] + ": sampled at " + Fmt(plants[l].sample_rate_hz, 10) +
                        " Hz, but " + f.plants[0] + " at " + Fmt(fs, 10) +
                        " Hz (robust tuning needs one sample rate)");
@@ -304,7 +304,7 @@ int RunTune(const TuneFlags& f) {
   std::vector<afc::Analysis> compare_analyses;
   if (!f.compare.empty()) {
     compare = afc::ReadAfcConfig(f.compare);
-    if (std::abs(compare->sample_rate_hz - fs) > 1e-9 * fs) {
+    if (!sysid::SameSampleRate(compare->sample_rate_hz, fs)) {
       throw UsageError(f.compare + ": runs at " + Fmt(compare->sample_rate_hz, 10) +
                        " Hz, the plants at " + Fmt(fs, 10) + " Hz");
     }

@@ -73,7 +73,7 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
   plant.Validate();
   if (model) {
     model->Validate();
-    if (std::abs(model->sample_rate_hz - config.sample_rate_hz) > 1e-9 * config.sample_rate_hz) {
+    if (!sysid::SameSampleRate(model->sample_rate_hz, config.sample_rate_hz)) {
       throw std::invalid_argument(
           "the model is sampled at " + std::to_string(model->sample_rate_hz) +
           " Hz but the controller at " + std::to_string(config.sample_rate_hz) + " Hz");
@@ -81,7 +81,7 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
   }
   const std::string problem = config.Validate();
   if (!problem.empty()) throw std::invalid_argument(problem);
-  if (std::abs(plant.sample_rate_hz - config.sample_rate_hz) > 1e-9 * config.sample_rate_hz) {
+  if (!sysid::SameSampleRate(plant.sample_rate_hz, config.sample_rate_hz)) {
     throw std::invalid_argument(
         "the plant is sampled at " + std::to_string(plant.sample_rate_hz) +
         " Hz but the controller at " + std::to_string(config.sample_rate_hz) +

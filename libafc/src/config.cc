@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "internal/number_format.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 
@@ -15,11 +16,7 @@ namespace {
 using nlohmann::json;
 using sysid::InputError;
 
-std::string Num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string Num(double v) { return sysid::internal::FormatShortest(v); }
 
 // Readers for one key: they name the key's path in the file when the value is wrong.
 struct Reader {

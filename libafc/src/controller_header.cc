@@ -2,16 +2,15 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include "internal/number_format.h"
 
 namespace afc {
 namespace {
 
 std::string Exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  std::string s = buf;
+  std::string s = sysid::internal::FormatG(v, 17);
   // A C floating constant needs a '.' or an exponent.
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;

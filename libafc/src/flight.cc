@@ -9,20 +9,13 @@
 #include <random>
 #include <stdexcept>
 
+#include "internal/number_format.h"
+
 namespace afc {
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string Num(double v) { return sysid::internal::FormatG(v, 10); }
+std::string Shortest(double v) { return sysid::internal::FormatShortest(v); }
 
 bool Finite(std::initializer_list<double> vs) {
   return std::all_of(vs.begin(), vs.end(), [](double v) { return std::isfinite(v); });

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "internal/number_format.h"
 #include "sysid/bode.h"
 #include "sysid/csv.h"
 #include "sysid/error.h"
@@ -21,11 +22,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // 150.0000000001 by a script mean the same experiment series).
 constexpr double kSameFrequency = 1e-9;
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+std::string Num(double v) { return sysid::internal::FormatG(v, 10); }
 
 bool SameFrequency(double a, double b) {
   return std::abs(a - b) <= kSameFrequency * std::max(std::abs(a), std::abs(b));

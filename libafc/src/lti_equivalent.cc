@@ -47,7 +47,7 @@ std::complex<double> EquivalentQAt(const AfcConfig& config, std::complex<double>
 
 namespace {
 void CheckRates(const sysid::StateSpace& a, const sysid::StateSpace& b, const char* what) {
-  if (std::abs(a.sample_rate_hz - b.sample_rate_hz) > 1e-9 * a.sample_rate_hz) {
+  if (!sysid::SameSampleRate(b.sample_rate_hz, a.sample_rate_hz)) {
     throw std::invalid_argument(std::string(what) + ": the models are sampled at " +
                                 std::to_string(a.sample_rate_hz) + " Hz and " +
                                 std::to_string(b.sample_rate_hz) +

@@ -3,13 +3,14 @@
 
 #include <fftw3.h>
 
-#include <charconv>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "internal/number_format.h"
 
 namespace afc {
 namespace {
@@ -106,11 +107,10 @@ std::string PsdCsv(const Psd& psd) {
     throw std::invalid_argument("PsdCsv: hz and density have different lengths");
   }
   std::string s = "hz,density\n";
-  char buf[32];
   for (size_t j = 0; j < psd.hz.size(); ++j) {
-    s.append(buf, std::to_chars(buf, buf + sizeof buf, psd.hz[j]).ptr);
+    sysid::internal::AppendShortest(s, psd.hz[j]);
     s.push_back(',');
-    s.append(buf, std::to_chars(buf, buf + sizeof buf, psd.density[j]).ptr);
+    sysid::internal::AppendShortest(s, psd.density[j]);
     s.push_back('\n');
   }
   return s;

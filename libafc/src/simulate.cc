@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "afc/lti_equivalent.h"
+#include "internal/number_format.h"
 #include "sysid/fast_simulator.h"
 
 namespace afc {
@@ -45,17 +46,8 @@ constexpr double kDivergenceLimit = 1e150;
 // phase and modulus error per step; re-anchoring every 32 samples keeps it below ~1e-14.
 constexpr long kAnchorEvery = 32;
 
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string Shortest(double v) { return sysid::internal::FormatShortest(v); }
+std::string Fixed(double v, int digits) { return sysid::internal::FormatFixed(v, digits); }
 
 // Sample indices are saturated at +-2^62 before the conversion to long: a time of 1e15 s at
 // 10 kHz is 1e19 samples, beyond a long, and the cast was undefined (it came out negative, so
@@ -152,8 +144,7 @@ void CheckScenario(const Scenario& sc, const AfcConfig& config, const char* who)
                                 ": the scenario's vectors are empty or of different lengths "
                                 "(build it with afc::MakeScenario)");
   }
-  if (std::abs(sc.sample_rate_hz - config.sample_rate_hz) >
-      1e-9 * std::abs(config.sample_rate_hz)) {
+  if (!sysid::SameSampleRate(sc.sample_rate_hz, config.sample_rate_hz)) {
     throw std::invalid_argument(std::string(who) + ": the scenario is sampled at " +
                                 Shortest(sc.sample_rate_hz) + " Hz but the controller at " +
                                 Shortest(config.sample_rate_hz) +
@@ -164,8 +155,7 @@ void CheckScenario(const Scenario& sc, const AfcConfig& config, const char* who)
 void CheckModel(const sysid::StateSpace& sys, const AfcConfig& config, const char* who,
                 const char* what) {
   sys.Validate();
-  if (std::abs(sys.sample_rate_hz - config.sample_rate_hz) >
-      1e-9 * std::abs(config.sample_rate_hz)) {
+  if (!sysid::SameSampleRate(sys.sample_rate_hz, config.sample_rate_hz)) {
     throw std::invalid_argument(std::string(who) + ": the " + what + " is sampled at " +
                                 Shortest(sys.sample_rate_hz) + " Hz but the controller at " +
                                 Shortest(config.sample_rate_hz) +
@@ -529,12 +519,11 @@ SimulationResult SimulateLti(const sysid::StateSpace& plant, const AfcConfig& co
 namespace {
 // Appends the values as one CSV row in shortest round-trip form.
 void AppendRow(std::string& s, std::initializer_list<double> values) {
-  char buf[32];
   bool first = true;
   for (const double v : values) {
     if (!first) s.push_back(',');
     first = false;
-    s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+    sysid::internal::AppendShortest(s, v);
   }
   s.push_back('\n');
 }
@@ -584,14 +573,13 @@ std::string ParametersCsv(const SimulationResult& result, const AfcConfig& confi
     s += ",alpha_" + std::to_string(h.index) + ",beta_" + std::to_string(h.index);
   }
   s.push_back('\n');
-  char buf[32];
   for (Eigen::Index k = 0; k < K; k += stride) {
-    s.append(buf, std::to_chars(buf, buf + sizeof buf, result.t(k)).ptr);
+    sysid::internal::AppendShortest(s, result.t(k));
     for (Eigen::Index i = 0; i < n; ++i) {
       s.push_back(',');
-      s.append(buf, std::to_chars(buf, buf + sizeof buf, result.alpha(k, i)).ptr);
+      sysid::internal::AppendShortest(s, result.alpha(k, i));
       s.push_back(',');
-      s.append(buf, std::to_chars(buf, buf + sizeof buf, result.beta(k, i)).ptr);
+      sysid::internal::AppendShortest(s, result.beta(k, i));
     }
     s.push_back('\n');
   }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "afc/lti_equivalent.h"
+#include "internal/number_format.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 
@@ -20,11 +21,7 @@ namespace {
 using cd = std::complex<double>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Num(double v, int digits = 4) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
+std::string Num(double v, int digits = 4) { return sysid::internal::FormatG(v, digits); }
 
 // Margins and notches of one design on one plant, read off a fixed grid (the optimiser's
 // cheap model of the analyzer; the analyzer has the last word).
@@ -443,7 +440,7 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
   if (plants.empty()) throw std::invalid_argument("Tune: give at least one plant");
   for (const sysid::StateSpace& p : plants) {
     p.Validate();
-    if (std::abs(p.sample_rate_hz - o.sample_rate_hz) > 1e-9 * o.sample_rate_hz) {
+    if (!sysid::SameSampleRate(p.sample_rate_hz, o.sample_rate_hz)) {
       throw std::invalid_argument("a plant is sampled at " + Num(p.sample_rate_hz, 10) +
                                   " Hz, the controller at " + Num(o.sample_rate_hz, 10) + " Hz");
     }

@@ -6,6 +6,8 @@
 #include <complex>
 #include <stdexcept>
 
+#include "internal/number_format.h"
+
 namespace sysid {
 namespace {
 
@@ -15,11 +17,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using cd = std::complex<double>;
 
-std::string Str(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+std::string Str(double v) { return internal::FormatG(v, 6); }
 
 // Reorders the complex Schur form A = U T U^H so that the eigenvalues with `first(lambda)` come
 // first, by swapping adjacent diagonal entries with Givens rotations (as LAPACK's ztrexc).

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "internal/line_search.h"
+#include "internal/number_format.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 #include "sysid/sparse_model.h"
@@ -34,11 +35,7 @@ constexpr int kSparseGoldenSteps = 80;
 // The peak search grid spans [kGridLowFraction * f_s/2, f_s/2] on a log scale (plus 0).
 constexpr double kGridLowFraction = 1e-6;
 
-std::string Shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string Shortest(double v) { return internal::FormatShortest(v); }
 
 double PrincipalPhaseDeg(Complex g) {
   const double p = std::arg(g) * (180.0 / M_PI);
@@ -117,75 +114,6 @@ class ResponseWithDerivative {
   Eigen::RowVectorXd c_;
 };
 
-// Brent's localmin (R. P. Brent, "Algorithms for Minimization without Derivatives", 1973,
-// ch. 5): golden section with parabolic interpolation, minimizing `f` on [a, b]. Stops when
-// x is known to sqrt(eps)|x| + tol_abs. On return [*a, *b] brackets the minimizer x.
-template <typename F>
-double BrentMinimize(const F& f, double* a_io, double* b_io, double tol_abs, double* fx_out,
-                     int* evaluations) {
-  const double golden = 0.5 * (3.0 - std::sqrt(5.0));
-  const double rel = std::sqrt(kEps);
-  double a = *a_io, b = *b_io;
-  double x = a + golden * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
-  ++*evaluations;
-  double d = 0.0, e = 0.0;
-  for (int iter = 0; iter < 200; ++iter) {
-    const double m = 0.5 * (a + b);
-    const double tol = rel * std::abs(x) + tol_abs / 3.0;
-    const double t2 = 2.0 * tol;
-    if (std::abs(x - m) <= t2 - 0.5 * (b - a)) break;
-    double p = 0.0, q = 0.0, r = 0.0;
-    if (std::abs(e) > tol) {
-      r = (x - w) * (fx - fv);
-      q = (x - v) * (fx - fw);
-      p = (x - v) * q - (x - w) * r;
-      q = 2.0 * (q - r);
-      if (q > 0.0)
-        p = -p;
-      else
-        q = -q;
-      r = e;
-      e = d;
-    }
-    if (std::abs(p) < std::abs(0.5 * q * r) && p > q * (a - x) && p < q * (b - x)) {
-      d = p / q;  // parabolic step
-      const double u = x + d;
-      if (u - a < t2 || b - u < t2) d = x < m ? tol : -tol;
-    } else {
-      e = (x < m ? b : a) - x;  // golden-section step
-      d = golden * e;
-    }
-    const double u = x + (std::abs(d) >= tol ? d : (d > 0.0 ? tol : -tol));
-    const double fu = f(u);
-    ++*evaluations;
-    if (fu <= fx) {
-      if (u < x)
-        b = x;
-      else
-        a = x;
-      v = w, fv = fw;
-      w = x, fw = fx;
-      x = u, fx = fu;
-    } else {
-      if (u < x)
-        a = u;
-      else
-        b = u;
-      if (fu <= fw || w == x) {
-        v = w, fv = fw;
-        w = u, fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u, fv = fu;
-      }
-    }
-  }
-  *a_io = a;
-  *b_io = b;
-  *fx_out = fx;
-  return x;
-}
-
 struct Maximum {
   double hz = 0;
   double gain = 0;
@@ -198,8 +126,14 @@ struct Maximum {
 Maximum Refine(const FrequencyEvaluator& ev, const ResponseWithDerivative& slope, double lo,
                double hi, double tol_hz, int* evaluations) {
   auto neg_gain = [&](double hz) { return -std::abs(ev.AtHz(hz)); };
-  double a = lo, b = hi, fx = 0.0;
-  double x = BrentMinimize(neg_gain, &a, &b, tol_hz, &fx, evaluations);
+  // Brent's minimizer of -|G| from the golden-section point of [lo, hi], to about sqrt(eps)
+  // relative (comparisons of |G| values resolve no better).
+  const double x0 = lo + 0.5 * (3.0 - std::sqrt(5.0)) * (hi - lo);
+  const internal::BrentMinimum brent =
+      internal::BrentMinimize(neg_gain, lo, hi, x0, neg_gain(x0), std::sqrt(kEps), tol_hz / 3.0);
+  *evaluations += 1 + brent.evaluations;
+  double a = brent.a, b = brent.b, fx = brent.fx;
+  double x = brent.x;
   // Bracket the sign change of the slope around x: from Brent's interval outwards (noise in |G|
   // can end Brent's search on an interval just beside the maximum), within [lo, hi].
   double step = std::max(b - a, 4.0 * kEps * std::abs(x));

@@ -6,7 +6,7 @@
 namespace sysid {
 namespace {
 void CheckRates(const StateSpace& a, const StateSpace& b) {
-  if (std::abs(a.sample_rate_hz - b.sample_rate_hz) > 1e-9 * a.sample_rate_hz) {
+  if (!SameSampleRate(b.sample_rate_hz, a.sample_rate_hz)) {
     throw std::invalid_argument("models sampled at " + std::to_string(a.sample_rate_hz) +
                                 " Hz and " + std::to_string(b.sample_rate_hz) +
                                 " Hz cannot be connected (resample one of them)");

@@ -6,10 +6,11 @@
 #include <complex>
 #include <limits>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
+#include "internal/line_search.h"
+#include "internal/number_format.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
 
@@ -54,123 +55,9 @@ constexpr double kTieTol = 1e-12;
 // How many of the smallest local minima of |1 + L| on the grid are refined.
 constexpr int kModulusCandidates = 8;
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
+std::string Num(double v) { return internal::FormatG(v, 6); }
 
-// Brent's root finder ("zeroin", R. P. Brent, Algorithms for Minimization without Derivatives,
-// 1973, ch. 4) on [a, b] with f(a) f(b) < 0; absolute tolerance `tol` in x.
-template <typename F>
-double Zeroin(const F& f, double a, double b, double fa, double fb, double tol) {
-  double c = b, fc = fb, d = b - a, e = d;
-  for (int iter = 0; iter < 300; ++iter) {
-    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) {
-      c = a;
-      fc = fa;
-      d = e = b - a;
-    }
-    if (std::abs(fc) < std::abs(fb)) {
-      a = b;
-      b = c;
-      c = a;
-      fa = fb;
-      fb = fc;
-      fc = fa;
-    }
-    const double tol1 = 2 * kEps * std::abs(b) + 0.5 * tol;
-    const double xm = 0.5 * (c - b);
-    if (std::abs(xm) <= tol1 || fb == 0) return b;
-    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
-      const double s = fb / fa;
-      double p, q;
-      if (a == c) {
-        p = 2 * xm * s;
-        q = 1 - s;
-      } else {
-        const double qq = fa / fc, r = fb / fc;
-        p = s * (2 * xm * qq * (qq - r) - (b - a) * (r - 1));
-        q = (qq - 1) * (r - 1) * (s - 1);
-      }
-      if (p > 0) q = -q;
-      p = std::abs(p);
-      if (2 * p < std::min(3 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
-        e = d;
-        d = p / q;
-      } else {
-        d = xm;
-        e = d;
-      }
-    } else {
-      d = xm;
-      e = d;
-    }
-    a = b;
-    fa = fb;
-    b += std::abs(d) > tol1 ? d : std::copysign(tol1, xm);
-    fb = f(b);
-    if (!std::isfinite(fb)) return b;  // the caller rejects the root
-  }
-  return b;
-}
-
-// Brent's minimizer (golden section + parabolic interpolation, Brent 1973, ch. 5) on [lo, hi]
-// starting from x0 inside, to absolute tolerance ~xtol in x. Returns (x, f(x)).
-template <typename F>
-std::pair<double, double> BrentMin(const F& f, double lo, double hi, double x0, double f0,
-                                   double xtol) {
-  constexpr double kGold = 0.3819660112501051;
-  double a = lo, b = hi, x = x0, w = x0, v = x0, fx = f0, fw = f0, fv = f0, d = 0, e = 0;
-  for (int iter = 0; iter < 200; ++iter) {
-    const double xm = 0.5 * (a + b);
-    const double tol1 = xtol + 2 * kEps * std::abs(x), tol2 = 2 * tol1;
-    if (std::abs(x - xm) <= tol2 - 0.5 * (b - a)) break;
-    bool golden = true;
-    if (std::abs(e) > tol1) {
-      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
-      q = 2 * (q - r);
-      if (q > 0) p = -p;
-      q = std::abs(q);
-      const double etemp = e;
-      e = d;
-      if (!(std::abs(p) >= std::abs(0.5 * q * etemp) || p <= q * (a - x) || p >= q * (b - x))) {
-        d = p / q;
-        const double u = x + d;
-        if (u - a < tol2 || b - u < tol2) d = std::copysign(tol1, xm - x);
-        golden = false;
-      }
-    }
-    if (golden) {
-      e = (x >= xm ? a : b) - x;
-      d = kGold * e;
-    }
-    const double u = std::abs(d) >= tol1 ? x + d : x + std::copysign(tol1, d);
-    const double fu = f(u);
-    if (fu <= fx) {
-      (u >= x ? a : b) = x;
-      v = w;
-      fv = fw;
-      w = x;
-      fw = fx;
-      x = u;
-      fx = fu;
-    } else {
-      (u < x ? a : b) = u;
-      if (fu <= fw || w == x) {
-        v = w;
-        fv = fw;
-        w = u;
-        fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u;
-        fv = fu;
-      }
-    }
-  }
-  return {x, fx};
-}
+using internal::Zeroin;
 
 // Eigenvalues of A - B c (1 + c D)^{-1} C, the closed loop of c L in negative feedback.
 // Real arithmetic when c is real. Returns false when 1 + c D = 0 or the solver fails.
@@ -700,10 +587,11 @@ void FindModulusMargin(const GridValues& g, const CountingEvaluator& at, double 
       // The bracket is two grid steps, and the grid step is at most a tenth of the scale on
       // which L varies there; a location error of 1e-8 bracket widths then changes the
       // (quadratic) minimum by ~1e-16 relative.
-      const auto [x, fx] = BrentMin(dist, lo, hi, g.w[i], minima[c].first, 1e-8 * (hi - lo));
-      if (std::isfinite(fx) && fx < best) {
-        best = fx;
-        best_w = x;
+      const internal::BrentMinimum r = internal::BrentMinimize(
+          dist, lo, hi, g.w[i], minima[c].first, 2 * kEps, 1e-8 * (hi - lo));
+      if (std::isfinite(r.fx) && r.fx < best) {
+        best = r.fx;
+        best_w = r.x;
       }
     }
     if (best < m->modulus_margin) {

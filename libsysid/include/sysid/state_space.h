@@ -11,10 +11,10 @@
 #define SYSID_STATE_SPACE_H_
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <complex>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace sysid {
 
@@ -54,6 +54,16 @@ struct StateSpace {
   /// Steady-state gain G(1) = D + C (I - A)^{-1} B. Infinite or NaN when A has a pole at 1.
   double DcGain() const;
 };
+
+/// Two models are connected, compared or run together only when their sample rates agree to
+/// this relative tolerance: equal but for the rounding of a rate written in decimal.
+constexpr double kSampleRateRelTol = 1e-9;
+
+/// True unless |rate_hz - reference_hz| > kSampleRateRelTol |reference_hz| (the one sample-rate
+/// equality test of the libraries and the program).
+inline bool SameSampleRate(double rate_hz, double reference_hz) {
+  return !(std::abs(rate_hz - reference_hz) > kSampleRateRelTol * std::abs(reference_hz));
+}
 
 /// Simulates y for input u from state x0 (zero when empty) with FastSimulator
 /// (sysid/fast_simulator.h): O(n) per sample in the block-diagonal or modal form, O(n^2 / 2)
