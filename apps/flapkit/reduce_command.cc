@@ -248,9 +248,22 @@ int RunSparseReduce(const ReduceFlags& f) {
         std::to_string(r.adi.iterations_observability) + " steps), --tolerance " +
         Fmt(opt.tolerance, 3) + " (raise --max-iterations or --tolerance); nothing written");
   }
-  // e.g. the order cut at the numerical rank, the error bound below the resolution of the
-  // approximate Hankel singular values (sysid::ReduceSparse).
-  const std::vector<std::string>& warnings = r.warnings;
+  // The approximate Hankel singular values come from Gramians known to a relative residual
+  // `tolerance`; a perturbation of that size moves sigma_i^2 by up to about tolerance *
+  // sigma_1^2, so values (and a bound) below sqrt(tolerance) * sigma_1 are not resolved. Measured
+  // on the 200-state beam of scripts/gen_beam.py: at --order 8 the bound 9.9e-8 is below that
+  // level (4.5e-5) and the actual error, 1.0e-7, exceeds it; at --order 6 (bound 4.8e-5) it does
+  // not (2.2e-5).
+  std::vector<std::string> warnings = r.warnings;  // e.g. the order cut at the numerical rank
+  const Eigen::VectorXd& hsv = r.hankel_singular_values;
+  if (hsv.size() > 0 && r.error_bound < std::sqrt(opt.tolerance) * hsv(0)) {
+    warnings.push_back("the error bound " + Fmt(r.error_bound, 3) +
+                       " is below the resolution of the approximate Hankel singular values "
+                       "(about sqrt(--tolerance) * sigma_1 = " +
+                       Fmt(std::sqrt(opt.tolerance) * hsv(0), 3) +
+                       "): the actual error can be larger (check with flapkit compare, or lower "
+                       "--tolerance)");
+  }
   for (const std::string& w : warnings) Warn(w);
   // G(1) of the full model by one sparse solve (the model is stable, so z = 1 is regular).
   double dc_full = std::numeric_limits<double>::quiet_NaN();

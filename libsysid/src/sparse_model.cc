@@ -400,21 +400,6 @@ SparseReduceResult ReduceSparse(const SparseDescriptor& sys, const SparseReduceO
     result.seconds = elapsed();
     return result;
   }
-  // The approximate Hankel singular values come from Gramians known to a relative residual
-  // `tolerance`; a perturbation of that size moves sigma_i^2 by up to about tolerance *
-  // sigma_1^2, so values (and a bound) below sqrt(tolerance) * sigma_1 are not resolved.
-  // Measured on the 200-state beam of scripts/gen_beam.py: at order 8 the bound 9.9e-8 is below
-  // that level (4.5e-5) and the actual error, 1.0e-7, exceeds it; at order 6 (bound 4.8e-5) it
-  // does not (2.2e-5).
-  const double resolution = std::sqrt(options.tolerance) * hsv(0);
-  if (result.error_bound < resolution) {
-    result.warnings.push_back(
-        "the error bound " + internal::FormatG(result.error_bound, 3) +
-        " is below the resolution of the approximate Hankel singular values (about "
-        "sqrt(--tolerance) * sigma_1 = " +
-        internal::FormatG(resolution, 3) +
-        "): the actual error can be larger (check with flapkit compare, or lower --tolerance)");
-  }
   result.model = std::move(red);
   result.converged = true;
   result.seconds = elapsed();

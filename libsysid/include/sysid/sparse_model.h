@@ -107,10 +107,7 @@ struct LowRankAdiSummary {
 struct SparseReduceResult {
   bool converged = false;
   std::string message;  ///< why it did not converge, with the residual reached
-  /// e.g. the order cut at the numerical rank; an error bound below the resolution of the
-  /// approximate Hankel singular values, sqrt(tolerance) sigma_1 (the actual error can then be
-  /// larger than the bound).
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings;  ///< e.g. the order cut at the numerical rank
   StateSpace model;                        ///< dense reduced model, same sample rate
   Eigen::VectorXd hankel_singular_values;  ///< approximate, largest first
   double error_bound = 0.0;                ///< 2 sum of the discarded approximate values
