@@ -10,8 +10,10 @@ list(REMOVE_ITEM FLAPKIT_APP_SOURCES ${FLAPKIT_COMMAND_SOURCES})
 # OBJECT library: every command file is linked in, so each can register itself (common.h).
 add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
 flapkit_unity(flapkit_app 4 ${FLAPKIT_COMMAND_SOURCES})
-target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flapkit_app PUBLIC sysid CLI11::CLI11 PRIVATE flapkit_warnings)
+target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           # libsysid's header-only number formatting (internal/number_format.h)
+                           PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
+target_link_libraries(flapkit_app PUBLIC sysid afc CLI11::CLI11 PRIVATE flapkit_warnings)
 flapkit_pch(flapkit_app <CLI/CLI.hpp>)
 # The program's own code at -O2 in the Release build (docs/build.md, "Optimisation levels"):
 # flags, files, JSON, tables and plots, and the calls into the libraries, whose numerical code
@@ -23,8 +25,5 @@ target_compile_options(flapkit_app PRIVATE $<$<CONFIG:Release>:-O2>)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 target_link_libraries(flapkit_app PRIVATE PkgConfig::PLPLOT)
-if(TARGET afc)
-  target_link_libraries(flapkit_app PUBLIC afc)
-endif()
 add_executable(flapkit flapkit/main.cc)
 target_link_libraries(flapkit PRIVATE flapkit_app flapkit_warnings)

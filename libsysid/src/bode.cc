@@ -9,8 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include "internal/line_search.h"
+#include "internal/number_format.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
+#include "sysid/sparse_model.h"
 
 namespace sysid {
 namespace {
@@ -24,14 +27,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // raises a maximum by at most the grid's local variation.
 constexpr int kMaxRefinedMaxima = 64;
 
+// Golden-section steps of the sparse peak search (SummarizeSparseResponse): each shrinks the
+// bracket by 0.618; 80 steps take the two-grid-step bracket below 1e-16 relative, beyond which
+// |G| values no longer order.
+constexpr int kSparseGoldenSteps = 80;
+
 // The peak search grid spans [kGridLowFraction * f_s/2, f_s/2] on a log scale (plus 0).
 constexpr double kGridLowFraction = 1e-6;
 
-std::string Shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string Shortest(double v) { return internal::FormatShortest(v); }
 
 double PrincipalPhaseDeg(Complex g) {
   const double p = std::arg(g) * (180.0 / M_PI);
@@ -110,75 +114,6 @@ class ResponseWithDerivative {
   Eigen::RowVectorXd c_;
 };
 
-// Brent's localmin (R. P. Brent, "Algorithms for Minimization without Derivatives", 1973,
-// ch. 5): golden section with parabolic interpolation, minimizing `f` on [a, b]. Stops when
-// x is known to sqrt(eps)|x| + tol_abs. On return [*a, *b] brackets the minimizer x.
-template <typename F>
-double BrentMinimize(const F& f, double* a_io, double* b_io, double tol_abs, double* fx_out,
-                     int* evaluations) {
-  const double golden = 0.5 * (3.0 - std::sqrt(5.0));
-  const double rel = std::sqrt(kEps);
-  double a = *a_io, b = *b_io;
-  double x = a + golden * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
-  ++*evaluations;
-  double d = 0.0, e = 0.0;
-  for (int iter = 0; iter < 200; ++iter) {
-    const double m = 0.5 * (a + b);
-    const double tol = rel * std::abs(x) + tol_abs / 3.0;
-    const double t2 = 2.0 * tol;
-    if (std::abs(x - m) <= t2 - 0.5 * (b - a)) break;
-    double p = 0.0, q = 0.0, r = 0.0;
-    if (std::abs(e) > tol) {
-      r = (x - w) * (fx - fv);
-      q = (x - v) * (fx - fw);
-      p = (x - v) * q - (x - w) * r;
-      q = 2.0 * (q - r);
-      if (q > 0.0)
-        p = -p;
-      else
-        q = -q;
-      r = e;
-      e = d;
-    }
-    if (std::abs(p) < std::abs(0.5 * q * r) && p > q * (a - x) && p < q * (b - x)) {
-      d = p / q;  // parabolic step
-      const double u = x + d;
-      if (u - a < t2 || b - u < t2) d = x < m ? tol : -tol;
-    } else {
-      e = (x < m ? b : a) - x;  // golden-section step
-      d = golden * e;
-    }
-    const double u = x + (std::abs(d) >= tol ? d : (d > 0.0 ? tol : -tol));
-    const double fu = f(u);
-    ++*evaluations;
-    if (fu <= fx) {
-      if (u < x)
-        b = x;
-      else
-        a = x;
-      v = w, fv = fw;
-      w = x, fw = fx;
-      x = u, fx = fu;
-    } else {
-      if (u < x)
-        a = u;
-      else
-        b = u;
-      if (fu <= fw || w == x) {
-        v = w, fv = fw;
-        w = u, fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u, fv = fu;
-      }
-    }
-  }
-  *a_io = a;
-  *b_io = b;
-  *fx_out = fx;
-  return x;
-}
-
 struct Maximum {
   double hz = 0;
   double gain = 0;
@@ -191,8 +126,14 @@ struct Maximum {
 Maximum Refine(const FrequencyEvaluator& ev, const ResponseWithDerivative& slope, double lo,
                double hi, double tol_hz, int* evaluations) {
   auto neg_gain = [&](double hz) { return -std::abs(ev.AtHz(hz)); };
-  double a = lo, b = hi, fx = 0.0;
-  double x = BrentMinimize(neg_gain, &a, &b, tol_hz, &fx, evaluations);
+  // Brent's minimizer of -|G| from the golden-section point of [lo, hi], to about sqrt(eps)
+  // relative (comparisons of |G| values resolve no better).
+  const double x0 = lo + 0.5 * (3.0 - std::sqrt(5.0)) * (hi - lo);
+  const internal::BrentMinimum brent =
+      internal::BrentMinimize(neg_gain, lo, hi, x0, neg_gain(x0), std::sqrt(kEps), tol_hz / 3.0);
+  *evaluations += 1 + brent.evaluations;
+  double a = brent.a, b = brent.b, fx = brent.fx;
+  double x = brent.x;
   // Bracket the sign change of the slope around x: from Brent's interval outwards (noise in |G|
   // can end Brent's search on an interval just beside the maximum), within [lo, hi].
   double step = std::max(b - a, 4.0 * kEps * std::abs(x));
@@ -291,19 +232,12 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
   }
   const FrequencyEvaluator ev(sys);  // validates sys
   const Eigen::Index order = sys.order();
-  FrequencyResponseTable t;
-  const size_t n = hz.size();
-  t.hz = hz;
-  t.magnitude_db.resize(n);
-  t.phase_deg.resize(n);
-  t.re.resize(n);
-  t.im.resize(n);
-  t.modal = ev.modal();
-  for (size_t k = 0; k < n; ++k) {
-    const Complex g = ev.AtHz(hz[k]);
-    if (!std::isfinite(g.real()) || !std::isfinite(g.imag())) {
+  Eigen::VectorXcd g(static_cast<Eigen::Index>(hz.size()));
+  for (size_t k = 0; k < hz.size(); ++k) {
+    const Complex v = ev.AtHz(hz[k]);
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag())) {
       // Never written out: a table of NaN is not a response (issue 16).
-      const bool infinite = std::isinf(g.real()) || std::isinf(g.imag());
+      const bool infinite = std::isinf(v.real()) || std::isinf(v.imag());
       throw std::runtime_error(
           "the frequency response at " + Shortest(hz[k]) + " Hz is " +
           (infinite ? std::string("infinite (a pole on the unit circle there, or an "
@@ -313,10 +247,31 @@ FrequencyResponseTable BodeResponse(const StateSpace& sys, const std::vector<dou
                           "-state model's scale overflows double precision; check its "
                           "entries)"));
     }
-    t.re[k] = g.real();
-    t.im[k] = g.imag();
-    t.magnitude_db[k] = 20.0 * std::log10(std::abs(g));
-    const double p = PrincipalPhaseDeg(g);
+    g(static_cast<Eigen::Index>(k)) = v;
+  }
+  FrequencyResponseTable t = ResponseTable(hz, g);
+  t.modal = ev.modal();
+  return t;
+}
+
+FrequencyResponseTable ResponseTable(const std::vector<double>& hz, const Eigen::VectorXcd& g) {
+  if (g.size() != static_cast<Eigen::Index>(hz.size())) {
+    throw std::invalid_argument("ResponseTable: " + std::to_string(g.size()) + " values for " +
+                                std::to_string(hz.size()) + " frequencies (give one per point)");
+  }
+  FrequencyResponseTable t;
+  const size_t n = hz.size();
+  t.hz = hz;
+  t.magnitude_db.resize(n);
+  t.phase_deg.resize(n);
+  t.re.resize(n);
+  t.im.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Complex v = g(static_cast<Eigen::Index>(k));
+    t.re[k] = v.real();
+    t.im[k] = v.imag();
+    t.magnitude_db[k] = 20.0 * std::log10(std::abs(v));
+    const double p = PrincipalPhaseDeg(v);
     // The principal value plus the multiple of 360 nearest the previous phase: exact multiples,
     // so no rounding accumulates over many turns.
     t.phase_deg[k] = k == 0 ? p : p + 360.0 * std::round((t.phase_deg[k - 1] - p) / 360.0);
@@ -474,6 +429,71 @@ BodeSummary SummarizeResponse(const StateSpace& model, const BodeSummaryOptions&
   s.peak_gain = best.gain;
   s.peak_db = 20.0 * std::log10(best.gain);
   s.peak_at_band_edge = best.edge;
+  return s;
+}
+
+std::string SparseSummaryOptions::Validate() const {
+  if (peak_grid_points < 16 || peak_grid_points > 10000000) {
+    return "peak_grid_points is " + std::to_string(peak_grid_points) +
+           ", must be from 16 to 10000000";
+  }
+  return "";
+}
+
+SparseResponseSummary SummarizeSparseResponse(const SparseFrequencyEvaluator& ev,
+                                              double sample_rate_hz,
+                                              const SparseSummaryOptions& options) {
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("SummarizeSparseResponse: " + err);
+  }
+  if (!(std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0)) {
+    throw std::invalid_argument("SummarizeSparseResponse: sample_rate_hz is " +
+                                Shortest(sample_rate_hz) + ", must be positive and finite");
+  }
+  SparseResponseSummary s;
+  // DC gain G(1): one solve with E - A, singular when there is a pole at z = 1.
+  s.dc_gain = std::numeric_limits<double>::quiet_NaN();
+  try {
+    s.dc_gain = ev.AtZ(1.0).real();
+  } catch (const std::exception& e) {
+    s.dc_gain_message =
+        std::string("E - A is singular (a pole at z = 1: the DC gain is infinite): ") + e.what();
+  }
+  if (s.dc_gain_message.empty() && !std::isfinite(s.dc_gain)) {
+    s.dc_gain_message = "G(1) is not finite (a pole at z = 1: the DC gain is infinite)";
+  } else if (s.dc_gain_message.empty() && s.dc_gain == 0.0) {
+    s.dc_gain_message = "G(1) is 0 (a zero at z = 1: -inf dB)";
+  }
+  s.dc_gain_defined = s.dc_gain_message.empty();
+
+  // The peak: the grid, then golden-section refinement of the best interior point between its
+  // neighbours.
+  const double nyquist = 0.5 * sample_rate_hz;
+  std::vector<double> grid = {0.0};
+  const std::vector<double> log =
+      LogGrid(kGridLowFraction * nyquist, nyquist, static_cast<int>(options.peak_grid_points));
+  grid.insert(grid.end(), log.begin(), log.end());
+  const Eigen::VectorXcd g = ev.AtHz(grid);
+  s.peak_evaluations = static_cast<long>(grid.size());
+  Eigen::Index best = 0;
+  for (Eigen::Index k = 1; k < g.size(); ++k) {
+    if (std::abs(g(k)) > std::abs(g(best))) best = k;
+  }
+  s.peak_hz = grid[best];
+  s.peak_gain = std::abs(g(best));
+  if (best == 0 || best == g.size() - 1) {
+    s.peak_at_band_edge = true;
+    return s;
+  }
+  double a = grid[best - 1], b = grid[best + 1];
+  int evaluations = 0;
+  const auto [x, gx] = internal::GoldenSectionMaximum(
+      [&](double hz) { return std::abs(ev.AtHz(hz)); }, &a, &b, kSparseGoldenSteps, &evaluations);
+  s.peak_evaluations += evaluations;
+  if (gx > s.peak_gain) {
+    s.peak_hz = x;
+    s.peak_gain = gx;
+  }
   return s;
 }
 

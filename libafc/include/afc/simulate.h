@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "afc/config.h"
+#include "afc/psd.h"  // WelchPsd, once declared here
 #include "sysid/state_space.h"
 
 namespace afc {
@@ -31,7 +32,7 @@ namespace afc {
 /// shared by every simulator so that they see bit-identical inputs.
 struct Scenario {
   double sample_rate_hz = 1.0;
-  Eigen::VectorXd theta;       ///< reference phase, rad
+  Eigen::VectorXd theta;              ///< reference phase, rad
   Eigen::VectorXd samples_per_cycle;  ///< N in force at each sample
   Eigen::VectorXd y_d, r, v;
 };
@@ -50,6 +51,9 @@ struct SimulationResult {
   double rms_error = 0.0;  ///< RMS of e over the window (Table I's measure)
   double rms_u = 0.0;      ///< RMS of u over the window
   double max_abs_u = 0.0;  ///< over the whole run
+  /// RMS of the error without control over the same window: u = 0, so e = r + v (the level
+  /// the controller is compared with; Table I's "without control").
+  double rms_error_without_control = 0.0;
   std::vector<std::string> warnings;
   double seconds = 0.0;  ///< wall time of the simulation loop
 };
@@ -80,23 +84,18 @@ SimulationResult SimulateAdaptive(const sysid::StateSpace& plant, const AfcConfi
 SimulationResult SimulateLti(const sysid::StateSpace& plant, const AfcConfig& config,
                              const Scenario& scenario);
 
-/// One-sided Welch power spectral density (units^2/Hz): Hann window of `segment` samples,
-/// `overlap` fraction in [0, 1), each segment's mean removed, averaged periodograms scaled so
-/// that the integral over [0, f_s/2] equals the variance (scipy.signal.welch's "density").
-/// Computed with FFTW. Throws std::invalid_argument when x is shorter than one segment.
-struct Psd {
-  std::vector<double> hz, density;
-};
-Psd WelchPsd(const Eigen::VectorXd& x, double sample_rate_hz, int segment = 8192,
-             double overlap = 0.5);
+/// The paper's Case 1 (Fig. 7), the scenario in open loop: the reference itself applied,
+/// u = y_d, so y = [P y_d](k) + v(k) from zero state (no clipping, as in the experiment). It is
+/// not the loop with the gains zeroed: that has u = 0 and y = v, without the fundamental, which
+/// is what SimulationResult::rms_error_without_control measures. Throws std::invalid_argument
+/// when the plant is invalid or the scenario's vectors differ in length.
+Eigen::VectorXd OpenLoopOutput(const sysid::StateSpace& plant, const Scenario& scenario);
 
 /// CSV text of a run: header `t,y_d,r,u,y,e`, round-trip numbers.
 std::string TimeSeriesCsv(const SimulationResult& result);
 /// CSV text of the adaptive parameters: `t,alpha_1,beta_1,...` (labels use the harmonic
 /// indices of `config`), every `stride`-th sample.
 std::string ParametersCsv(const SimulationResult& result, const AfcConfig& config, int stride = 1);
-/// CSV text `hz,density` of a PSD.
-std::string PsdCsv(const Psd& psd);
 
 }  // namespace afc
 
