@@ -161,8 +161,11 @@ asan_stage() {
 start_asan_stage() {
   (
     trap - EXIT
-    # A file of its own for cpu_ms: the foreground shell writes to the other one meanwhile.
+    # A file of its own for cpu_ms: the foreground shell writes to the other one meanwhile. Its
+    # own table lines only (the foreground shell has the rest).
     TIMES_FILE=$BG_LOG.times
+    TIMES=()
+    FAILED=()
     rc=0
     asan_stage || rc=$?
     rm -f "$TIMES_FILE"
