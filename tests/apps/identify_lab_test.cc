@@ -46,19 +46,8 @@ const Case kCases[] = {
     {"white", 5.0, 200.0, 2.0, 0.20},
 };
 
-class IdentifyLabTest : public ::testing::Test {
+class IdentifyLabTest : public flapkit_test::LabRecordsTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir();
-    const CommandResult r = flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) +
-                                " --out " + Quote(dir_->path()));
-    ASSERT_EQ(r.exit_code, 0) << Show(r);
-  }
-  static void TearDownTestSuite() {
-    delete dir_;
-    dir_ = nullptr;
-  }
-  static std::string Path(const std::string& name) { return dir_->File(name); }
   static std::string Est(const Case& c) { return Path(std::string(c.name) + "_est.csv"); }
   static std::string Val(const Case& c) { return Path(std::string(c.name) + "_val.csv"); }
   static sysid::StateSpace Truth() { return sysid::ReadStateSpace(Path("truth.json")); }
@@ -69,10 +58,7 @@ class IdentifyLabTest : public ::testing::Test {
     const sysid::IoRecord r = sysid::ReadIoCsv(record, o);
     return sysid::ValidateModel(Truth(), r.u, r.y);
   }
-
-  static TempDir* dir_;
 };
-TempDir* IdentifyLabTest::dir_ = nullptr;
 
 // No refusal at the true order, with the default flags; the fit and the response are close to
 // the truth's. (Before issue 15 the sweep, the low-pass and the multisine were refused: "the

@@ -37,25 +37,10 @@ const Case kCases[] = {
 constexpr double kRelativeSlack = 1.02;
 constexpr double kAbsoluteSlack = 1e-4;
 
-class IdentifyProjectionTest : public ::testing::Test {
+class IdentifyProjectionTest : public flapkit_test::LabRecordsTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir();
-    const CommandResult r =
-        flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) + " --out " +
-                          Quote(dir_->path()));
-    ASSERT_EQ(r.exit_code, 0) << Show(r);
-  }
-  static void TearDownTestSuite() {
-    delete dir_;
-    dir_ = nullptr;
-  }
-  static std::string Path(const std::string& name) { return dir_->File(name); }
   static sysid::StateSpace Truth() { return sysid::ReadStateSpace(Path("truth.json")); }
-
-  static TempDir* dir_;
 };
-TempDir* IdentifyProjectionTest::dir_ = nullptr;
 
 // Both paths on the ill-conditioned records, compared with the truth's frequency response: the
 // LQ path is at least as close as the Gram path, and within the case's bound. The default

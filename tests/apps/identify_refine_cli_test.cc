@@ -33,25 +33,11 @@ struct Case {
 };
 const Case kCases[] = {{"sweep", 0.0}, {"lowpass", 0.3}, {"multisine", 0.0}, {"white", 0.3}};
 
-class IdentifyRefineCliTest : public ::testing::Test {
+class IdentifyRefineCliTest : public flapkit_test::LabRecordsTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new TempDir();
-    const CommandResult r =
-        flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) + " --out " +
-                          Quote(dir_->path()));
-    ASSERT_EQ(r.exit_code, 0) << Show(r);
-  }
-  static void TearDownTestSuite() {
-    delete dir_;
-    dir_ = nullptr;
-  }
-  static std::string Path(const std::string& name) { return dir_->File(name); }
   static std::string Est(const std::string& c) { return Path(c + "_est.csv"); }
   static std::string Val(const std::string& c) { return Path(c + "_val.csv"); }
-  static TempDir* dir_;
 };
-TempDir* IdentifyRefineCliTest::dir_ = nullptr;
 
 // --refine raises the validation fit on the low-pass record (b) and the short white record at
 // 10 dB (d) and lowers it on none; its cost on the estimation record never increases; the JSON

@@ -442,4 +442,21 @@ std::complex<double> DirectResponseAt(const sysid::StateSpace& s, std::complex<d
   return y;
 }
 
+TempDir* LabRecordsTest::dir_ = nullptr;
+
+void LabRecordsTest::SetUpTestSuite() {
+  dir_ = new TempDir();
+  const CommandResult r = flapkit_test::Run(
+      "python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) + " --out " +
+      Quote(dir_->path()));
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+}
+
+void LabRecordsTest::TearDownTestSuite() {
+  delete dir_;
+  dir_ = nullptr;
+}
+
+std::string LabRecordsTest::Path(const std::string& name) { return dir_->File(name); }
+
 }  // namespace flapkit_test

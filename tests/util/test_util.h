@@ -76,6 +76,20 @@ class TempDir {
   std::string path_;
 };
 
+/// A test suite over the SYNTHETIC lab-like records of scripts/gen_lab_records.py (a lightly
+/// damped 6-state plant, truth.json, and NAME_est.csv / NAME_val.csv for sweep, lowpass,
+/// multisine and white), generated once per suite into a temporary folder.
+class LabRecordsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite();
+  static void TearDownTestSuite();
+  /// A file of the generated folder.
+  static std::string Path(const std::string& name);
+
+ private:
+  static TempDir* dir_;
+};
+
 /// Writes a text file (test fixtures).
 void WriteText(const std::string& path, const std::string& text);
 
