@@ -21,9 +21,19 @@ flapkit_pch(flapkit_app <CLI/CLI.hpp>)
 # third more compile time for nothing a user would measure.
 target_compile_options(flapkit_app PRIVATE $<$<CONFIG:Release>:-O2>)
 # Plots (apps/flapkit/plot.h): PLplot's C library with its SVG and Cairo (PNG) drivers
-# (Debian: libplplot-dev, plplot-driver-cairo; scripts/install_deps.sh).
+# (Debian: libplplot-dev, plplot-driver-cairo; scripts/install_deps.sh), only in the module
+# libflapkit_plot.so (flapkit/modules/plot_module.cc), which plot.cc loads on the first plot
+# (libsysid/src/internal/module_loader.h): the program itself does not load PLplot, Cairo, Pango
+# and fontconfig (issue 15, item 8). Built beside the program, installed in lib/<arch>/flapkit/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-target_link_libraries(flapkit_app PRIVATE PkgConfig::PLPLOT)
+add_library(flapkit_plot MODULE flapkit/modules/plot_module.cc)
+target_include_directories(flapkit_plot PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flapkit_plot PRIVATE PkgConfig::PLPLOT flapkit_warnings)
+target_compile_options(flapkit_plot PRIVATE $<$<CONFIG:Release>:-O2>)
+set_target_properties(flapkit_plot PROPERTIES OUTPUT_NAME flapkit_plot
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 add_executable(flapkit flapkit/main.cc)
 target_link_libraries(flapkit PRIVATE flapkit_app flapkit_warnings)
+add_dependencies(flapkit flapkit_plot)

@@ -2,6 +2,7 @@
 #   bin/flapkit
 #   lib/libflapkit_sysid.so.X.Y.Z, libflapkit_afc.so.X.Y.Z (SONAME libflapkit_*.so.SOVERSION)
 #   lib/libflapkit_sysid.a, libflapkit_sysid_eigen.a, libflapkit_afc.a
+#   lib/flapkit/libflapkit_mat.so, libflapkit_plot.so: MAT files and plots, loaded on first use
 #   include/sysid/*.h, include/afc/*.h, include/flapkit/version.h
 #   lib/cmake/flapkit/: find_package(flapkit) with flapkit::sysid, flapkit::afc (shared) and
 #                       flapkit::sysid_static, flapkit::afc_static
@@ -13,6 +14,9 @@ include(CMakePackageConfigHelpers)
 set(FLAPKIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/flapkit)
 
 install(TARGETS flapkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT flapkit)
+# The modules loaded on first use (libsysid/src/internal/module_loader.h): MAT files and plots.
+install(TARGETS flapkit_mat flapkit_plot LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/flapkit
+        COMPONENT flapkit)
 install(TARGETS sysid_shared afc_shared sysid afc sysid_eigen EXPORT flapkitTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -69,10 +69,27 @@ endforeach()
 target_include_directories(sysid_objects SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 
 # matio for MATLAB/Octave MAT files (sysid/mat_file.h; Debian libmatio-dev, built with HDF5 for
-# v7.3 files).
+# v7.3 files): only in the module libflapkit_mat.so (module/mat_module.cc), which mat_file.cc
+# loads on the first MAT file (src/internal/module_loader.h), so that neither the program nor
+# the libraries load matio, HDF5 and curl otherwise (issue 15, item 8; docs/identification.md,
+# "Start-up"). Built beside the program (build/bin/), installed in lib/<arch>/flapkit/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-target_link_libraries(sysid_objects PRIVATE PkgConfig::MATIO)
+add_library(flapkit_mat MODULE ${CMAKE_CURRENT_SOURCE_DIR}/module/mat_module.cc)
+target_include_directories(flapkit_mat PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${FLAPKIT_GENERATED_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(flapkit_mat PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PkgConfig::MATIO flapkit_warnings)
+# Only the entry point flapkit_mat_module_v1 is exported.
+set_target_properties(flapkit_mat PROPERTIES OUTPUT_NAME flapkit_mat
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# Where the installed program finds the modules (module_loader.cc): from bin/ to lib/<arch>/flapkit.
+file(RELATIVE_PATH FLAPKIT_MODULES_FROM_BINDIR /p/${CMAKE_INSTALL_BINDIR}
+     /p/${CMAKE_INSTALL_LIBDIR}/flapkit)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/internal/module_loader.cc PROPERTIES
+  COMPILE_DEFINITIONS "FLAPKIT_MODULES_FROM_BINDIR=\"${FLAPKIT_MODULES_FROM_BINDIR}\"")
+target_link_libraries(sysid_objects PRIVATE ${CMAKE_DL_LIBS})
 
 add_library(sysid STATIC $<TARGET_OBJECTS:sysid_objects>)
 add_library(sysid_shared SHARED $<TARGET_OBJECTS:sysid_objects> $<TARGET_OBJECTS:sysid_eigen_objects>)
@@ -83,8 +100,9 @@ foreach(t sysid sysid_shared)
     $<BUILD_INTERFACE:${FLAPKIT_GENERATED_INCLUDE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                        PRIVATE ${FLAPKIT_SUITESPARSE_LIBRARIES}
-                        $<BUILD_INTERFACE:PkgConfig::MATIO> $<INSTALL_INTERFACE:matio>)
+                        PRIVATE ${FLAPKIT_SUITESPARSE_LIBRARIES} ${CMAKE_DL_LIBS})
+  # Whatever links libsysid gets the MAT-file module beside it in the build.
+  add_dependencies(${t} flapkit_mat)
   set_target_properties(${t} PROPERTIES OUTPUT_NAME flapkit_sysid LINKER_LANGUAGE CXX)
 endforeach()
 set_target_properties(sysid PROPERTIES EXPORT_NAME sysid_static)
