@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "internal/csv_large_file.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 #include "sysid/text.h"
@@ -70,20 +71,19 @@ long CharColumn(const char* line_begin, const char* p) {
   return column;
 }
 
-// A large regular file (above kLargeFileBytes, within MaxInputBytes) mapped without populating
+// A large regular file (above `threshold` bytes, internal/csv_large_file.h: 64 MB, within
+// MaxInputBytes) mapped without populating
 // it, so that the reader can let the pages it has passed leave memory (Release): a long
 // record's text is then not resident beside its samples (20,000,000 rows are 740 MB of text
 // and 320 MB of samples). Anything else (small files, pipes, errors) goes through MappedFile.
 class LargeFileMap {
  public:
-  static constexpr std::size_t kLargeFileBytes = std::size_t{64} << 20;
-
-  explicit LargeFileMap(const std::string& path) {
+  LargeFileMap(const std::string& path, std::size_t threshold) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) return;
     struct stat st {};
     if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
-        static_cast<std::size_t>(st.st_size) > kLargeFileBytes &&
+        static_cast<std::size_t>(st.st_size) > threshold &&
         static_cast<unsigned long long>(st.st_size) <= MaxInputBytes()) {
       void* p =
           ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
@@ -270,8 +270,14 @@ struct Layout {
 class Parser {
  public:
   Parser(std::string_view text, const std::string& source, const CsvOptions& options,
-         const LargeFileMap* file = nullptr)
-      : original_(text), text_(text), source_(source), options_(options), file_(file) {}
+         const LargeFileMap* file = nullptr,
+         std::ptrdiff_t release_bytes = internal::CsvLargeFile().release_bytes)
+      : release_bytes_(release_bytes),
+        original_(text),
+        text_(text),
+        source_(source),
+        options_(options),
+        file_(file) {}
 
   IoRecord Run();
 
@@ -298,17 +304,17 @@ class Parser {
   Field LocateCell(long row, long column, Line* line) const;
 
   // Lets the pages of a large mapped file that a pass has left behind leave memory (LargeFileMap)
-  // once every kReleaseBytes: a long record's text is not kept resident beside its samples.
+  // once every release_bytes_: a long record's text is not kept resident beside its samples.
   void Release(const char* p) {
     if (file_ != nullptr && p >= next_release_) {
       file_->Release(released_, p);
       released_ = p;
-      next_release_ = p + kReleaseBytes;
+      next_release_ = p + release_bytes_;
     }
   }
   // Starts a pass over the text: released again as the pass goes.
   void StartPass() { released_ = next_release_ = text_.data(); }
-  static constexpr std::ptrdiff_t kReleaseBytes = 16 << 20;
+  std::ptrdiff_t release_bytes_;
 
   std::string_view original_;  // before the byte order mark is dropped
   std::string_view text_;
@@ -781,7 +787,7 @@ IoRecord Parser::Run() {
   long max_rows = 1;
   StartPass();
   for (const char *q = text_.data(), *end = q + text_.size(); q < end;) {
-    const char* slice_end = q + std::min<std::ptrdiff_t>(end - q, kReleaseBytes);
+    const char* slice_end = q + std::min<std::ptrdiff_t>(end - q, release_bytes_);
     if (std::memchr(q, '\0', static_cast<std::size_t>(slice_end - q)) != nullptr) CheckNoNul();
     for (const char* p = q;
          (p = static_cast<const char*>(std::memchr(p, '\n', slice_end - p))) != nullptr; ++p) {
@@ -887,8 +893,18 @@ IoRecord ParseIoCsv(std::string_view text, const std::string& source, const CsvO
 }
 
 IoRecord ReadIoCsv(const std::string& path, const CsvOptions& options) {
-  const LargeFileMap large(path);
-  if (large.mapped()) return Parser(large.view(), path, options, &large).Run();
+  return internal::ReadIoCsv(path, options, internal::CsvLargeFile());
+}
+
+IoRecord internal::ReadIoCsv(const std::string& path, const CsvOptions& options,
+                             const CsvLargeFile& limits, bool* mapped) {
+  const LargeFileMap large(path, limits.threshold_bytes);
+  if (mapped != nullptr) *mapped = large.mapped();
+  if (large.mapped()) {
+    return Parser(large.view(), path, options, &large,
+                  std::max<std::ptrdiff_t>(1, limits.release_bytes))
+        .Run();
+  }
   const MappedFile file(path);
   return ParseIoCsv(file.view(), path, options);
 }
