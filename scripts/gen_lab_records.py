@@ -11,11 +11,15 @@ runs in well under a second.
 
 Usage
 -----
-    python3 scripts/gen_lab_records.py [--out DIR] [--seed S]
+    python3 scripts/gen_lab_records.py [--out DIR] [--seed S] [--fs HZ]
 
     --out DIR   output folder (default: out/lab_records under the repository root)
     --seed S    another realisation of every record: 100 S is added to each seed below
                 (default 0, the records the tests and the docs quote)
+    --fs HZ     another sample rate (default 1000): every frequency below (the modes, the
+                low-pass corner, the sweep) is scaled by HZ / 1000, so that the sampled plant,
+                the inputs and the outputs are the same numbers up to rounding, and only the
+                time column and the rates differ (tests/apps/identify_rates_test.cc)
 
 Outputs (in DIR)
 ----------------
@@ -72,6 +76,16 @@ MULTISINE_LINES = 20
 MULTISINE_PERIODS = 8
 MULTISINE_SETTLE_PERIODS = 4
 SWEEP_HZ = (1.0, 250.0)
+
+
+def set_rate(fs_hz):
+    """--fs: scale every frequency with the sample rate (the sampled records stay the same)."""
+    global FS, T, MODES, LOWPASS_HZ, SWEEP_HZ
+    k = fs_hz / FS
+    FS, T = fs_hz, 1.0 / fs_hz
+    MODES = [(f * k, z, g) for f, z, g in MODES]
+    LOWPASS_HZ *= k
+    SWEEP_HZ = (SWEEP_HZ[0] * k, SWEEP_HZ[1] * k)
 
 
 def zoh_mode(f_hz, zeta, gain):
@@ -228,7 +242,13 @@ def main():
     ap.add_argument("--out", default=os.path.join(here, "..", "out", "lab_records"))
     ap.add_argument("--seed", type=int, default=0,
                     help="another realisation: 100 * SEED is added to every seed")
+    ap.add_argument("--fs", type=float, default=FS,
+                    help="sample rate in Hz; every frequency is scaled with it")
     args = ap.parse_args()
+    if not (args.fs > 0 and math.isfinite(args.fs)):
+        ap.error("--fs must be a positive number of Hz")
+    if args.fs != FS:
+        set_rate(args.fs)
     os.makedirs(args.out, exist_ok=True)
     plant = truth_plant()
     write_truth(os.path.join(args.out, "truth.json"), plant)
