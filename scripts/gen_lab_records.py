@@ -19,7 +19,7 @@ Usage
     --fs HZ     another sample rate (default 1000): every frequency below (the modes, the
                 low-pass corner, the sweep) is scaled by HZ / 1000, so that the sampled plant,
                 the inputs and the outputs are the same numbers up to rounding, and only the
-                time column and the rates differ (tests/apps/identify_rates_test.cc)
+                time column and the rates differ (tests/apps/identify_scan_test.cc)
 
 Outputs (in DIR)
 ----------------

@@ -29,9 +29,9 @@ const internal::MatModule* Module(std::string* error) {
   return m;
 }
 
-std::string MissingAdvice(const std::string& why) {
+std::string MissingAdvice(const std::string& why, const std::string& instead) {
   return "MAT files need the module " + why +
-         " (reinstall flapkit, or build the CMake target flapkit_mat; or use a CSV file)";
+         " (reinstall flapkit, or build the CMake target flapkit_mat; or " + instead + ")";
 }
 
 void Rethrow(const internal::MatStatus& s) {
@@ -63,7 +63,9 @@ IoRecord ReadIoMat(const std::string& path, const MatOptions& options) {
   if (const std::string err = options.Validate(); !err.empty()) throw std::invalid_argument(err);
   std::string why;
   const internal::MatModule* m = Module(&why);
-  if (m == nullptr) throw InputError(path, 0, 0, "cannot read: " + MissingAdvice(why));
+  if (m == nullptr) {
+    throw InputError(path, 0, 0, "cannot read: " + MissingAdvice(why, "give a CSV record"));
+  }
   IoRecord record;
   internal::MatStatus status;
   m->read_io(path, options, &record, &status);
@@ -74,7 +76,9 @@ IoRecord ReadIoMat(const std::string& path, const MatOptions& options) {
 void WriteStateSpaceMat(const StateSpace& sys, const std::string& path) {
   std::string why;
   const internal::MatModule* m = Module(&why);
-  if (m == nullptr) throw OutputError("cannot write " + path + ": " + MissingAdvice(why));
+  if (m == nullptr) {
+    throw OutputError("cannot write " + path + ": " + MissingAdvice(why, "write a .json model"));
+  }
   internal::MatStatus status;
   m->write_state_space(sys, path, &status);
   Rethrow(status);

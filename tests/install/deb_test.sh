@@ -39,7 +39,8 @@ for f in ./usr/bin/flapkit ./usr/include/sysid/subspace.h ./usr/include/afc/tune
          ./usr/include/flapkit/version.h ./usr/lib/cmake/flapkit/flapkitConfig.cmake \
          ./usr/lib/pkgconfig/flapkit-afc.pc ./usr/lib/libflapkit_afc.a \
          "./usr/lib/libflapkit_sysid.so.$version" ./usr/share/flapkit/rt/afc_rt.c \
-         ./usr/lib/python3/dist-packages/flapkit/__init__.py ./usr/share/doc/flapkit/README.md; do
+         ./usr/lib/python3/dist-packages/flapkit/__init__.py ./usr/share/doc/flapkit/README.md \
+         ./usr/lib/flapkit/libflapkit_mat.so ./usr/lib/flapkit/libflapkit_plot.so; do
   grep -qxF "$f" "$WORK/contents.txt" || fail "the package does not contain $f"
 done
 grep -q '^./usr/lib/python3/dist-packages/flapkit/_flapkit\..*\.so$' "$WORK/contents.txt" ||
@@ -64,6 +65,11 @@ apt-get install -y "$deb" </dev/null >"$WORK/install.log" 2>&1 || { cat "$WORK/i
 /usr/bin/flapkit identify "$SRC/data/ident.csv" --order 8 -o "$WORK/model.json" >"$WORK/identify.txt" ||
   fail "installed flapkit identify exited $?"
 head -3 "$WORK/identify.txt"
+# The modules loaded on first use (MAT files, plots) are found from /usr/bin in /usr/lib/flapkit.
+/usr/bin/flapkit identify "$SRC/tests/data/mat/record_v5.mat" --order 4 -o "$WORK/model.mat" \
+  >/dev/null || fail "installed flapkit identify of a MAT file exited $?"
+/usr/bin/flapkit bode "$WORK/model.json" --plot "$WORK/bode.svg" >/dev/null ||
+  fail "installed flapkit bode --plot exited $?"
 # Debian's interpreter, outside the checkout and without PYTHONPATH: the installed module.
 (cd / && env -u PYTHONPATH /usr/bin/python3 -c "
 import flapkit, sys

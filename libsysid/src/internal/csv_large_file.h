@@ -2,7 +2,7 @@
 // above `threshold_bytes` is mapped without being read into memory, and the pages a pass has
 // left behind are released every `release_bytes`, so that a long record's text is not resident
 // beside its samples. ReadIoCsv uses the defaults; a test lowers them to exercise the path on a
-// small file (tests/sysid/csv_large_file_test.cc).
+// small file (tests/sysid/csv_test.cc, CsvLargeFileTest).
 #ifndef SYSID_INTERNAL_CSV_LARGE_FILE_H_
 #define SYSID_INTERNAL_CSV_LARGE_FILE_H_
 
