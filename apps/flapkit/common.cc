@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -176,5 +177,16 @@ double ParseULimit(const std::string& text, const std::string& flag) {
 }
 
 std::string Fmt(double v, int digits) { return sysid::internal::FormatG(v, digits); }
+
+WarningsOnError::WarningsOnError(const std::vector<std::string>* warnings)
+    : warnings_(warnings), uncaught_(std::uncaught_exceptions()) {}
+
+WarningsOnError::~WarningsOnError() {
+  if (std::uncaught_exceptions() <= uncaught_) return;  // the run returned: the caller prints
+  try {
+    for (const std::string& w : *warnings_) Warn(w);
+  } catch (...) {  // stderr failed: the error that is on its way matters more
+  }
+}
 
 }  // namespace flapkit

@@ -118,6 +118,22 @@ double ParseULimit(const std::string& text, const std::string& flag);
 /// Formats with %.*g.
 std::string Fmt(double v, int digits = 6);
 
+/// The typed runs (simulate.h, analyze.h, lift.h, fly.h, margins.h) return their warnings in
+/// their Outcome for the caller to print. A run that fails after some warnings arose prints
+/// those with Warn() as the exception leaves it, so that stderr reads as it always did (the
+/// warnings, then the error): construct one over the Outcome's warnings at the run's start.
+class WarningsOnError {
+ public:
+  explicit WarningsOnError(const std::vector<std::string>* warnings);
+  ~WarningsOnError();
+  WarningsOnError(const WarningsOnError&) = delete;
+  WarningsOnError& operator=(const WarningsOnError&) = delete;
+
+ private:
+  const std::vector<std::string>* warnings_;
+  int uncaught_;
+};
+
 }  // namespace flapkit
 
 #endif  // FLAPKIT_COMMON_H_

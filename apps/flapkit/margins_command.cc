@@ -2,49 +2,59 @@
 //
 // Margins of the loop gain L (a flapkit.statespace/1 model) in negative feedback, closed loop
 // 1/(1 + L): docs/cli.md ("margins" row and "Definitions used throughout"), method in
-// docs/margins.md and sysid/margins.h.
-#include <cmath>
+// docs/margins.md and sysid/margins.h. Options, typed run and rendering: flapkit/margins.h.
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include "flapkit/common.h"
+#include "flapkit/margins.h"
 #include "flapkit/margins_report.h"
-#include "sysid/margins.h"
 
 namespace flapkit {
-namespace margins_command {  // one per file: apps/CMakeLists.txt compiles unity batches
-namespace {
 
-struct MarginsFlags {
-  std::string loop;
-  bool json = false;
-};
+void MarginsOptions::Validate() const {
+  if (loop.empty()) throw UsageError("loop is empty: give LOOP.json (flapkit.statespace/1)");
+}
 
-int RunMargins(const MarginsFlags& f) {
-  const sysid::StateSpace L = sysid::ReadStateSpace(f.loop);
-  sysid::Margins m;
+MarginsOutcome RunMargins(const MarginsOptions& options) {
+  options.Validate();
+  MarginsOutcome out;
+  WarningsOnError warn_on_error(&out.warnings);
+  out.loop_path = options.loop;
+  out.loop = sysid::ReadStateSpace(options.loop);
   try {
-    m = sysid::ComputeMargins(L);
+    out.margins = sysid::ComputeMargins(out.loop);
   } catch (const std::invalid_argument& e) {
     // The model itself is the problem (e.g. D = -1): name the file.
     std::string what = e.what();
     const std::string prefix = "ComputeMargins: ";
     if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-    throw UsageError(f.loop + ": " + what);
+    throw UsageError(options.loop + ": " + what);
   }
-  for (const std::string& w : m.warnings) Warn(w);
-  if (m.status != sysid::MarginsStatus::kSuccess) {
-    throw NumericalError(f.loop + ": margins not computed reliably (" +
-                         std::string(sysid::ToString(m.status)) + "): " + m.message);
+  out.warnings = out.margins.warnings;
+  if (out.margins.status != sysid::MarginsStatus::kSuccess) {
+    throw NumericalError(options.loop + ": margins not computed reliably (" +
+                         std::string(sysid::ToString(out.margins.status)) +
+                         "): " + out.margins.message);
   }
-  if (f.json) {
-    PrintJson(MarginsJson(m, L));
-  } else {
-    std::cout << MarginsText(m, L, "loop: " + f.loop);
-  }
-  return 0;
+  return out;
 }
+
+nlohmann::json MarginsJson(const MarginsOutcome& outcome) {
+  return MarginsJson(outcome.margins, outcome.loop);
+}
+
+std::string MarginsText(const MarginsOutcome& outcome) {
+  return MarginsText(outcome.margins, outcome.loop, "loop: " + outcome.loop_path);
+}
+
+namespace margins_command {  // one per file: apps/CMakeLists.txt compiles unity batches
+namespace {
+
+struct MarginsFlags {
+  MarginsOptions options;
+  bool json = false;
+};
 
 Command AddMarginsCommand(CLI::App& root) {
   auto flags = std::make_shared<MarginsFlags>();
@@ -52,9 +62,19 @@ Command AddMarginsCommand(CLI::App& root) {
       "margins",
       "Gain, phase, modulus and delay margins of a loop gain L (flapkit.statespace/1) in "
       "negative feedback, 1/(1 + L), with closed-loop stability");
-  sub->add_option("loop", flags->loop, "Loop gain L (flapkit.statespace/1 JSON)")->required();
+  sub->add_option("loop", flags->options.loop, "Loop gain L (flapkit.statespace/1 JSON)")
+      ->required();
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() { return RunMargins(*flags); }};
+  return {sub, [flags]() {
+            const MarginsOutcome out = RunMargins(flags->options);
+            for (const std::string& w : out.warnings) Warn(w);
+            if (flags->json) {
+              PrintJson(MarginsJson(out));
+            } else {
+              std::cout << MarginsText(out);
+            }
+            return 0;
+          }};
 }
 
 static const bool kRegistered = RegisterCommand(40, &AddMarginsCommand);
