@@ -21,8 +21,13 @@
 #include <system_error>
 #include <vector>
 
+#include "flapkit/analyze.h"
 #include "flapkit/app.h"
 #include "flapkit/common.h"
+#include "flapkit/fly.h"
+#include "flapkit/lift.h"
+#include "flapkit/margins_report.h"
+#include "flapkit/simulate.h"
 #include "sysid/csv.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
@@ -119,6 +124,23 @@ std::string Cell(const json& v, int digits = 4) {
   }
   if (v.is_string()) return HtmlEscape(v.get<std::string>());
   return HtmlEscape(v.dump());
+}
+
+// A number of a typed run's Outcome as its --json shows it: null when not finite.
+json Value(double v) { return std::isfinite(v) ? json(v) : json(); }
+
+// The margins table's cells of one analysis (the keys of analyze --json).
+std::vector<std::string> MarginsCells(const std::string& name, const AnalyzeOutcome& a) {
+  const sysid::Margins& m = a.analysis.margins;
+  return {name,
+          Cell(m.closed_loop_stable),
+          Cell(Value(m.max_pole_radius), 8),
+          Cell(OptionalNumber(m.gain_margin_db), 4),
+          Cell(OptionalNumber(m.gain_margin_hz), 5),
+          Cell(OptionalNumber(m.phase_margin_deg), 4),
+          Cell(OptionalNumber(m.phase_margin_hz), 5),
+          Cell(Value(m.modulus_margin), 4),
+          Cell(Value(a.analysis.peak_sensitivity_db), 4)};
 }
 
 // The temporary output folder: removed on destruction unless released.
@@ -231,6 +253,41 @@ class Pipeline {
     timings_.push_back({name, s});
     if (!quiet_) Progress("report: " + name + " done in " + Fmt(s, 3) + " s");
     return j;
+  }
+
+  // Runs one stage by its typed run (flapkit/<cmd>.h: simulate, analyze, lift, fly): the progress
+  // lines, the timing, the stage's own output transaction and the errors as Stage's, the
+  // Outcome instead of JSON read back from a captured stdout; its warnings printed.
+  template <typename F>
+  auto Typed(const std::string& name, F&& run) -> decltype(run()) {
+    const auto start = std::chrono::steady_clock::now();
+    if (!quiet_) Progress("report: " + name + " ...");
+    decltype(run()) out;
+    try {
+      sysid::OutputTransaction outputs;  // the stage's files, in place only when it succeeds
+      out = run();
+      outputs.Commit();
+    } catch (const DetailedError& e) {
+      const std::string m = "report: stage '" + name + "' failed: " + e.what();
+      if (e.code() == 2) throw UsageError(m);
+      throw NumericalError(m);
+    } catch (const sysid::InputError& e) {
+      throw UsageError("report: stage '" + name + "' failed: " + e.what());
+    } catch (const sysid::OutputError& e) {
+      throw UsageError("report: stage '" + name + "' failed: " + e.what());
+    } catch (const UsageError& e) {
+      throw UsageError("report: stage '" + name + "' failed: " + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("report: stage '" + name + "' failed: " + e.what());
+    } catch (const std::exception& e) {
+      throw NumericalError("report: stage '" + name + "' failed: " + e.what());
+    }
+    for (const std::string& w : out.warnings) Warn(w);
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    timings_.push_back({name, s});
+    if (!quiet_) Progress("report: " + name + " done in " + Fmt(s, 3) + " s");
+    return out;
   }
 
   const std::vector<std::pair<std::string, double>>& timings() const { return timings_; }
@@ -487,23 +544,29 @@ int RunReport(const ReportFlags& f) {
   const json tune = p.Stage("tune", args);
 
   // 5. analyze the tuned design (Figs. 12-15), on the identified and on each reduced model
-  const json analysis =
-      p.Stage("analyze", {"analyze", "--plant", dir.File(full), "--afc", dir.File("controller.json"),
-                          "--plot-prefix", dir.File("analyze_"), "-o",
-                          dir.File("controller_analyzed.json"), "--json"});
-  std::vector<json> analyses_reduced;
+  AnalyzeOptions analyze_options;
+  analyze_options.plant = dir.File(full);
+  analyze_options.afc = dir.File("controller.json");
+  analyze_options.plot_prefix = dir.File("analyze_");
+  analyze_options.output = dir.File("controller_analyzed.json");
+  const AnalyzeOutcome analysis = p.Typed("analyze", [&] { return RunAnalyze(analyze_options); });
+  std::vector<AnalyzeOutcome> analyses_reduced;
   for (int r : orders) {
-    analyses_reduced.push_back(p.Stage(
-        "analyze on " + std::to_string(r),
-        {"analyze", "--plant", dir.File("model_" + std::to_string(r) + ".json"), "--afc",
-         dir.File("controller.json"), "--json"}));
+    AnalyzeOptions o;
+    o.plant = dir.File("model_" + std::to_string(r) + ".json");
+    o.afc = dir.File("controller.json");
+    analyses_reduced.push_back(
+        p.Typed("analyze on " + std::to_string(r), [&] { return RunAnalyze(o); }));
   }
 
   // 6. simulate (Figs. 7-10, 20)
-  const json sim = p.Stage(
-      "simulate", {"simulate", "--plant", dir.File(full), "--afc", dir.File("controller.json"),
-                   "--seconds", Fmt(f.seconds, 17), "--plot-prefix", dir.File("simulate_"),
-                   "--psd-segment", std::to_string(psd_segment), "--json"});
+  SimulateOptions simulate_options;
+  simulate_options.plant = dir.File(full);
+  simulate_options.afc = dir.File("controller.json");
+  simulate_options.seconds = f.seconds;
+  simulate_options.plot_prefix = dir.File("simulate_");
+  simulate_options.psd_segment = static_cast<int>(psd_segment);
+  const SimulateOutcome sim = p.Typed("simulate", [&] { return RunSimulate(simulate_options); });
 
   // Table I's case 4: the same gains in the model-based scheme (Fig. 6), the law driven by each
   // reduced model instead of the measured y, on the identified model: the error left is the
@@ -512,29 +575,36 @@ int RunReport(const ReportFlags& f) {
   tuned["scheme"] = "model-based";
   tuned.erase("predicted");
   WriteNow(dir.File("controller_model_based.json"), sysid::DumpJson(tuned));
-  std::vector<json> sims_model_based;
+  std::vector<SimulateOutcome> sims_model_based;
   for (int r : orders) {
     const std::string rs = std::to_string(r);
-    sims_model_based.push_back(p.Stage(
-        "simulate model-based " + rs,
-        {"simulate", "--plant", dir.File(full), "--afc", dir.File("controller_model_based.json"),
-         "--model", dir.File("model_" + rs + ".json"), "--seconds", Fmt(f.seconds, 17),
-         "--json"}));
+    SimulateOptions o;
+    o.plant = dir.File(full);
+    o.afc = dir.File("controller_model_based.json");
+    o.model = dir.File("model_" + rs + ".json");
+    o.seconds = f.seconds;
+    sims_model_based.push_back(
+        p.Typed("simulate model-based " + rs, [&] { return RunSimulate(o); }));
   }
 
   // 7. lift and fly (Figs. 17, 21-22), with --lift
-  json lift, fly;
+  LiftOutcome lift;
   if (!f.lift.empty()) {
     // The lift record's plant: --lift-plant, or the identified model. Two wings carry the mass.
-    const std::string plant = f.lift_plant.empty() ? dir.File(full) : f.lift_plant;
-    args = {"lift", f.lift, "--plant", plant, "--target-mg", Fmt(f.mass_mg / 2, 17), "--plot",
-            dir.File("lift.svg"), "--json"};
-    if (!f.u_limit.empty()) args.insert(args.end(), {"--u-limit", f.u_limit});
-    lift = p.Stage("lift", args);
-    args = {"fly", "--lift", f.lift, "--plant", plant, "--mass-mg", Fmt(f.mass_mg, 17),
-            "--plot", dir.File("fly.svg"), "--json"};
-    if (!f.u_limit.empty()) args.insert(args.end(), {"--u-limit", f.u_limit});
-    fly = p.Stage("fly", args);
+    LiftOptions lo;
+    lo.lift = f.lift;
+    lo.plant = f.lift_plant.empty() ? dir.File(full) : f.lift_plant;
+    lo.target_mg = f.mass_mg / 2;
+    lo.plot = dir.File("lift.svg");
+    if (!f.u_limit.empty()) lo.u_limit = f.u_limit;
+    lift = p.Typed("lift", [&] { return RunLift(lo); });
+    FlyOptions fo;
+    fo.lift = f.lift;
+    fo.plant = lo.plant;
+    fo.mass_mg = f.mass_mg;
+    fo.plot = dir.File("fly.svg");
+    if (!f.u_limit.empty()) fo.u_limit = f.u_limit;
+    p.Typed("fly", [&] { return RunFly(fo); });
   }
 
   // The page.
@@ -598,8 +668,8 @@ int RunReport(const ReportFlags& f) {
 
   // Tuning and margins
   h << "<h2>3. Tuned controller</h2>\n";
-  h << "<p>Scheme " << Cell(analysis.value("scheme", json())) << ", N = "
-    << Cell(analysis.value("samples_per_cycle", json()), 8)
+  h << "<p>Scheme " << Cell(afc::ToString(analysis.config.scheme))
+    << ", N = " << Cell(Value(analysis.config.samples_per_cycle), 8)
     << ". Controller: <a href=\"controller.json\">controller.json</a> (flapkit.afc/1, with the "
        "predicted values in <a href=\"controller_analyzed.json\">controller_analyzed.json</a>), "
        "C99 header for the target: <a href=\"afc_controller.h\">afc_controller.h</a>.</p>\n";
@@ -607,30 +677,20 @@ int RunReport(const ReportFlags& f) {
     << Row({"harmonic", "frequency (Hz)", "&gamma;<sub>i</sub>", "&phi;<sub>i</sub> (rad)",
             "notch depth (dB)", "time constant (s)"},
            true);
-  if (analysis.contains("harmonics")) {
-    for (const auto& hm : analysis["harmonics"]) {
-      h << Row({Cell(hm.value("index", json())), Cell(hm.value("hz", json()), 6),
-                Cell(hm.value("gamma", json()), 5), Cell(hm.value("phi_rad", json()), 5),
-                Cell(hm.value("notch_depth_db", json()), 4),
-                Cell(hm.value("time_constant_s", json()), 4)});
-    }
+  for (size_t i = 0; i < analysis.analysis.harmonics.size(); ++i) {
+    const afc::HarmonicAnalysis& hm = analysis.analysis.harmonics[i];
+    const afc::Harmonic& c = analysis.config.harmonics[i];
+    h << Row({Cell(hm.index), Cell(Value(hm.hz), 6), Cell(Value(c.gamma), 5),
+              Cell(Value(c.phi_rad), 5), Cell(Value(hm.notch_depth_db), 4),
+              Cell(Value(hm.time_constant_s), 4)});
   }
   h << "</table>\n<table>\n"
     << Row({"plant", "closed loop stable", "largest pole radius", "gain margin (dB)",
             "at (Hz)", "phase margin (deg)", "at (Hz)", "modulus margin", "peak |S_e| (dB)"},
            true);
-  auto margins_row = [&](const std::string& name, const json& a) {
-    return Row({name, Cell(a.value("closed_loop_stable", json())),
-                Cell(a.value("max_pole_radius", json()), 8),
-                Cell(a.value("gain_margin_db", json()), 4), Cell(a.value("gain_margin_hz", json()), 5),
-                Cell(a.value("phase_margin_deg", json()), 4),
-                Cell(a.value("phase_margin_hz", json()), 5),
-                Cell(a.value("modulus_margin", json()), 4),
-                Cell(a.value("peak_sensitivity_db", json()), 4)});
-  };
-  h << margins_row(order + "th order (tuned on)", analysis);
+  h << Row(MarginsCells(order + "th order (tuned on)", analysis));
   for (size_t k = 0; k < orders.size(); ++k) {
-    h << margins_row(std::to_string(orders[k]) + "th order", analyses_reduced[k]);
+    h << Row(MarginsCells(std::to_string(orders[k]) + "th order", analyses_reduced[k]));
   }
   h << "</table>\n";
   h << Figure(dir, "analyze_sensitivity.svg", "|S_e| and |Q| of the tuned design (Figs. 12, 14)");
@@ -641,22 +701,23 @@ int RunReport(const ReportFlags& f) {
     << "the identified model, A<sub>r</sub> = 1; RMS of e<sub>y</sub> = y - y<sub>d</sub> over "
     << "the steady window (as in Table I).</p>\n<table>\n"
     << Row({"scheme", "RMS of e<sub>y</sub>", "RMS of u", "max |u|"}, true)
-    << Row({"open loop, u = y<sub>d</sub> (case 1)", Cell(sim["rms_error_without_control"], 5),
-            "&ndash;", "&ndash;"})
-    << Row({"tuned " + Cell(sim["scheme"]) + " (cases 2, 3)", Cell(sim["rms_error"], 5),
-            Cell(sim["rms_u"], 5), Cell(sim["max_abs_u"], 5)});
+    << Row({"open loop, u = y<sub>d</sub> (case 1)",
+            Cell(Value(sim.result.rms_error_without_control), 5), "&ndash;", "&ndash;"})
+    << Row({"tuned " + Cell(afc::ToString(sim.config.scheme)) + " (cases 2, 3)",
+            Cell(Value(sim.result.rms_error), 5), Cell(Value(sim.result.rms_u), 5),
+            Cell(Value(sim.result.max_abs_u), 5)});
   for (size_t k = 0; k < orders.size(); ++k) {
-    const json& s = sims_model_based[k];
+    const afc::SimulationResult& s = sims_model_based[k].result;
     h << Row({"model-based, P&#770; = " + std::to_string(orders[k]) + "th order (case 4)",
-              Cell(s["rms_error"], 5), Cell(s["rms_u"], 5), Cell(s["max_abs_u"], 5)});
+              Cell(Value(s.rms_error), 5), Cell(Value(s.rms_u), 5), Cell(Value(s.max_abs_u), 5)});
   }
   h << "</table>\n";
-  if (sim.contains("plots")) {
+  {
     const char* captions[] = {"y_d and y over time", "alpha_i and beta_i (Fig. 20)",
                               "PSD of y with and without the controller (Figs. 7-10)"};
     size_t k = 0;
-    for (const auto& pth : sim["plots"]) {
-      const std::string name = fs::path(pth.get<std::string>()).filename().string();
+    for (const std::string& pth : sim.plots) {
+      const std::string name = fs::path(pth).filename().string();
       h << Figure(dir, name, k < 3 ? captions[k] : name);
       ++k;
     }
@@ -664,7 +725,7 @@ int RunReport(const ReportFlags& f) {
 
   if (!f.lift.empty()) {
     h << "<h2>5. Lift and flight</h2>\n<p>Lift record <code>" << HtmlEscape(f.lift)
-      << "</code>; recommended drive frequency " << Cell(lift.value("recommended_hz", json()), 5)
+      << "</code>; recommended drive frequency " << Cell(*lift.plan.recommended_hz, 5)
       << " Hz.</p>\n";
     h << Figure(dir, "lift.svg", "Average lift against amplitude per frequency (Fig. 17)");
     h << Figure(dir, "fly.svg", "Simulated flight (Figs. 21-22)");
@@ -704,10 +765,10 @@ int RunReport(const ReportFlags& f) {
     PrintJson({{"out", target_clean.string()},
                {"index", (target_clean / "index.html").string()},
                {"fit_percent", ident["fit_percent"]},
-               {"rms_error", sim["rms_error"]},
-               {"rms_error_without_control", sim["rms_error_without_control"]},
-               {"gain_margin_db", analysis.value("gain_margin_db", json())},
-               {"phase_margin_deg", analysis.value("phase_margin_deg", json())},
+               {"rms_error", Value(sim.result.rms_error)},
+               {"rms_error_without_control", Value(sim.result.rms_error_without_control)},
+               {"gain_margin_db", OptionalNumber(analysis.analysis.margins.gain_margin_db)},
+               {"phase_margin_deg", OptionalNumber(analysis.analysis.margins.phase_margin_deg)},
                {"stage_seconds", stages},
                {"seconds", seconds}});
     return 0;
