@@ -1,0 +1,158 @@
+// Small pieces shared by the typed runs of identify, reduce, bode, compare and tune (each command
+// in three parts: Options with Validate(), a typed Run returning an Outcome, and its rendering as
+// text or JSON; README "Layout"): the warnings a run gathers, and the frequency-grid flags'
+// parsers. Header-only: each piece is a few lines.
+#ifndef FLAPKIT_RUN_SUPPORT_H_
+#define FLAPKIT_RUN_SUPPORT_H_
+
+#include <cmath>
+#include <exception>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "flapkit/common.h"
+
+namespace flapkit {
+
+/// The warnings of one typed run, in the order they arose. A run that succeeds hands them to its
+/// Outcome (Take), and its caller prints them with Warn(); a run that fails after gathering some
+/// prints them (stderr) as the exception leaves it, so a user sees them before the error line,
+/// as before the commands were split.
+class WarningLog {
+ public:
+  WarningLog() : exceptions_(std::uncaught_exceptions()) {}
+  ~WarningLog() {
+    if (std::uncaught_exceptions() > exceptions_) {
+      for (const std::string& w : warnings_) Warn(w);
+    }
+  }
+  WarningLog(const WarningLog&) = delete;
+  WarningLog& operator=(const WarningLog&) = delete;
+  void Add(const std::string& w) { warnings_.push_back(w); }
+  void Add(const std::vector<std::string>& ws) {
+    warnings_.insert(warnings_.end(), ws.begin(), ws.end());
+  }
+  /// The warnings for the Outcome; the log is empty afterwards.
+  std::vector<std::string> Take() { return std::exchange(warnings_, {}); }
+
+ private:
+  int exceptions_;
+  std::vector<std::string> warnings_;
+};
+
+/// A path given (a JSON string), or null when empty: the "output", "csv" and "plot" keys.
+inline nlohmann::json PathOrNull(const std::string& path) {
+  return path.empty() ? nlohmann::json(nullptr) : nlohmann::json(path);
+}
+
+/// A finite number, or null.
+inline nlohmann::json FiniteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+/// The log-grid flags of bode and compare: --points above this is a mistake, not a request
+/// (10 million rows are ~1 GB of CSV).
+inline constexpr long kMaxGridPoints = 10000000;
+inline constexpr long kDefaultGridPoints = 1000;
+/// Default --from: f_s / 10^4 (1 Hz at the paper's 10 kHz), so the default grid spans four
+/// decades up to the Nyquist frequency whatever the sample rate.
+inline constexpr double kDefaultFromFraction = 1e-4;
+
+/// `text` as a finite decimal number (std::stod, the whole text); false otherwise.
+inline bool ParseFinite(const std::string& text, double* v) {
+  try {
+    size_t pos = 0;
+    *v = std::stod(text, &pos);
+    return pos == text.size() && std::isfinite(*v);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+/// A positive finite number, or UsageError "FLAG is 'TEXT': give WHAT".
+inline double ParsePositive(const std::string& flag, const std::string& text,
+                            const std::string& what) {
+  double v = 0;
+  if (ParseFinite(text, &v) && v > 0.0) return v;
+  throw UsageError(flag + " is '" + text + "': give " + what);
+}
+
+/// "LO:HI" in Hz (--band), two finite numbers; UsageError otherwise.
+inline std::pair<double, double> ParseBandHz(const std::string& text) {
+  const auto colon = text.find(':');
+  double lo = 0, hi = 0;
+  if (colon == std::string::npos || !ParseFinite(text.substr(0, colon), &lo) ||
+      !ParseFinite(text.substr(colon + 1), &hi)) {
+    throw UsageError("--band is '" + text + "': give LO:HI in Hz, e.g. --band 50:500");
+  }
+  return {lo, hi};
+}
+
+/// The log grid of --from, --to and --points (bode, compare).
+struct GridHz {
+  double from = 0, to = 0;  ///< 0 until known: the defaults depend on the sample rate
+  long points = kDefaultGridPoints;
+};
+
+/// The grid flags' checks that need no model, in this order: --points, --from, --to (numbers),
+/// then --from and --to positive.
+inline GridHz ParseGridFlags(const std::string& from, const std::string& to,
+                             const std::string& points) {
+  GridHz g;
+  if (!points.empty()) {
+    bool ok = false;
+    try {
+      size_t pos = 0;
+      const long long v = std::stoll(points, &pos);
+      ok = pos == points.size() && v >= 2 && v <= kMaxGridPoints;
+      if (ok) g.points = static_cast<long>(v);
+    } catch (const std::exception&) {
+    }
+    if (!ok) {
+      throw UsageError("--points is '" + points + "': give an integer from 2 to " +
+                       std::to_string(kMaxGridPoints) + " (default " +
+                       std::to_string(kDefaultGridPoints) + ")");
+    }
+  }
+  auto hz = [](const std::string& flag, const std::string& text) {
+    double v = 0;
+    if (ParseFinite(text, &v)) return v;
+    throw UsageError(flag + " is '" + text + "': give a frequency in Hz (e.g. " + flag + " 100)");
+  };
+  if (!from.empty()) g.from = hz("--from", from);
+  if (!to.empty()) g.to = hz("--to", to);
+  if (!from.empty() && !(g.from > 0.0)) {
+    throw UsageError("--from is " + from +
+                     " Hz: give a positive frequency (the grid is logarithmic)");
+  }
+  if (!to.empty() && !(g.to > 0.0)) {
+    throw UsageError("--to is " + to + " Hz: give a positive frequency");
+  }
+  return g;
+}
+
+/// The grid against the model's sample rate `fs`: the defaults (fs/10^4 to Nyquist), then
+/// UsageError for --to above the Nyquist frequency (`of_model` follows "N Hz" in the message,
+/// e.g. " of MODEL (sample rate F Hz)") or --from not below --to.
+inline void ResolveGrid(GridHz* g, const std::string& from, const std::string& to, double fs,
+                        const std::string& of_model) {
+  const double nyquist = 0.5 * fs;
+  if (from.empty()) g->from = kDefaultFromFraction * fs;
+  if (to.empty()) g->to = nyquist;
+  if (g->to > nyquist) {
+    throw UsageError("--to is " + to + " Hz, above the Nyquist frequency " + Shortest(nyquist) +
+                     " Hz" + of_model + ": give --to " + Shortest(nyquist) + " or less");
+  }
+  if (!(g->from < g->to)) {
+    throw UsageError("--from (" + (!from.empty() ? from : Shortest(g->from)) + " Hz" +
+                     (!from.empty() ? "" : ", the default") + ") must be below --to (" +
+                     (!to.empty() ? to : Shortest(g->to)) + " Hz" +
+                     (!to.empty() ? "" : ", the Nyquist frequency") + ")");
+  }
+}
+
+}  // namespace flapkit
+
+#endif  // FLAPKIT_RUN_SUPPORT_H_
