@@ -3,7 +3,8 @@ include(GoogleTest)
 # entry. Each executable links only what it tests, so that the build enforces the layering:
 #   sysid_tests  libsysid (and the shared helpers of util/test_util.cc)
 #   afc_tests    libafc, its C99 controller afc_rt, libsysid
-#   apps_tests   the flapkit binary (run as a program: util/flapkit_binary.cc) and libsysid
+#   apps_tests   the flapkit binary (run as a program: util/flapkit_binary.cc), libsysid, and
+#                the program's typed runs (flapkit_app: RunIdentify, ... called directly)
 add_library(flapkit_test_util STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/test_util.cc)
 # Tests may include the libraries' internal headers (src/internal/) to test them directly.
 target_include_directories(flapkit_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
@@ -62,7 +63,8 @@ foreach(dir sysid afc apps)
       target_compile_definitions(afc_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
     endif()
     if(dir STREQUAL "apps")
-      target_link_libraries(apps_tests PRIVATE flapkit_test_binary)
+      # The typed runs of the commands (apps/flapkit/<cmd>.h) are called directly too.
+      target_link_libraries(apps_tests PRIVATE flapkit_test_binary flapkit_app)
       add_dependencies(apps_tests flapkit)
       # tests/apps/report_cli_test.cc decodes Chromium's screenshot of the report.
       find_package(PkgConfig REQUIRED)
