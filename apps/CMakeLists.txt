@@ -1,11 +1,12 @@
 # The one binary, build/bin/flapkit: main.cc plus one file per subcommand.
 file(GLOB FLAPKIT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.cc)
 list(FILTER FLAPKIT_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
-# The command files are compiled in unity batches of 4 (flapkit_unity in CMakeLists.txt,
-# docs/build.md): each spends most of its compile time on the same CLI11 and nlohmann-json code.
+# The command files and their typed runs (*_run.cc, README "A command in three parts") are
+# compiled in unity batches of 4 (flapkit_unity in CMakeLists.txt, docs/build.md): each spends
+# most of its compile time on the same CLI11 and nlohmann-json code.
 # The shared files (app, common, plot, figures, margins_report) are compiled one by one.
 set(FLAPKIT_COMMAND_SOURCES ${FLAPKIT_APP_SOURCES})
-list(FILTER FLAPKIT_COMMAND_SOURCES INCLUDE REGEX "_command\\.cc$")
+list(FILTER FLAPKIT_COMMAND_SOURCES INCLUDE REGEX "_(command|run)\\.cc$")
 list(REMOVE_ITEM FLAPKIT_APP_SOURCES ${FLAPKIT_COMMAND_SOURCES})
 # OBJECT library: every command file is linked in, so each can register itself (common.h).
 add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
