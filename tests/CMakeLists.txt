@@ -63,7 +63,7 @@ foreach(dir sysid afc apps)
       target_compile_definitions(afc_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
     endif()
     if(dir STREQUAL "apps")
-      # tests/apps/typed_runs_test.cc calls the commands' typed runs (apps/flapkit/<cmd>.h)
+      # tests/apps/typed_runs_*_test.cc call the commands' typed runs (apps/flapkit/<cmd>.h)
       # directly: the program's objects (not main.cc) are linked in.
       target_link_libraries(apps_tests PRIVATE flapkit_test_binary flapkit_app)
       add_dependencies(apps_tests flapkit)

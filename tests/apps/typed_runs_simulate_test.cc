@@ -23,7 +23,7 @@
 #include "util/test_util.h"
 
 namespace flapkit_test {
-namespace typed_runs_test {  // one per file: tests/CMakeLists.txt compiles unity batches
+namespace typed_runs_simulate_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
 // The message of the UsageError that `f` throws ("" when it throws none).
@@ -51,17 +51,17 @@ sysid::StateSpace GainDelay(double K) {
 }
 
 }  // namespace
-}  // namespace typed_runs_test
+}  // namespace typed_runs_simulate_test
 
-using typed_runs_test::Data;
-using typed_runs_test::UsageErrorOf;
+using typed_runs_simulate_test::Data;
+using typed_runs_simulate_test::UsageErrorOf;
 
 // L = K z^-1 crosses the negative real axis only at Nyquist (z = -1: L = -K), so its gain
 // margin is 1/K (hand derivation): 20 log10(2) dB for K = 0.5, at f_s / 2 = 5 kHz.
 TEST(TypedRuns, MarginsOutcomeIsWhatTheJsonShows) {
   TempDir dir;
   const std::string loop = dir.File("loop.json");
-  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(typed_runs_test::GainDelay(0.5))));
+  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(typed_runs_simulate_test::GainDelay(0.5))));
   flapkit::MarginsOptions options;
   options.loop = loop;
   const flapkit::MarginsOutcome out = flapkit::RunMargins(options);
