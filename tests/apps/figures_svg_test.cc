@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -71,10 +71,21 @@ struct Text {
   }
 };
 
+bool IsWordChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+// The value of the attribute `name` (the first `name="..."` starting at a word boundary, as the
+// regex \bname="([^"]*)" finds it). Plain searches, not std::regex: libstdc++'s regex
+// backtracks per character, and on plots' polylines of thousands of points it took 28 s of the
+// sanitizer suite (docs/build.md).
 std::string Attr(const std::string& element, const std::string& name) {
-  const std::regex re("\\b" + name + "=\"([^\"]*)\"");
-  std::smatch m;
-  return std::regex_search(element, m, re) ? m[1].str() : std::string();
+  const std::string key = name + "=\"";
+  for (size_t at = element.find(key); at != std::string::npos; at = element.find(key, at + 1)) {
+    if (at > 0 && IsWordChar(element[at - 1]) && IsWordChar(name.front())) continue;
+    const size_t from = at + key.size(), to = element.find('"', from);
+    if (to == std::string::npos) return std::string();
+    return element.substr(from, to - from);
+  }
+  return std::string();
 }
 
 std::string Lower(std::string s) {
@@ -113,10 +124,21 @@ std::vector<Poly> Polylines(const std::string& svg) {
 
 std::vector<Text> Texts(const std::string& svg) {
   std::vector<Text> out;
-  const std::regex re("<text([^>]*)>(.*?)</text>");
-  for (std::sregex_iterator it(svg.begin(), svg.end(), re), end; it != end; ++it) {
+  // The matches of the regex <text([^>]*)>(.*?)</text> ('.' stops at a newline), by plain
+  // searches (see Attr).
+  size_t at = svg.find("<text");
+  while (at != std::string::npos) {
+    const size_t close = svg.find('>', at);
+    const size_t stop = close == std::string::npos ? close : svg.find("</text>", close);
+    if (stop == std::string::npos) break;
+    if (svg.find('\n', close) < stop) {  // no match starts here
+      at = svg.find("<text", at + 1);
+      continue;
+    }
     Text t;
-    const std::string attrs = (*it)[1].str();
+    const std::string attrs = svg.substr(at + 5, close - at - 5);
+    const std::string content = svg.substr(close + 1, stop - close - 1);
+    at = svg.find("<text", stop + 7);
     double m[6] = {0, 0, 0, 0, 0, 0};
     const std::string mat = Attr(attrs, "transform");
     const size_t open = mat.find('(');
@@ -133,7 +155,7 @@ std::vector<Text> Texts(const std::string& svg) {
     t.rotated = std::abs(m[1]) > 0.5;
     t.size = std::atof(Attr(attrs, "font-size").c_str());
     t.anchor = Attr(attrs, "text-anchor");
-    t.raw = (*it)[2].str();
+    t.raw = content;
     t.text = SvgText("<text>" + t.raw + "</text>");
     out.push_back(t);
   }
