@@ -1,7 +1,7 @@
 # Google Benchmark programs; bench/run.sh builds and runs them and the scaling study.
 # bench_paths.cc alone knows the checkout's path (SourcePath): the benchmark files' compile
 # commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
-add_library(flapkit_bench_util STATIC bench_paths.cc)
+add_library(flapkit_bench_util STATIC bench_paths.cc bench_plants.cc)
 target_link_libraries(flapkit_bench_util PUBLIC sysid PRIVATE flapkit_warnings)
 target_compile_definitions(flapkit_bench_util PRIVATE FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flapkit_pch_reuse(flapkit_bench_util sysid_objects)

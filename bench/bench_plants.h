@@ -3,8 +3,6 @@
 #define FLAPKIT_BENCH_BENCH_PLANTS_H_
 
 #include <Eigen/Dense>
-#include <cmath>
-#include <random>
 
 #include "sysid/state_space.h"
 
@@ -14,39 +12,11 @@ namespace flapkit_bench {
 /// 0.01, 0.05 in turn), random B and C (C falling with the mode's index) from a fixed seed, in
 /// a dense basis (an orthogonal factor of a Gaussian matrix), scaled to unit DC gain like the
 /// paper's plants. The same plant in every benchmark, so their numbers compare.
-inline const sysid::StateSpace& SyntheticPlant48() {
-  static const sysid::StateSpace P = [] {
-    constexpr double kFs = 10000.0;
-    const int modes = 24, n = 2 * modes;
-    std::mt19937_64 gen(48);
-    std::normal_distribution<double> nd(0.0, 1.0);
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
-    Eigen::VectorXd B(n);
-    Eigen::RowVectorXd C(n);
-    for (int i = 0; i < modes; ++i) {
-      const double hz = 80.0 * std::pow(4500.0 / 80.0, i / double(modes - 1));
-      const double zeta = i % 3 == 0 ? 0.002 : (i % 3 == 1 ? 0.01 : 0.05);
-      const double wn = 2 * M_PI * hz / kFs, r = std::exp(-zeta * wn);
-      const double th = wn * std::sqrt(1 - zeta * zeta);
-      A.block(2 * i, 2 * i, 2, 2) << r * std::cos(th), -r * std::sin(th), r * std::sin(th),
-          r * std::cos(th);
-      B.segment(2 * i, 2) << nd(gen), nd(gen);
-      C.segment(2 * i, 2) << nd(gen) * 0.02 / (1 + i), nd(gen) * 0.02 / (1 + i);
-    }
-    Eigen::MatrixXd G(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) G(i, j) = nd(gen);
-    const Eigen::MatrixXd T = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
-    sysid::StateSpace p;
-    p.A = T * A * T.transpose();
-    p.B = T * B;
-    p.C = C * T.transpose();
-    p.sample_rate_hz = kFs;
-    p.C /= p.DcGain();
-    return p;
-  }();
-  return P;
-}
+const sysid::StateSpace& SyntheticPlant48();
+
+/// The orthogonal factor Q of the Householder QR of `m` (bench_plants.cc: compiled once, not in
+/// every benchmark file, for build time: Eigen's Householder sequence is heavy to instantiate).
+Eigen::MatrixXd OrthogonalFactor(const Eigen::MatrixXd& m);
 
 }  // namespace flapkit_bench
 

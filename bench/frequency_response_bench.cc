@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_plants.h"
 #include "sysid/bode.h"
 #include "sysid/frequency_response.h"
 #include "sysid/state_space.h"
@@ -38,7 +39,7 @@ sysid::StateSpace RandomModalSystem(int n, uint64_t seed) {
   Eigen::MatrixXd R(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) R(i, j) = g(rng);
-  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(R).householderQ();
+  const Eigen::MatrixXd Q = flapkit_bench::OrthogonalFactor(R);
   sysid::StateSpace s;
   s.A = Q * M * Q.transpose();
   s.B.resize(n);
