@@ -117,10 +117,12 @@ release_pytest() {
 # The sanitizer build uses Clang: it compiles the project in 55 % of GCC's time with
 # -fsanitize=address,undefined and its instrumented suite runs in 55 % of the time (docs/build.md);
 # the Release build keeps GCC, so both compilers' warnings are errors in CI.
-# Debug with -O1 -g1: assertions (Eigen's bounds and size checks) stay on, -O1 keeps the
-# instrumented Eigen code fast enough to run, and -g1 (line tables only) gives file:line in
-# sanitizer reports at a fraction of -g's compile time.
-ASAN_FLAGS="-O1 -g1"
+# Debug with -O1 -g0: assertions (Eigen's bounds and size checks) stay on, and -O1 keeps the
+# instrumented Eigen code fast enough to run. No line tables (-g0): they were a quarter of the
+# sanitizer build's compile time with Clang (docs/build.md); a report still names every function
+# of its stack, from the symbol table. For file:line in a report, rerun with
+# FLAPKIT_ASAN_FLAGS="-O1 -g1".
+ASAN_FLAGS=${FLAPKIT_ASAN_FLAGS:-"-O1 -g0"}
 asan_build() {
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \

@@ -15,9 +15,10 @@ target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapki
 # two thirds of -O3's time and keeps GCC's flow-based warnings (-Wmaybe-uninitialized).
 set(FLAPKIT_TEST_OPT "$<$<CONFIG:Release>:-O1>")
 if(FLAPKIT_SANITIZERS)
-  # No line tables (-g1) for the test programs in the sanitizer build: 15 % of their compile
-  # time with Clang. A report still names every function of its stack (from the symbol table),
-  # and the libraries and the program, where the code under test is, keep their line tables.
+  # No line tables for the test programs in the sanitizer build, even when the rest of it has
+  # them (scripts/test.sh: -g0 by default, FLAPKIT_ASAN_FLAGS="-O1 -g1" for file:line in
+  # reports): 15 % of their compile time with Clang. A report still names every function of its
+  # stack (from the symbol table).
   list(APPEND FLAPKIT_TEST_OPT -g0)
 endif()
 target_compile_options(flapkit_test_util PRIVATE ${FLAPKIT_TEST_OPT})
