@@ -41,9 +41,9 @@ foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   if(_srcs)
     add_executable(${dir}_tests)
-    # Unity batches of 4 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
+    # Unity batches of 8 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
     # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
-    flapkit_unity(${dir}_tests 4 ${_srcs})
+    flapkit_unity(${dir}_tests 8 ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
     target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
     if(dir STREQUAL "apps" AND FLAPKIT_SANITIZERS)
