@@ -16,9 +16,10 @@ target_link_libraries(flapkit_test_util PUBLIC sysid GTest::gtest PRIVATE flapki
 # two thirds of -O3's time and keeps GCC's flow-based warnings (-Wmaybe-uninitialized).
 set(FLAPKIT_TEST_OPT "$<$<CONFIG:Release>:-O1>")
 if(FLAPKIT_SANITIZERS)
-  # No line tables (-g1) for the test programs in the sanitizer build: 15 % of their compile
-  # time with Clang. A report still names every function of its stack (from the symbol table),
-  # and the libraries and the program, where the code under test is, keep their line tables.
+  # No line tables for the test programs in the sanitizer build, even when the rest of it has
+  # them (scripts/test.sh: -g0 by default, FLAPKIT_ASAN_FLAGS="-O1 -g1" for file:line in
+  # reports): 15 % of their compile time with Clang. A report still names every function of its
+  # stack (from the symbol table).
   list(APPEND FLAPKIT_TEST_OPT -g0)
 endif()
 target_compile_options(flapkit_test_util PRIVATE ${FLAPKIT_TEST_OPT})
@@ -41,9 +42,9 @@ foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   if(_srcs)
     add_executable(${dir}_tests)
-    # Unity batches of 4 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
+    # Unity batches of 8 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
     # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
-    flapkit_unity(${dir}_tests 4 ${_srcs})
+    flapkit_unity(${dir}_tests 8 ${_srcs})
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
     target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
     if(dir STREQUAL "apps" AND FLAPKIT_SANITIZERS)
