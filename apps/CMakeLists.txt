@@ -1,16 +1,14 @@
 # The one binary, build/bin/flapkit: main.cc plus one file per subcommand.
 file(GLOB FLAPKIT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flapkit/*.cc)
 list(FILTER FLAPKIT_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
-# The command files and their typed runs (*_run.cc, README "A command in three parts") are
-# compiled in unity batches of 4 (flapkit_unity in CMakeLists.txt, docs/build.md): each spends
-# most of its compile time on the same CLI11 and nlohmann-json code.
-# The shared files (app, common, plot, figures, margins_report) are compiled one by one.
-set(FLAPKIT_COMMAND_SOURCES ${FLAPKIT_APP_SOURCES})
-list(FILTER FLAPKIT_COMMAND_SOURCES INCLUDE REGEX "_(command|run)\\.cc$")
-list(REMOVE_ITEM FLAPKIT_APP_SOURCES ${FLAPKIT_COMMAND_SOURCES})
+# Every file of the program but main.cc (the commands, their typed runs (*_run.cc, README "A
+# command in three parts") and the shared files) is compiled in unity batches of 8
+# (flapkit_unity in CMakeLists.txt, docs/build.md): each spends most of its compile time on the
+# same CLI11, nlohmann-json and Eigen code. Each file keeps its helpers in a namespace named
+# after it (namespace <file_stem> { namespace { ... } }), so that files of one batch never clash.
 # OBJECT library: every command file is linked in, so each can register itself (common.h).
-add_library(flapkit_app OBJECT ${FLAPKIT_APP_SOURCES})
-flapkit_unity(flapkit_app 4 ${FLAPKIT_COMMAND_SOURCES})
+add_library(flapkit_app OBJECT)
+flapkit_unity(flapkit_app 8 ${FLAPKIT_APP_SOURCES})
 target_include_directories(flapkit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            # libsysid's header-only number formatting (internal/number_format.h)
                            PRIVATE ${PROJECT_SOURCE_DIR}/libsysid/src)
