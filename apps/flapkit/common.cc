@@ -189,4 +189,26 @@ WarningsOnError::~WarningsOnError() {
   }
 }
 
+std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
+                                 const std::string& what) {
+  std::vector<double> out;
+  size_t pos = 0;
+  while (true) {
+    const size_t colon = s.find(':', pos);
+    const std::string part =
+        s.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos);
+    double v = 0;
+    const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size() ||
+        !std::isfinite(v)) {
+      throw UsageError(what + ": \"" + s + "\" has \"" + part + "\", which is not a number");
+    }
+    out.push_back(v);
+    if (colon == std::string::npos) break;
+    pos = colon + 1;
+  }
+  if (out.size() < min || out.size() > max) throw UsageError(what + ": \"" + s + "\"");
+  return out;
+}
+
 }  // namespace flapkit

@@ -134,6 +134,11 @@ class WarningsOnError {
   int uncaught_;
 };
 
+/// "a:b[:c]" -> the numbers, between `min` and `max` of them, each finite; UsageError otherwise,
+/// starting with `what` (the flag and its expected form, e.g. "--path expects HEIGHT_M:SECONDS").
+std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
+                                 const std::string& what);
+
 }  // namespace flapkit
 
 #endif  // FLAPKIT_COMMON_H_

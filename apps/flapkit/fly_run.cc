@@ -16,26 +16,6 @@ namespace flapkit {
 namespace fly_run {  // one per file, like the command files (unity batches)
 namespace {
 
-std::vector<double> Numbers(const std::string& s, const std::string& what) {
-  std::vector<double> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t c = s.find(':', pos);
-    const std::string part = s.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
-    double v = 0;
-    const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size() ||
-        !std::isfinite(v)) {
-      throw UsageError(what + ": \"" + s + "\" has \"" + part + "\", which is not a number");
-    }
-    out.push_back(v);
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  if (out.size() != 2) throw UsageError(what + ": \"" + s + "\"");
-  return out;
-}
-
 // The mode and its trajectory from the flags (checked by FlyOptions::Validate).
 void SetMode(const FlyOptions& f, afc::FlightOptions* o) {
   if (f.amplitude || !f.amplitude_steps.empty()) {
@@ -43,14 +23,14 @@ void SetMode(const FlyOptions& f, afc::FlightOptions* o) {
     o->amplitude_profile.clear();
     o->amplitude_profile.push_back({0.0, f.amplitude.value_or(0.0)});
     for (const std::string& s : f.amplitude_steps) {
-      const auto v = Numbers(s, "--amplitude-step expects T:AMPLITUDE (seconds:A_r)");
+      const auto v = SplitNumbers(s, 2, 2, "--amplitude-step expects T:AMPLITUDE (seconds:A_r)");
       o->amplitude_profile.push_back({v[0], v[1]});
     }
     std::stable_sort(o->amplitude_profile.begin(), o->amplitude_profile.end(),
                      [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
   } else if (!f.path.empty()) {
     o->mode = afc::FlightMode::kPlannedPath;
-    const auto v = Numbers(f.path, "--path expects HEIGHT_M:SECONDS");
+    const auto v = SplitNumbers(f.path, 2, 2, "--path expects HEIGHT_M:SECONDS");
     o->path_height_m = v[0];
     o->path_seconds = v[1];
   } else {

@@ -217,6 +217,28 @@ void NameFinalPaths(const StagingDir& dir, const fs::path& target) {
   }
 }
 
+// Called in a catch block: the error of stage `name`, rethrown with the stage named and its
+// exit code kept (2 for usage and input errors, 1 for numerical ones).
+[[noreturn]] void RethrowAsStageError(const std::string& name) {
+  try {
+    throw;
+  } catch (const DetailedError& e) {
+    const std::string m = "report: stage '" + name + "' failed: " + e.what();
+    if (e.code() == 2) throw UsageError(m);
+    throw NumericalError(m);
+  } catch (const sysid::InputError& e) {
+    throw UsageError("report: stage '" + name + "' failed: " + e.what());
+  } catch (const sysid::OutputError& e) {
+    throw UsageError("report: stage '" + name + "' failed: " + e.what());
+  } catch (const UsageError& e) {
+    throw UsageError("report: stage '" + name + "' failed: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError("report: stage '" + name + "' failed: " + e.what());
+  } catch (const std::exception& e) {
+    throw NumericalError("report: stage '" + name + "' failed: " + e.what());
+  }
+}
+
 class Pipeline {
  public:
   Pipeline(bool quiet) : quiet_(quiet), t0_(std::chrono::steady_clock::now()) {}
@@ -228,20 +250,8 @@ class Pipeline {
     std::string out;
     try {
       RunInProcess(args, &out);
-    } catch (const DetailedError& e) {
-      const std::string m = "report: stage '" + name + "' failed: " + e.what();
-      if (e.code() == 2) throw UsageError(m);
-      throw NumericalError(m);
-    } catch (const sysid::InputError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const sysid::OutputError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const UsageError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const std::exception& e) {
-      throw NumericalError("report: stage '" + name + "' failed: " + e.what());
+    } catch (...) {
+      RethrowAsStageError(name);
     }
     json j;
     try {
@@ -267,20 +277,8 @@ class Pipeline {
       sysid::OutputTransaction outputs;  // the stage's files, in place only when it succeeds
       out = run();
       outputs.Commit();
-    } catch (const DetailedError& e) {
-      const std::string m = "report: stage '" + name + "' failed: " + e.what();
-      if (e.code() == 2) throw UsageError(m);
-      throw NumericalError(m);
-    } catch (const sysid::InputError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const sysid::OutputError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const UsageError& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("report: stage '" + name + "' failed: " + e.what());
-    } catch (const std::exception& e) {
-      throw NumericalError("report: stage '" + name + "' failed: " + e.what());
+    } catch (...) {
+      RethrowAsStageError(name);
     }
     for (const std::string& w : out.warnings) Warn(w);
     const double s =

@@ -11,29 +11,6 @@ namespace flapkit {
 namespace simulate_options {  // one per file, like the command files (unity batches)
 namespace {
 
-// "a:b[:c]" -> numbers; `what` names the flag and the expected form.
-std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
-                                 const std::string& what) {
-  std::vector<double> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t colon = s.find(':', pos);
-    const std::string part =
-        s.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos);
-    double v = 0;
-    const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size() ||
-        !std::isfinite(v)) {
-      throw UsageError(what + ": \"" + s + "\" has \"" + part + "\", which is not a number");
-    }
-    out.push_back(v);
-    if (colon == std::string::npos) break;
-    pos = colon + 1;
-  }
-  if (out.size() < min || out.size() > max) throw UsageError(what + ": \"" + s + "\"");
-  return out;
-}
-
 // The flags that override the config's "simulation" object.
 void OverrideSimulation(const SimulateOptions& f, afc::Simulation* sim) {
   if (f.amplitude) sim->amplitude = *f.amplitude;

@@ -21,22 +21,12 @@
 #include "flapkit/tune.h"
 #include "sysid/frequency_response.h"
 #include "sysid/state_space.h"
+#include "tests/apps/typed_runs.h"
 #include "util/test_util.h"
 
 namespace flapkit_test {
 namespace typed_runs_identify_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
-
-// The message of the flapkit::UsageError that `f()` throws ("" when it throws none).
-template <typename F>
-std::string UsageErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const flapkit::UsageError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // G(z) = b / (z - a): one real pole. DC gain G(1) = b / (1 - a) (hand derivation).
 sysid::StateSpace FirstOrder(double a, double b) {

@@ -20,22 +20,12 @@
 #include "flapkit/simulate.h"
 #include "sysid/file_io.h"
 #include "sysid/state_space.h"
+#include "tests/apps/typed_runs.h"
 #include "util/test_util.h"
 
 namespace flapkit_test {
 namespace typed_runs_simulate_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
-
-// The message of the UsageError that `f` throws ("" when it throws none).
-template <typename F>
-std::string UsageErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const flapkit::UsageError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 std::string Data(const std::string& name) { return SourcePath("data/" + name); }
 
@@ -54,7 +44,6 @@ sysid::StateSpace GainDelay(double K) {
 }  // namespace typed_runs_simulate_test
 
 using typed_runs_simulate_test::Data;
-using typed_runs_simulate_test::UsageErrorOf;
 
 // L = K z^-1 crosses the negative real axis only at Nyquist (z = -1: L = -K), so its gain
 // margin is 1/K (hand derivation): 20 log10(2) dB for K = 0.5, at f_s / 2 = 5 kHz.

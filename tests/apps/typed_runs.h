@@ -1,0 +1,24 @@
+// Shared by the direct tests of the commands' typed runs (tests/apps/typed_runs_*_test.cc).
+#ifndef FLAPKIT_TESTS_APPS_TYPED_RUNS_H_
+#define FLAPKIT_TESTS_APPS_TYPED_RUNS_H_
+
+#include <string>
+
+#include "flapkit/common.h"
+
+namespace flapkit_test {
+
+/// The message of the flapkit::UsageError that `f()` throws ("" when it throws none).
+template <typename F>
+std::string UsageErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const flapkit::UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace flapkit_test
+
+#endif  // FLAPKIT_TESTS_APPS_TYPED_RUNS_H_
