@@ -241,14 +241,7 @@ AnalyzeOutcome RunAnalyze(const AnalyzeOptions& f) {
         SensitivityFigure(a, in.config, "|S#de#u| and |Q| of " + what, options.band_hz));
     figures.push_back(LoopFigure(a, in.config, "loop gain L = -P Q of " + what));
   }
-  for (const auto& [name, text] : files) {
-    try {
-      sysid::WriteFileAtomic(name, text);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
-    out.outputs.push_back(name);
-  }
+  WriteOutputs(files, &out.outputs);
   if (loop_mat) {
     try {
       sysid::WriteStateSpaceMat(*loop_mat, f.loop_out);

@@ -211,4 +211,16 @@ std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
   return out;
 }
 
+void WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files,
+                  std::vector<std::string>* written) {
+  for (const auto& [name, text] : files) {
+    try {
+      sysid::WriteFileAtomic(name, text);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
+    }
+    written->push_back(name);
+  }
+}
+
 }  // namespace flapkit

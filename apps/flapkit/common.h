@@ -139,6 +139,12 @@ class WarningsOnError {
 std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
                                  const std::string& what);
 
+/// Writes each (path, contents) of `files` in order (sysid::WriteFileAtomic), appending each path
+/// to `*written` once it is in place; the file system's error (sysid::OutputError, which names
+/// the reason and the fix) becomes UsageError.
+void WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files,
+                  std::vector<std::string>* written);
+
 }  // namespace flapkit
 
 #endif  // FLAPKIT_COMMON_H_

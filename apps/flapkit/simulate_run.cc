@@ -137,14 +137,7 @@ SimulateOutcome RunSimulate(const SimulateOptions& f) {
   out.warnings = out.result.warnings;
   const auto files = simulate_run::CsvFiles(f, &out);
   const auto figures = simulate_run::Figures(f, plant, scenario, &out);
-  for (const auto& [name, text] : files) {
-    try {
-      sysid::WriteFileAtomic(name, text);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
-    out.outputs.push_back(name);
-  }
+  WriteOutputs(files, &out.outputs);
   for (const auto& [name, figure] : figures) RenderPlot(figure, name);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -302,14 +302,7 @@ std::vector<std::string> WriteOutputs(const TuneOptions& f, const afc::AfcConfig
     }
   }
   std::vector<std::string> written;
-  for (const auto& [name, text] : files) {
-    try {
-      sysid::WriteFileAtomic(name, text);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
-    written.push_back(name);
-  }
+  flapkit::WriteOutputs(files, &written);
   return written;
 }
 
