@@ -263,7 +263,17 @@ StateSpace StateSpaceFromJson(const json& j, const std::string& source) {
 }
 
 StateSpace ReadStateSpace(const std::string& path) {
-  return StateSpaceFromJson(ParseJson(ReadFile(path), path), path);
+  const std::string text = ReadFile(path);
+  // A MAT file (v4/v5/v7 start with a text header, v7.3 is HDF5): flapkit writes models as MAT
+  // files but reads them only as JSON (docs/cli.md, "MAT files"); say so rather than report the
+  // binary as a JSON syntax error.
+  if (text.rfind("MATLAB", 0) == 0 || text.rfind("\x89HDF", 0) == 0) {
+    throw InputError(path, 0, 0,
+                     "a MAT file: models are read from flapkit.statespace/1 JSON only (MAT "
+                     "models are an output; give the model's .json, e.g. write it again with "
+                     "-o NAME.json)");
+  }
+  return StateSpaceFromJson(ParseJson(text, path), path);
 }
 
 void WriteStateSpace(const StateSpace& sys, const std::string& path) {

@@ -6,6 +6,7 @@
 // model, bit for bit. tests/python/test_mat.py reads the written MAT files back with scipy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,24 @@ TEST_F(MatCliTest, ModelWritingCommandsWriteMatFiles) {
   // Nothing but the outputs (no temporary files left).
   EXPECT_EQ(ListFolder(dir_.path()), (std::vector<std::string>{"loop.mat", "m.json", "model.mat",
                                                                 "r.mat"}));
+}
+
+// A MAT model given where a model is read (bode, margins, reduce read flapkit.statespace/1 JSON
+// only): exit 2 with one line that says it is a MAT file and what to give instead, not a JSON
+// syntax error about its binary header.
+TEST_F(MatCliTest, MatModelAsAnInputIsNamedAsSuch) {
+  CommandResult r = RunFlapkit("identify " + Fixture("record_v5.mat") + " --order 4 -o " +
+                               Quote(File("model.mat")));
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  for (const char* cmd : {"bode ", "margins "}) {
+    r = RunFlapkit(std::string(cmd) + Quote(File("model.mat")));
+    EXPECT_EQ(r.exit_code, 2) << Show(r);
+    EXPECT_NE(r.err.find("model.mat: a MAT file: models are read from flapkit.statespace/1 JSON"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("invalid JSON"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
 }
 
 struct BadCase {
