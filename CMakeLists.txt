@@ -58,6 +58,18 @@ if(FLAPKIT_WERROR)
   target_compile_options(flapkit_warnings INTERFACE -Werror)
 endif()
 
+# LLVM's linker when the toolchain has it (Debian's lld, scripts/install_deps.sh): it links the
+# sanitizer build's test programs in a quarter of GNU ld's time (docs/build.md). The output is
+# an ordinary ELF program or library; FLAPKIT_LLD=OFF links with the compiler's default.
+option(FLAPKIT_LLD "Link with lld when the compiler accepts -fuse-ld=lld (build speed only)" ON)
+if(FLAPKIT_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" FLAPKIT_HAVE_LLD)
+  if(FLAPKIT_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 if(FLAPKIT_NATIVE)
   # AVX-512 is left out: GCC 12 warns falsely (-Wmaybe-uninitialized) inside Eigen's AVX-512
   # kernels, and the 256-bit AVX2/FMA code is as fast for these matrix sizes.

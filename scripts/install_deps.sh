@@ -27,6 +27,7 @@ TEST_PACKAGES=(
   clang             # clang 14: the ASan+UBSan build of scripts/test.sh
   libclang-rt-14-dev  # clang's sanitizer runtimes (not a dependency of clang-14)
   ccache            # compiler cache for scripts/test.sh (docs/build.md)
+  lld               # LLVM's linker: scripts/test.sh's builds link with it (docs/build.md)
   libgtest-dev
   libgmock-dev
   libbenchmark-dev
