@@ -8,6 +8,8 @@ option(FLAPKIT_WERROR "Treat compiler warnings as errors" OFF)
 set(FLAPKIT_SANITIZERS "" CACHE STRING "Semicolon list of sanitizers, e.g. address;undefined")
 option(FLAPKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLAPKIT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FLAPKIT_CTEST_PER_TEST
+       "One ctest entry per test instead of per test suite (tests/CMakeLists.txt)" OFF)
 # Off by default: what is built here is also what is installed and packaged (cpack refuses a
 # native build), and must run on any x86-64 processor. docs/install.md says what it buys.
 option(FLAPKIT_NATIVE "Optimise for this machine's processor (-march=native; local builds only)" OFF)

@@ -1,6 +1,9 @@
 include(GoogleTest)
-# One test executable per library and one for the program; every TEST becomes its own ctest
-# entry. Each executable links only what it tests, so that the build enforces the layering:
+include(${PROJECT_SOURCE_DIR}/cmake/gtest_suites.cmake)
+# One test executable per library and one for the program; every test suite (TEST's first
+# argument) becomes its own ctest entry (cmake/gtest_suites.cmake; FLAPKIT_CTEST_PER_TEST=ON
+# for one entry per TEST). Each executable links only what it tests, so that the build enforces
+# the layering:
 #   sysid_tests  libsysid (and the shared helpers of util/test_util.cc)
 #   afc_tests    libafc, its C99 controller afc_rt, libsysid
 #   apps_tests   the flapkit binary (run as a program: util/flapkit_binary.cc), the program's
@@ -24,6 +27,11 @@ if(FLAPKIT_SANITIZERS)
 endif()
 target_compile_options(flapkit_test_util PRIVATE ${FLAPKIT_TEST_OPT})
 flapkit_pch(flapkit_test_util <gtest/gtest.h>)
+# The test programs' main: GoogleTest's, and a suite whose every test skipped itself exits 77 for
+# ctest (util/gtest_main.cc). Compiled once.
+add_library(flapkit_test_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/util/gtest_main.cc)
+target_link_libraries(flapkit_test_main PRIVATE GTest::gtest flapkit_warnings)
+target_compile_options(flapkit_test_main PRIVATE ${FLAPKIT_TEST_OPT})
 # FlapkitBinary and RunFlapkit (declared in util/test_util.h): linked into apps_tests only, so a
 # library test that would run the program does not link.
 add_library(flapkit_test_binary STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/flapkit_binary.cc)
@@ -45,7 +53,8 @@ foreach(dir sysid afc apps)
     # Unity batches of 8 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
     # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
     flapkit_unity(${dir}_tests 8 ${_srcs})
-    target_link_libraries(${dir}_tests PRIVATE flapkit_test_util GTest::gtest_main flapkit_warnings)
+    target_link_libraries(${dir}_tests PRIVATE flapkit_test_util flapkit_test_main GTest::gtest
+                          flapkit_warnings)
     target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
     if(dir STREQUAL "apps" AND FLAPKIT_SANITIZERS)
       # The command-line tests at -O0 in the sanitizer build: they run the flapkit program (built
@@ -73,8 +82,12 @@ foreach(dir sysid afc apps)
       pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
       target_link_libraries(apps_tests PRIVATE PkgConfig::LIBPNG)
     endif()
-    gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    if(FLAPKIT_CTEST_PER_TEST)
+      gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                           DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    else()
+      flapkit_gtest_suites(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1800)
+    endif()
   endif()
 endforeach()
 
