@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <stdexcept>
+#include <utility>
 
 #include "internal/number_format.h"
 
@@ -89,42 +90,104 @@ StateSpace ButterworthSection(double fc, double fs, double q, bool high) {
 
 }  // namespace
 
+namespace {
+
+// The squared Smith iteration for a factor L of P = sum_k A^k B B^T (A^k)^T, one doubling at a
+// time: with Ak = A^(2^j), P_(j+1) = P_j + Ak P_j Ak^T, so [L, Ak L] is a factor of P_(j+1),
+// compressed back to n x min(n, cols) columns by a QR factorisation: [L Ak L]^T = Q R, L = R^T.
+// Stops when the next doubling adds less than kTol of the factor (in Frobenius norm): far below
+// double precision of P = L L^T.
+constexpr double kGramianTol = 1e-20;
+constexpr int kMaxDoublings = 64;  // rho^(2^64) underflows for any rho < 1 - 1e-18
+
+class GramianFactorIteration {
+ public:
+  // transposed: the iteration runs on Ak^T (the observability Gramian of (A, C) is the
+  // controllability Gramian of (A^T, C^T), and (A^T)^(2^j) = (A^(2^j))^T).
+  GramianFactorIteration(MatrixXd B, bool transposed) : L_(std::move(B)), transposed_(transposed) {}
+
+  // One doubling with Ak = A^(2^j). Returns false once converged (or when Ak L is not finite,
+  // converged() false then: the model is not stable).
+  bool Step(const MatrixXd& Ak) {
+    if (done_) return false;
+    MatrixXd M;
+    // After the first compression L = R^T is lower triangular; once square, only its lower
+    // triangle is multiplied (half the flops of the product).
+    if (lower_ && L_.rows() == L_.cols()) {
+      M = transposed_ ? MatrixXd(Ak.transpose() * L_.triangularView<Eigen::Lower>())
+                      : MatrixXd(Ak * L_.triangularView<Eigen::Lower>());
+    } else {
+      M = transposed_ ? MatrixXd(Ak.transpose() * L_) : MatrixXd(Ak * L_);
+    }
+    const double ln = L_.norm(), mn = M.norm();
+    if (!std::isfinite(mn)) {
+      done_ = true;
+      return false;
+    }
+    if (mn <= kGramianTol * ln || ln == 0.0) {
+      done_ = converged_ = true;
+      return false;
+    }
+    const Index n = L_.rows();
+    MatrixXd S(L_.cols() + M.cols(), n);
+    S << L_.transpose(), M.transpose();
+    Eigen::HouseholderQR<MatrixXd> qr(S);
+    const Index k = std::min<Index>(S.rows(), n);
+    L_ = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
+    lower_ = true;
+    return true;
+  }
+  bool converged() const { return converged_; }
+  bool failed() const { return done_ && !converged_; }
+  const MatrixXd& factor() const { return L_; }
+
+ private:
+  MatrixXd L_;
+  bool transposed_;
+  bool lower_ = false;
+  bool done_ = false;
+  bool converged_ = false;
+};
+
+[[noreturn]] void ThrowNoGramian() {
+  throw std::invalid_argument(
+      "the Gramian does not exist: the model has poles on or outside the unit circle (reduce "
+      "keeps those exactly; see ReduceModel)");
+}
+
+}  // namespace
+
 MatrixXd ControllabilityGramianFactor(const MatrixXd& A, const MatrixXd& B) {
   const Index n = A.rows();
   if (A.cols() != n || B.rows() != n) {
     throw std::invalid_argument("ControllabilityGramianFactor: A must be n x n and B n x m");
   }
   if (n == 0) return MatrixXd(0, 0);
-  // Stop when the next doubling adds less than kTol of the factor (in Frobenius norm): far
-  // below double precision of P = L L^T.
-  constexpr double kTol = 1e-20;
-  constexpr int kMaxDoublings = 64;  // rho^(2^64) underflows for any rho < 1 - 1e-18
-  MatrixXd L = B;
+  GramianFactorIteration it(B, false);
   MatrixXd Ak = A;
-  for (int it = 0; it < kMaxDoublings; ++it) {
-    const MatrixXd M = Ak * L;
-    const double ln = L.norm(), mn = M.norm();
-    if (!std::isfinite(mn)) break;
-    if (mn <= kTol * ln || ln == 0.0) return L;
-    // Compress [L, M] to an n x min(n, cols) factor: [L M]^T = Q R, P = R^T R.
-    MatrixXd S(L.cols() + M.cols(), n);
-    S << L.transpose(), M.transpose();
-    Eigen::HouseholderQR<MatrixXd> qr(S);
-    const Index k = std::min<Index>(S.rows(), n);
-    L = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>().toDenseMatrix().transpose();
-    Ak = Ak * Ak;
-  }
-  throw std::invalid_argument(
-      "the Gramian does not exist: the model has poles on or outside the unit circle (reduce "
-      "keeps those exactly; see ReduceModel)");
+  for (int j = 0; j < kMaxDoublings && it.Step(Ak); ++j) Ak = Ak * Ak;
+  if (!it.converged()) ThrowNoGramian();
+  return it.factor();
 }
 
 VectorXd HankelSingularValues(const StateSpace& sys) {
-  const MatrixXd Lp = ControllabilityGramianFactor(sys.A, sys.B);
-  const MatrixXd Lq = ControllabilityGramianFactor(sys.A.transpose(), sys.C.transpose());
-  if (Lp.cols() == 0 || Lq.cols() == 0) return VectorXd::Zero(sys.order());
+  // Both Gramian factors in one loop: the powers A^(2^j) are shared (a third of the work of
+  // two separate iterations).
+  const Index n = sys.order();
+  if (n == 0) return VectorXd::Zero(0);
+  GramianFactorIteration p(MatrixXd(sys.B), false), q(MatrixXd(sys.C.transpose()), true);
+  MatrixXd Ak = sys.A;
+  for (int j = 0; j < kMaxDoublings; ++j) {
+    const bool more_p = p.Step(Ak), more_q = q.Step(Ak);
+    if ((!more_p && !more_q) || p.failed() || q.failed()) break;
+    Ak = Ak * Ak;
+  }
+  if (!p.converged() || !q.converged()) ThrowNoGramian();
+  const MatrixXd& Lp = p.factor();
+  const MatrixXd& Lq = q.factor();
+  if (Lp.cols() == 0 || Lq.cols() == 0) return VectorXd::Zero(n);
   Eigen::JacobiSVD<MatrixXd> svd(Lq.transpose() * Lp);
-  VectorXd s = VectorXd::Zero(sys.order());
+  VectorXd s = VectorXd::Zero(n);
   s.head(svd.singularValues().size()) = svd.singularValues();
   return s;
 }

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <functional>
 #include <random>
 
 #include "sysid/csv.h"
@@ -121,6 +124,62 @@ TEST(HankelSingularValuesTest, AgreeWithLongDoubleReferenceFor48States) {
     EXPECT_GT(checked, 20) << "the test system should spread its values over decades";
     EXPECT_LT(ref(47), 1e-6 * ref(0));
   }
+}
+
+// HankelSingularValues runs both Gramian iterations in one loop with shared powers of A, and
+// multiplies by the triangular factor once it is square (balanced_truncation.cc). The Lyapunov
+// residuals of the factors it would form are checked above; here the loop's ends: a model
+// whose observability iteration converges much later than its controllability one (C excites
+// only the slowest mode) still agrees with the long-double reference, an unstable model is
+// refused like ControllabilityGramianFactor refuses it, and C = 0 gives zeros.
+TEST(HankelSingularValuesTest, IterationsOfDifferentLengthsAndTheEdges) {
+  StateSpace s;
+  s.A = MatrixXd::Zero(3, 3);
+  s.A.diagonal() << 0.999, 0.5, 0.1;
+  s.B.resize(3);
+  s.B << 0.0, 1.0, 1.0;  // the slow mode is not controllable
+  s.C.resize(3);
+  s.C << 1.0, 0.0, 0.0;  // and only the slow mode is observed
+  s.D = 0.0;
+  s.sample_rate_hz = 1000.0;
+  // A diagonal: the Gramians are P_ij = b_i b_j / (1 - a_i a_j), Q likewise; here P has no
+  // entry in the slow state and Q only there, so P Q = 0 and every value is 0.
+  VectorXd h = HankelSingularValues(s);
+  ASSERT_EQ(h.size(), 3);
+  EXPECT_LT(h.maxCoeff(), 1e-12);
+  s.B << 1.0, 1.0, 1.0;
+  h = HankelSingularValues(s);
+  const VectorXd ref = ReferenceHankelSingularValues(s);
+  // Q has one entry, Q_11 = 1 / (1 - 0.999^2): P Q has rank one, sigma_1^2 = P_11 Q_11 with
+  // P_11 = 1 / (1 - 0.999^2) too, so sigma_1 = 1 / (1 - 0.999^2).
+  EXPECT_NEAR(h(0) / ref(0), 1.0, 1e-9);
+  EXPECT_NEAR(h(0), 1.0 / (1.0 - 0.999 * 0.999), 1e-9 * h(0));
+  EXPECT_LT(h(1), 1e-9 * h(0));
+  // C on the fast modes only: the observability iteration converges in a few doublings, the
+  // controllability one (B on the slow mode) needs about ten more; stopping both at the first
+  // would truncate P.
+  // Q is singular here (the slow mode is unobservable), which the Cholesky-based reference
+  // cannot factor: the closed form instead, with A diagonal, P_ij = b_i b_j / (1 - a_i a_j),
+  // Q_ij = c_i c_j / (1 - a_i a_j), sigma = sqrt(eig(P Q)).
+  s.C << 0.0, 1.0, 1.0;
+  h = HankelSingularValues(s);
+  MatrixXd P(3, 3), Q(3, 3);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double den = 1.0 - s.A(i, i) * s.A(j, j);
+      P(i, j) = s.B(i) * s.B(j) / den;
+      Q(i, j) = s.C(i) * s.C(j) / den;
+    }
+  }
+  Eigen::VectorXd closed = Eigen::EigenSolver<MatrixXd>(P * Q).eigenvalues().real();
+  std::sort(closed.data(), closed.data() + 3, std::greater<double>());
+  EXPECT_NEAR(h(0), std::sqrt(closed(0)), 1e-12 * h(0));
+  EXPECT_NEAR(h(1), std::sqrt(closed(1)), 1e-9 * h(0));
+  s.C.setZero();
+  EXPECT_EQ(HankelSingularValues(s), VectorXd::Zero(3));
+  s.A(0, 0) = 1.01;
+  s.C << 1.0, 1.0, 1.0;
+  EXPECT_THROW(HankelSingularValues(s), std::invalid_argument);
 }
 
 TEST(BalancedTruncationTest, ErrorBoundHoldsOnADenseGrid) {
@@ -258,6 +317,10 @@ TEST(BalancedTruncationTest, SplitReproducesTheModel) {
 }
 
 TEST(BalancedTruncationTest, BandWeightingBeatsPlainTruncationInTheBand) {
+  // Slow only under the sanitizers (5.7 s there, 0.6 s in Release; docs/build.md): the Release
+  // suite runs it; the band-weighted reduction runs under the sanitizers in
+  // ModelWithNoStablePartIsRejectedNotCrashed (with a band) and ReduceCliTest (--band 50:500).
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   // The paper's 48 -> 4 reduction, with the AFC band (about 50-500 Hz) kept accurate.
   const IoRecord rec = ReadIoCsv(flapkit_test::SourcePath("data/ident.csv"));
   SubspaceOptions so;
