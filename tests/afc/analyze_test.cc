@@ -154,6 +154,10 @@ void ExpectTimeConstantFromOwnPoles(const Analysis& a, const StateSpace& P, cons
 // tests/sysid/margins_test.cc, Case2MatchesBruteForce): GM 34.7022 dB at 60.3178 Hz, PM 38.4652
 // deg at 103.7235 Hz, modulus margin 0.615847, stable with largest pole radius 0.9994915.
 TEST(AnalyzeTest, Case2MarginsNotchAndTimeConstant) {
+  // Slow only under the sanitizers (5.4 s there, 0.4 s in Release; docs/build.md): the Release
+  // suite runs it; the same analysis (margins, notches, time constants) runs under the
+  // sanitizers in Case3AsPrintedIsUnstable and WiderBandNeverGivesAShallowerNotch.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const StateSpace P = AppendixPlant();
   const AfcConfig c = ConfigOf(kCase2, Scheme::kAfc);
   const Analysis a = afc::Analyze(P, c);
@@ -269,6 +273,10 @@ TEST(AnalyzeTest, Case3AsPrintedIsUnstable) {
 // phi = arg P - w - (pi/2 - 0.01) and gamma = 1e-4 the move is almost tangential
 // (|gamma P| / 2 = 8e-5 rad = 0.13 Hz) and 1 % of it inward. Premises checked below.
 TEST(AnalyzeTest, NotchDepthFindsANarrowPeakNextToALightlyDampedPole) {
+  // Slow only under the sanitizers (5.2 s there, 0.6 s in Release; docs/build.md): the Release
+  // suite runs it; the notch search runs under the sanitizers in
+  // WiderBandNeverGivesAShallowerNotch.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const StateSpace P = AppendixPlant();
   Design d{kN, {1}, {1e-4}, {0.0}};
   const Complex p1 = Solve(P, std::polar(1.0, d.w(0)));

@@ -303,6 +303,10 @@ TEST(ModelBasedErrorMapTest, ExactModelGivesTheErrorSensitivity) {
 // Fig. 6: u = Q e_hat, e_hat = P_hat u + r, e_y = P u + r. Then u = Q r / (1 - Q P_hat) and
 // e_y = r (1 - Q P_hat + P Q) / (1 - Q P_hat) = r (1 - Q (P_hat - P)) / (1 - Q P_hat).
 TEST(ModelBasedErrorMapTest, MismatchedModelMatchesTheDerivation) {
+  // Slow only under the sanitizers (4.6 s there, 0.4 s in Release; docs/build.md): the Release
+  // suite runs it; ModelBasedErrorMap runs under the sanitizers in
+  // ExactModelGivesTheErrorSensitivity.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const std::vector<Complex> zs = TestPoints(AnglesOf(kCase3));
   const StateSpace Ph = MismatchedModel();
   for (const StateSpace& P : {AppendixPlant(), WithFeedthrough(AppendixPlant(), 0.3)}) {

@@ -152,6 +152,10 @@ TEST(FrequencyEvaluatorTest, AppendixPlantModalHessenbergAndDenseLuAgree) {
 }
 
 TEST(FrequencyEvaluatorTest, RandomStable48StateSystemModalHessenbergAndDenseLuAgree) {
+  // Slow only under the sanitizers (8.8 s there, 0.5 s in Release; docs/build.md): the Release
+  // suite runs it, and the same three evaluators and comparison run under the sanitizers in
+  // AppendixPlantModalHessenbergAndDenseLuAgree.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   const sysid::StateSpace s = RandomStableSystem(48, 48);
   ASSERT_LT(s.MaxPoleRadius(), 1.0);
   ExpectThreeWayAgreement(s);

@@ -50,6 +50,10 @@ class SampleDataWeightingTest : public SampleDataTest,
                                 public ::testing::WithParamInterface<SubspaceWeighting> {};
 
 TEST_P(SampleDataWeightingTest, Order48ModelIsStableAndWithinOnePercentFrom10HzTo2kHz) {
+  // Slow only under the sanitizers (9.5-10.9 s there, 0.8-0.9 s in Release; docs/build.md): the
+  // Release suite runs it; each weighting runs under the sanitizers in subspace_test.cc, and
+  // order 48 on this record in IdentifyCliTest (the program's identify).
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   SubspaceOptions opt;
   opt.order = 48;
   opt.weighting = GetParam();
@@ -85,6 +89,9 @@ TEST_F(SampleDataTest, UnstableEstimateIsKeptOnlyWhenAsked) {
 }
 
 TEST_F(SampleDataTest, ValidationFitAndResidualTests) {
+  // Slow only under the sanitizers (3.7 s there, 0.4 s in Release; docs/build.md): the Release
+  // suite runs it; ValidateModel runs under the sanitizers in validation_test.cc.
+  if (flapkit_test::kSanitized) GTEST_SKIP() << "slow only under the sanitizers: Release suite";
   SubspaceOptions opt;
   opt.order = 48;
   const IdentifyResult r = IdentifySubspace(record_->u, record_->y, 10000.0, opt);
