@@ -26,13 +26,8 @@ std::string TauText(double tau) {
   return Fmt(tau, 4) + " s";
 }
 
-struct AnalyzeFlags {
-  AnalyzeOptions options;
-  bool json = false;
-};
-
 Command AddAnalyzeCommand(CLI::App& root) {
-  auto flags = std::make_shared<AnalyzeFlags>();
+  auto flags = std::make_shared<CommandFlags<AnalyzeOptions>>();
   AnalyzeOptions& o = flags->options;
   CLI::App* sub = root.add_subcommand(
       "analyze",
@@ -64,16 +59,7 @@ Command AddAnalyzeCommand(CLI::App& root) {
                   "(L with the margins marked, Figs. 13 and 15)");
   sub->add_option("--plot-format", o.plot_format, "svg (default) or png");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() {
-            const AnalyzeOutcome out = RunAnalyze(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(AnalyzeJson(out));
-            } else {
-              std::cout << AnalyzeText(out);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunAnalyze, &AnalyzeJson, &AnalyzeText);
 }
 
 static const bool kRegistered = RegisterCommand(50, &AddAnalyzeCommand);

@@ -185,13 +185,7 @@ void AnalyzeOptions::Validate() const {
   outs.insert(outs.end(), plot_names.begin(), plot_names.end());
   if (!loop_out.empty()) outs.push_back(loop_out);
   if (!output.empty()) outs.push_back(output);
-  for (size_t a = 0; a < outs.size(); ++a)
-    for (size_t b = a + 1; b < outs.size(); ++b)
-      if (outs[a] == outs[b]) {
-        throw UsageError(outs[a] +
-                         " is given for two outputs (--csv-prefix, --loop-out, -o): "
-                         "give each its own file");
-      }
+  CheckDistinct(outs, "--csv-prefix, --loop-out, -o");
   std::vector<std::pair<std::string, std::string>> named;
   for (const std::string& n : csv_names) named.emplace_back("--csv-prefix", n);
   for (const std::string& n : plot_names) named.emplace_back("--plot-prefix", n);

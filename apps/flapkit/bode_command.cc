@@ -205,13 +205,8 @@ std::string BodeText(const BodeOutcome& o) {
 namespace bode_command {
 namespace {
 
-struct BodeFlags {
-  BodeOptions options;
-  bool json = false;
-};
-
 Command AddBodeCommand(CLI::App& root) {
-  auto flags = std::make_shared<BodeFlags>();
+  auto flags = std::make_shared<CommandFlags<BodeOptions>>();
   BodeOptions& f = flags->options;
   CLI::App* sub = root.add_subcommand(
       "bode", "Frequency response: DC gain, peak, natural frequencies; the response as CSV");
@@ -219,9 +214,8 @@ Command AddBodeCommand(CLI::App& root) {
   sub->add_option("--from", f.from, "Lowest frequency of the --csv grid, Hz (default fs/10000)");
   sub->add_option("--to", f.to, "Highest frequency of the --csv grid, Hz (default fs/2)");
   sub->add_option("--points", f.points, "Points of the --csv log grid (default 1000)");
-  sub->add_option("--csv", f.csv,
-                  "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
-  sub->add_option("-o,--out", f.csv, "Alias of --csv (the result table)");
+  AddCsvFlags(sub, &f.csv,
+              "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
   sub->add_option("--plot", f.plot, "Draw magnitude and phase here (.svg or .png, by the extension)");
   sub->add_option("--overlay", f.overlay,
                   "More models drawn in the --plot figure (repeat the flag: 12th and 4th order "
@@ -239,16 +233,7 @@ Command AddBodeCommand(CLI::App& root) {
   sub->add_option("--fs", f.fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
   sub->add_option("--peak-points", f.peak_points,
                   "--mtx: log grid points of the peak search (default 2000)");
-  return {sub, [flags]() {
-            const BodeOutcome outcome = RunBode(flags->options);
-            for (const std::string& w : outcome.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(BodeJson(outcome));
-            } else {
-              std::cout << BodeText(outcome);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunBode, &BodeJson, &BodeText);
 }
 
 const bool kRegistered = RegisterCommand(30, &AddBodeCommand);

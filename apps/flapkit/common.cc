@@ -189,24 +189,42 @@ WarningsOnError::~WarningsOnError() {
   }
 }
 
-std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
-                                 const std::string& what) {
+std::vector<double> ParseNumbers(
+    const std::string& s, char separator,
+    const std::function<std::string(const std::string&)>& not_a_number) {
   std::vector<double> out;
   size_t pos = 0;
   while (true) {
-    const size_t colon = s.find(':', pos);
+    const size_t end = s.find(separator, pos);
     const std::string part =
-        s.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos);
+        s.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
     double v = 0;
     const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
     if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size() ||
         !std::isfinite(v)) {
-      throw UsageError(what + ": \"" + s + "\" has \"" + part + "\", which is not a number");
+      throw UsageError(not_a_number(part));
     }
     out.push_back(v);
-    if (colon == std::string::npos) break;
-    pos = colon + 1;
+    if (end == std::string::npos) break;
+    pos = end + 1;
   }
+  return out;
+}
+
+void CheckDistinct(const std::vector<std::string>& outputs, const std::string& flags) {
+  for (size_t a = 0; a < outputs.size(); ++a)
+    for (size_t b = a + 1; b < outputs.size(); ++b)
+      if (outputs[a] == outputs[b]) {
+        throw UsageError(outputs[a] + " is given for two outputs (" + flags +
+                         "): give each its own file");
+      }
+}
+
+std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
+                                 const std::string& what) {
+  const std::vector<double> out = ParseNumbers(s, ':', [&](const std::string& part) {
+    return what + ": \"" + s + "\" has \"" + part + "\", which is not a number";
+  });
   if (out.size() < min || out.size() > max) throw UsageError(what + ": \"" + s + "\"");
   return out;
 }
@@ -221,6 +239,11 @@ void WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files,
     }
     written->push_back(name);
   }
+}
+
+void AddCsvFlags(CLI::App* sub, std::string* path, const std::string& help) {
+  sub->add_option("--csv", *path, help);
+  sub->add_option("-o,--out", *path, "Alias of --csv (the result table)");
 }
 
 }  // namespace flapkit

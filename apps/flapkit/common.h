@@ -6,12 +6,13 @@
 #include <CLI/CLI.hpp>
 #include <cstddef>
 #include <functional>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "flapkit/plot.h"
 #include "flapkit/version.h"  // kVersion, generated from project(VERSION) in CMakeLists.txt
@@ -134,6 +135,16 @@ class WarningsOnError {
   int uncaught_;
 };
 
+/// `s` split at `separator` into numbers, each finite and the whole of its part
+/// (std::from_chars); UsageError(not_a_number(part)) for the first part that is not one.
+std::vector<double> ParseNumbers(
+    const std::string& s, char separator,
+    const std::function<std::string(const std::string&)>& not_a_number);
+
+/// UsageError "PATH is given for two outputs (FLAGS): give each its own file" for the first
+/// path of `outputs` that stands twice in it (as given; CheckOutputs compares the files).
+void CheckDistinct(const std::vector<std::string>& outputs, const std::string& flags);
+
 /// "a:b[:c]" -> the numbers, between `min` and `max` of them, each finite; UsageError otherwise,
 /// starting with `what` (the flag and its expected form, e.g. "--path expects HEIGHT_M:SECONDS").
 std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
@@ -144,6 +155,36 @@ std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
 /// the reason and the fix) becomes UsageError.
 void WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files,
                   std::vector<std::string>* written);
+
+/// What a command's flags are bound into: the typed run's Options (docs/architecture.md, "A command
+/// in three parts") and --json.
+template <class Options>
+struct CommandFlags {
+  Options options;
+  bool json = false;
+};
+
+/// The subcommand `sub` whose run is the typed `run` of the flags' Options: the Outcome's
+/// warnings printed with Warn(), then the Outcome rendered on stdout, as `json` with --json and
+/// as `text` otherwise; exit 0 (errors leave as the run's exceptions).
+template <class Options, class Outcome>
+Command Rendered(CLI::App* sub, std::shared_ptr<CommandFlags<Options>> flags,
+                 Outcome (*run)(const Options&), nlohmann::json (*json)(const Outcome&),
+                 std::string (*text)(const Outcome&)) {
+  return {sub, [flags, run, json, text]() {
+            const Outcome out = run(flags->options);
+            for (const std::string& w : out.warnings) Warn(w);
+            if (flags->json) {
+              PrintJson(json(out));
+            } else {
+              std::cout << text(out);
+            }
+            return 0;
+          }};
+}
+
+/// --csv FILE and its alias -o,--out (the result table), both bound to `*path`.
+void AddCsvFlags(CLI::App* sub, std::string* path, const std::string& help);
 
 }  // namespace flapkit
 

@@ -106,13 +106,8 @@ std::string CompareText(const CompareOutcome& o) {
 namespace compare_command {
 namespace {
 
-struct CompareFlags {
-  CompareOptions options;
-  bool json = false;
-};
-
 Command AddCompareCommand(CLI::App& root) {
-  auto flags = std::make_shared<CompareFlags>();
+  auto flags = std::make_shared<CommandFlags<CompareOptions>>();
   CompareOptions& f = flags->options;
   CLI::App* sub = root.add_subcommand(
       "compare", "Two models' frequency responses side by side: relative error, worst band error");
@@ -128,22 +123,12 @@ Command AddCompareCommand(CLI::App& root) {
   sub->add_option("--to", f.to, "Highest frequency of the grid, Hz (default fs/2)");
   sub->add_option("--points", f.points, "Points of the log grid (default 1000)");
   sub->add_option("--fs", f.fs, "Sample rate of the mtx:PREFIX models, Hz");
-  sub->add_option("--csv", f.csv,
-                  "Write hz,magnitude_db_a,phase_deg_a,magnitude_db_b,phase_deg_b,relative_error");
-  sub->add_option("-o,--out", f.csv, "Alias of --csv (the result table)");
+  AddCsvFlags(sub, &f.csv,
+              "Write hz,magnitude_db_a,phase_deg_a,magnitude_db_b,phase_deg_b,relative_error");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   sub->add_flag("--quiet", f.quiet,
                 "No progress lines on stderr (shown only on a terminal, for mtx: models)");
-  return {sub, [flags]() {
-            const CompareOutcome outcome = RunCompare(flags->options);
-            for (const std::string& w : outcome.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(CompareJson(outcome));
-            } else {
-              std::cout << CompareText(outcome);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunCompare, &CompareJson, &CompareText);
 }
 
 const bool kRegistered = RegisterCommand(35, &AddCompareCommand);

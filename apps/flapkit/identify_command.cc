@@ -195,13 +195,8 @@ std::string IdentifyText(const IdentifyOutcome& r) {
 namespace identify_command {
 namespace {
 
-struct IdentifyFlags {
-  IdentifyOptions options;
-  bool json = false;
-};
-
 Command AddIdentifyCommand(CLI::App& root) {
-  auto flags = std::make_shared<IdentifyFlags>();
+  auto flags = std::make_shared<CommandFlags<IdentifyOptions>>();
   IdentifyOptions& f = flags->options;
   CLI::App* sub = root.add_subcommand(
       "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
@@ -245,16 +240,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   sub->add_option("--refine-iterations", f.refine_iterations,
                   "With --refine: iterations per stage, 1 to 10000 (default 20)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() {
-            const IdentifyOutcome outcome = RunIdentify(flags->options);
-            for (const std::string& w : outcome.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(IdentifyJson(outcome));
-            } else {
-              std::cout << IdentifyText(outcome);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunIdentify, &IdentifyJson, &IdentifyText);
 }
 
 const bool kRegistered = RegisterCommand(10, &AddIdentifyCommand);

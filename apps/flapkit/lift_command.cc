@@ -8,12 +8,11 @@
 
 #include "flapkit/common.h"
 #include "flapkit/lift.h"
+#include "flapkit/run_support.h"
 
 namespace flapkit {
 namespace lift_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
-
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json ForceJson(const LiftOutcome& r) {
   const Eigen::VectorXd& full = r.full_average;
@@ -39,13 +38,8 @@ std::string ForceText(const LiftOutcome& r) {
   return o.str();
 }
 
-struct LiftFlags {
-  LiftOptions options;
-  bool json = false;
-};
-
 Command AddLiftCommand(CLI::App& root) {
-  auto flags = std::make_shared<LiftFlags>();
+  auto flags = std::make_shared<CommandFlags<LiftOptions>>();
   LiftOptions& o = flags->options;
   CLI::App* sub = root.add_subcommand(
       "lift",
@@ -59,22 +53,12 @@ Command AddLiftCommand(CLI::App& root) {
   sub->add_option("--force", o.force,
                   "Raw force record (columns t,force_mg: force in column 2): eq. (2)");
   sub->add_option("--nl", o.nl, "N_L of eq. (2), samples (default 1000)");
-  sub->add_option("--csv", o.csv, "With --force: write k,force_mg,average_mg");
-  sub->add_option("-o,--out", o.csv, "Alias of --csv (the result table)");
+  AddCsvFlags(sub, &o.csv, "With --force: write k,force_mg,average_mg");
   sub->add_option("--plot", o.plot,
                   "Draw FILE.svg or FILE.png: the points and fitted lines per frequency with the "
                   "target (Fig. 17); with --force the record and its moving average");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() {
-            const LiftOutcome out = RunLift(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(LiftJson(out));
-            } else {
-              std::cout << LiftText(out);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunLift, &LiftJson, &LiftText);
 }
 
 static const bool kRegistered = RegisterCommand(80, &AddLiftCommand);
@@ -83,7 +67,6 @@ static const bool kRegistered = RegisterCommand(80, &AddLiftCommand);
 }  // namespace lift_command
 
 nlohmann::json LiftJson(const LiftOutcome& r) {
-  using lift_command::Num;
   if (r.force_mode) return lift_command::ForceJson(r);
   nlohmann::json jl = nlohmann::json::array(), jf = nlohmann::json::array();
   for (const afc::LiftLine& l : r.lines.lines) {
@@ -92,8 +75,8 @@ nlohmann::json LiftJson(const LiftOutcome& r) {
                   {"intercept", l.intercept},
                   {"r_squared", l.r_squared},
                   {"points", l.points},
-                  {"slope_std_error", Num(l.slope_std_error)},
-                  {"intercept_std_error", Num(l.intercept_std_error)},
+                  {"slope_std_error", FiniteOrNull(l.slope_std_error)},
+                  {"intercept_std_error", FiniteOrNull(l.intercept_std_error)},
                   {"amplitude_range", {l.min_amplitude, l.max_amplitude}}});
   }
   for (const afc::LiftFeasibility& fe : r.plan.feasibility) {
@@ -102,7 +85,7 @@ nlohmann::json LiftJson(const LiftOutcome& r) {
                   {"max_amplitude", fe.max_amplitude},
                   {"max_lift_mg", fe.max_lift_mg},
                   {"max_mass_mg", fe.max_lift_mg * r.wings},
-                  {"amplitude_for_target", Num(fe.amplitude_for_target)},
+                  {"amplitude_for_target", FiniteOrNull(fe.amplitude_for_target)},
                   {"rms_u", fe.rms_u ? nlohmann::json(*fe.rms_u) : nlohmann::json()},
                   {"feasible", fe.feasible}});
   }

@@ -51,13 +51,8 @@ std::string MarginsText(const MarginsOutcome& outcome) {
 namespace margins_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-struct MarginsFlags {
-  MarginsOptions options;
-  bool json = false;
-};
-
 Command AddMarginsCommand(CLI::App& root) {
-  auto flags = std::make_shared<MarginsFlags>();
+  auto flags = std::make_shared<CommandFlags<MarginsOptions>>();
   CLI::App* sub = root.add_subcommand(
       "margins",
       "Gain, phase, modulus and delay margins of a loop gain L (flapkit.statespace/1) in "
@@ -65,16 +60,7 @@ Command AddMarginsCommand(CLI::App& root) {
   sub->add_option("loop", flags->options.loop, "Loop gain L (flapkit.statespace/1 JSON)")
       ->required();
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() {
-            const MarginsOutcome out = RunMargins(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(MarginsJson(out));
-            } else {
-              std::cout << MarginsText(out);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunMargins, &MarginsJson, &MarginsText);
 }
 
 static const bool kRegistered = RegisterCommand(40, &AddMarginsCommand);

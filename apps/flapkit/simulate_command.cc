@@ -11,23 +11,15 @@
 #include <sstream>
 
 #include "flapkit/common.h"
+#include "flapkit/run_support.h"
 #include "flapkit/simulate.h"
 
 namespace flapkit {
 namespace simulate_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-nlohmann::json Num(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-struct SimulateFlags {
-  SimulateOptions options;
-  bool json = false;
-};
-
 Command AddSimulateCommand(CLI::App& root) {
-  auto flags = std::make_shared<SimulateFlags>();
+  auto flags = std::make_shared<CommandFlags<SimulateOptions>>();
   SimulateOptions& o = flags->options;
   CLI::App* sub = root.add_subcommand(
       "simulate",
@@ -53,8 +45,7 @@ Command AddSimulateCommand(CLI::App& root) {
   sub->add_option("--steady-window", o.steady_window,
                   "FROM:TO seconds for the RMS values (default: the last half after the last "
                   "schedule change)");
-  sub->add_option("--csv", o.csv, "Write the time series (columns t,y_d,r,u,y,e)");
-  sub->add_option("-o,--out", o.csv, "Alias of --csv (the result table)");
+  AddCsvFlags(sub, &o.csv, "Write the time series (columns t,y_d,r,u,y,e)");
   sub->add_option("--psd", o.psd, "Write the Welch PSD of y (columns hz,density)");
   sub->add_option("--psd-segment", o.psd_segment,
                   "Welch segment length in samples (default 8192, halved until the run holds "
@@ -79,16 +70,7 @@ Command AddSimulateCommand(CLI::App& root) {
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   sub->add_flag("--quiet", o.quiet,
                 "No progress lines on stderr (shown only on a terminal, for long runs)");
-  return {sub, [flags]() {
-            const SimulateOutcome out = RunSimulate(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(SimulateJson(out));
-            } else {
-              std::cout << SimulateText(out);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunSimulate, &SimulateJson, &SimulateText);
 }
 
 static const bool kRegistered = RegisterCommand(60, &AddSimulateCommand);
@@ -97,7 +79,6 @@ static const bool kRegistered = RegisterCommand(60, &AddSimulateCommand);
 }  // namespace simulate_command
 
 nlohmann::json SimulateJson(const SimulateOutcome& out) {
-  using simulate_command::Num;
   const afc::SimulationResult& res = out.result;
   const afc::AfcConfig& config = out.config;
   const double fs = config.sample_rate_hz;
@@ -107,13 +88,13 @@ nlohmann::json SimulateJson(const SimulateOutcome& out) {
     const double a = have ? res.alpha(res.alpha.rows() - 1, static_cast<long>(i)) : NAN;
     const double b = have ? res.beta(res.beta.rows() - 1, static_cast<long>(i)) : NAN;
     hs.push_back({{"index", config.harmonics[i].index},
-                  {"alpha_final", Num(a)},
-                  {"beta_final", Num(b)},
-                  {"amplitude_final", Num(std::hypot(a, b))}});
+                  {"alpha_final", FiniteOrNull(a)},
+                  {"beta_final", FiniteOrNull(b)},
+                  {"amplitude_final", FiniteOrNull(std::hypot(a, b))}});
   }
   nlohmann::json j = {
-      {"rms_error", Num(res.rms_error)},
-      {"rms_u", Num(res.rms_u)},
+      {"rms_error", FiniteOrNull(res.rms_error)},
+      {"rms_u", FiniteOrNull(res.rms_u)},
       {"u_saturated_samples", res.u_saturated_samples},
       {"rms_error_without_control", res.rms_error_without_control},
       {"max_abs_u", res.max_abs_u},

@@ -111,13 +111,7 @@ void SimulateOptions::Validate() const {
   std::vector<std::string> outs = plots;
   for (const std::string* p : {&csv, &psd, &params_csv})
     if (!p->empty()) outs.push_back(*p);
-  for (size_t a = 0; a < outs.size(); ++a)
-    for (size_t b = a + 1; b < outs.size(); ++b)
-      if (outs[a] == outs[b]) {
-        throw UsageError(outs[a] +
-                         " is given for two outputs (--csv, --psd, --params-csv, "
-                         "--plot-prefix): give each its own file");
-      }
+  CheckDistinct(outs, "--csv, --psd, --params-csv, --plot-prefix");
   std::vector<std::pair<std::string, std::string>> named = {
       {"--csv", csv}, {"--psd", psd}, {"--params-csv", params_csv}};
   for (const std::string& p : plots) named.emplace_back("--plot-prefix", p);

@@ -127,13 +127,8 @@ std::string TuneText(const TuneOutcome& t) {
 namespace tune_command {
 namespace {
 
-struct TuneFlags {
-  TuneOptions options;
-  bool json = false;
-};
-
 Command AddTuneCommand(CLI::App& root) {
-  auto flags = std::make_shared<TuneFlags>();
+  auto flags = std::make_shared<CommandFlags<TuneOptions>>();
   TuneOptions& f = flags->options;
   CLI::App* sub = root.add_subcommand(
       "tune",
@@ -173,16 +168,7 @@ Command AddTuneCommand(CLI::App& root) {
   sub->add_option("--compare", f.compare, "Show a given design (flapkit.afc/1) beside the tuned one");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
   sub->add_flag("--quiet", f.quiet, "No progress lines on stderr (shown only on a terminal)");
-  return {sub, [flags]() {
-            const TuneOutcome outcome = RunTune(flags->options);
-            for (const std::string& w : outcome.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(TuneJson(outcome));
-            } else {
-              std::cout << TuneText(outcome);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunTune, &TuneJson, &TuneText);
 }
 
 const bool kRegistered = RegisterCommand(70, &AddTuneCommand);

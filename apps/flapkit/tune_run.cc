@@ -1,7 +1,6 @@
 // The typed run of `flapkit tune` (flapkit/tune.h): the flags' checks, the plants, the search
 // (afc::Tune, every design re-checked by the analyzer), and the controller and header files. A
 // search that finds no design meeting the constraints writes nothing and says what binds.
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -20,25 +19,9 @@ namespace tune_run {
 namespace {
 
 std::vector<double> NumberList(const std::string& s, const std::string& flag) {
-  std::vector<double> out;
-  size_t pos = 0;
-  while (pos <= s.size()) {
-    const size_t comma = s.find(',', pos);
-    const std::string part =
-        s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    double v = 0;
-    const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (part.empty() || r.ec != std::errc() || r.ptr != part.data() + part.size() ||
-        !std::isfinite(v)) {
-      throw UsageError(flag + " \"" + s + "\": \"" + part +
-                       "\" is not a number (give a "
-                       "comma-separated list)");
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return out;
+  return ParseNumbers(s, ',', [&](const std::string& part) {
+    return flag + " \"" + s + "\": \"" + part + "\" is not a number (give a comma-separated list)";
+  });
 }
 
 // Whether two output paths name the same file (their folders exist: CheckWritable ran).
