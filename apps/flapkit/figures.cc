@@ -32,15 +32,7 @@ void HarmonicLines(const afc::AfcConfig& c, plot::Panel* p) {
 // The y range of a magnitude plot: the data, but resonances of Q and L (infinite at the
 // harmonics) cut at `top` dB so the rest stays readable.
 void ClampY(plot::Panel* p, double bottom, double top) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const plot::Series& s : p->series) {
-    for (double v : s.y) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
-  }
+  auto [lo, hi] = FiniteYRange(*p);
   if (!(lo <= hi)) return;
   lo = std::max(lo, bottom);
   hi = std::min(hi, top);
@@ -52,15 +44,7 @@ void ClampY(plot::Panel* p, double bottom, double top) {
 // A phase panel: limits at multiples of 90 degrees around the data, ticks at multiples of 90
 // (PhaseTick), and the -180 + 360 k lines within it (where the phase margin reads off).
 void PhaseAxis(plot::Panel* p, bool minus_180_lines) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const plot::Series& s : p->series) {
-    for (double v : s.y) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
-  }
+  const auto [lo, hi] = FiniteYRange(*p);
   if (!(lo <= hi)) return;
   p->y_min = 90.0 * std::floor(lo / 90.0 - 1e-9);
   p->y_max = 90.0 * std::ceil(hi / 90.0 + 1e-9);
@@ -74,6 +58,52 @@ void PhaseAxis(plot::Panel* p, bool minus_180_lines) {
 }
 
 }  // namespace
+
+std::pair<double, double> FiniteYRange(const plot::Panel& p) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const plot::Series& s : p.series) {
+    for (double v : s.y) {
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  return {lo, hi};
+}
+
+plot::Series EnvelopeSeries(const std::string& label, const Eigen::VectorXd& t,
+                            const Eigen::VectorXd& y, int color, plot::Style style, double scale) {
+  plot::Series s;
+  s.label = label;
+  s.color = color;
+  s.style = style;
+  const long n = std::min(t.size(), y.size());
+  auto keep = [&](long k) {
+    s.x.push_back(t(k));
+    s.y.push_back(scale * y(k));
+  };
+  if (n <= 4 * kPlotBuckets) {
+    for (long k = 0; k < n; ++k) keep(k);
+    return s;
+  }
+  for (long b = 0; b < kPlotBuckets; ++b) {
+    KeepEnvelope(y, b * n / kPlotBuckets, (b + 1) * n / kPlotBuckets, keep);
+  }
+  return s;
+}
+
+void LeaveRoomAtTop(plot::Panel* p, double top) {
+  auto [lo, hi] = FiniteYRange(*p);
+  for (const plot::RefLine& l : p->hlines) {
+    lo = std::min(lo, l.value);
+    hi = std::max(hi, l.value);
+  }
+  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
+  const double span = hi - lo;
+  p->y_min = lo - 0.04 * span;
+  p->y_max = hi + span * top / (1.0 - top);
+}
 
 std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
   const double fs = c.sample_rate_hz;

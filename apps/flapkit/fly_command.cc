@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "flapkit/common.h"
+#include "flapkit/figures.h"
 #include "flapkit/fly.h"
 
 namespace flapkit {
@@ -19,67 +20,8 @@ nlohmann::json Opt(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json();
 }
 
-// Envelope decimation for the plot: the first, smallest, largest and last sample of each of
-// kPlotBuckets slices of time, so that the noisy F_L* of a hover keeps its band.
-constexpr long kPlotBuckets = 2000;
-
-plot::Series Line(const std::string& label, const Eigen::VectorXd& t, const Eigen::VectorXd& y,
-                  double scale, int color, plot::Style style = plot::Style::kLine) {
-  plot::Series s;
-  s.label = label;
-  s.color = color;
-  s.style = style;
-  const long n = std::min(t.size(), y.size());
-  auto keep = [&](long k) {
-    s.x.push_back(t(k));
-    s.y.push_back(scale * y(k));
-  };
-  if (n <= 4 * kPlotBuckets) {
-    for (long k = 0; k < n; ++k) keep(k);
-    return s;
-  }
-  for (long b = 0; b < kPlotBuckets; ++b) {
-    const long lo = b * n / kPlotBuckets, hi = (b + 1) * n / kPlotBuckets;
-    long kmin = lo, kmax = lo;
-    for (long k = lo; k < hi; ++k) {
-      if (y(k) < y(kmin)) kmin = k;
-      if (y(k) > y(kmax)) kmax = k;
-    }
-    const long ks[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
-    for (int i = 0; i < 4; ++i)
-      if (i == 0 || ks[i] != ks[i - 1]) keep(ks[i]);
-  }
-  return s;
-}
-
-// The y range from the data and the reference lines, with `top` of the height left free above
-// them for the legend and the reference lines' labels (the legend sits at the top right).
-void LeaveRoomAtTop(plot::Panel* p, double top) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const plot::Series& s : p->series) {
-    for (double v : s.y) {
-      if (!std::isfinite(v)) continue;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  }
-  for (const plot::RefLine& l : p->hlines) {
-    lo = std::min(lo, l.value);
-    hi = std::max(hi, l.value);
-  }
-  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
-  const double span = hi - lo;
-  p->y_min = lo - 0.04 * span;
-  p->y_max = hi + span * top / (1.0 - top);
-}
-
-struct FlyFlags {
-  FlyOptions options;
-  bool json = false;
-};
-
 Command AddFlyCommand(CLI::App& root) {
-  auto flags = std::make_shared<FlyFlags>();
+  auto flags = std::make_shared<CommandFlags<FlyOptions>>();
   FlyOptions* f = &flags->options;
   CLI::App* sub = root.add_subcommand(
       "fly",
@@ -113,23 +55,13 @@ Command AddFlyCommand(CLI::App& root) {
   sub->add_option("--sensor-rate-hz", f->flight.sensor_rate_hz, "Sensor rate, Hz (default 1000)");
   sub->add_option("--seed", f->seed, "Seed of the sensor noise (default 1)");
   sub->add_option("--settle-band-m", f->flight.settle_band_m, "Settling band, m (default 1e-3)");
-  sub->add_option("--csv", f->csv, "Write t,x,x_dot,F_L_star,F_L,amplitude,x_d,x_measured");
-  sub->add_option("-o,--out", f->csv, "Alias of --csv (the result table)");
+  AddCsvFlags(sub, &f->csv, "Write t,x,x_dot,F_L_star,F_L,amplitude,x_d,x_measured");
   sub->add_option("--csv-stride", f->csv_stride, "Keep every STRIDE-th step (default 10)");
   sub->add_option("--plot", f->plot,
                   "Draw FILE.svg or FILE.png: altitude (mm) with the planned path or setpoint, "
                   "drive amplitude and lift against time (Figs. 21-22)");
   sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return {sub, [flags]() {
-            const FlyOutcome out = RunFly(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(FlyJson(out));
-            } else {
-              std::cout << FlyText(out);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunFly, &FlyJson, &FlyText);
 }
 
 static const bool kRegistered = RegisterCommand(90, &AddFlyCommand);
@@ -147,7 +79,7 @@ plot::Figure FlightFigure(const afc::FlightResult& r, const afc::FlightOptions& 
       "Altitude (" + mode + ", " + Fmt(o.mass_mg) + " mg at " + Fmt(o.line.frequency_hz) + " Hz)";
   alt.x_label = amp.x_label = lift.x_label = "time (s)";
   alt.y_label = "altitude x (mm)";
-  alt.series.push_back(fly_command::Line("x (simulated)", r.t, r.x, 1e3, 1));
+  alt.series.push_back(EnvelopeSeries("x (simulated)", r.t, r.x, 1, plot::Style::kLine, 1e3));
   if (o.mode == afc::FlightMode::kHover) {
     plot::Series ref;
     ref.label = "setpoint " + Fmt(o.hover_m * 1e3) + " mm";
@@ -157,25 +89,25 @@ plot::Figure FlightFigure(const afc::FlightResult& r, const afc::FlightOptions& 
     ref.style = plot::Style::kDashed;
     alt.series.push_back(ref);
   } else {
-    alt.series.push_back(fly_command::Line(o.mode == afc::FlightMode::kPlannedPath
-                                               ? "x#dd#u (planned path)"
-                                               : "x#dd#u (a-priori trajectory)",
-                                           r.t, r.x_d, 1e3, 2, plot::Style::kDashed));
+    alt.series.push_back(EnvelopeSeries(o.mode == afc::FlightMode::kPlannedPath
+                                            ? "x#dd#u (planned path)"
+                                            : "x#dd#u (a-priori trajectory)",
+                                        r.t, r.x_d, 2, plot::Style::kDashed, 1e3));
   }
   amp.title = "Drive amplitude A (the AFC loop's lag, time constant " +
               Fmt(o.amplitude_time_constant_s * 1e3, 3) + " ms)";
   amp.y_label = "amplitude A of y";
-  amp.series.push_back(fly_command::Line("A", r.t, r.amplitude, 1.0, 3));
+  amp.series.push_back(EnvelopeSeries("A", r.t, r.amplitude, 3));
   amp.hlines.push_back({o.max_amplitude, "A#dmax#u = " + Fmt(o.max_amplitude, 4), 9});
   amp.legend = false;
   lift.title = "Average lift per wing";
   lift.y_label = "lift per wing (mg)";
-  lift.series.push_back(fly_command::Line("F#dL#u* (command)", r.t, r.lift_star_mg, 1.0, 9));
-  lift.series.push_back(fly_command::Line("F#dL#u (lookup line at A)", r.t, r.lift_mg, 1.0, 2));
+  lift.series.push_back(EnvelopeSeries("F#dL#u* (command)", r.t, r.lift_star_mg, 9));
+  lift.series.push_back(EnvelopeSeries("F#dL#u (lookup line at A)", r.t, r.lift_mg, 2));
   lift.hlines.push_back({r.hover_lift_mg, "hover " + Fmt(r.hover_lift_mg, 4) + " mg", 0});
-  fly_command::LeaveRoomAtTop(&alt, 0.32);
-  fly_command::LeaveRoomAtTop(&amp, 0.12);
-  fly_command::LeaveRoomAtTop(&lift, 0.25);
+  LeaveRoomAtTop(&alt, 0.32);
+  LeaveRoomAtTop(&amp, 0.12);
+  LeaveRoomAtTop(&lift, 0.25);
   plot::Figure fig;
   fig.panels = {alt, amp, lift};
   fig.panel_height_px = 320;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "flapkit/common.h"
+#include "flapkit/figures.h"
 #include "flapkit/lift.h"
 #include "sysid/csv.h"
 #include "sysid/file_io.h"
@@ -88,17 +89,10 @@ plot::Figure ForceFigure(const Eigen::VectorXd& force, const Eigen::VectorXd& av
   // slices, which keeps the envelope of the raw force in at most 8,000 points per line.
   const long n = force.size(), buckets = n > 8000 ? 2000 : n;
   auto add = [](plot::Series* s, const Eigen::VectorXd& v, long lo, long hi) {
-    long kmin = lo, kmax = lo;
-    for (long k = lo; k < hi; ++k) {
-      if (v(k) < v(kmin)) kmin = k;
-      if (v(k) > v(kmax)) kmax = k;
-    }
-    const long ks[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
-    for (int i = 0; i < 4; ++i) {
-      if (i > 0 && ks[i] == ks[i - 1]) continue;
-      s->x.push_back(static_cast<double>(ks[i]));
-      s->y.push_back(v(ks[i]));
-    }
+    KeepEnvelope(v, lo, hi, [&](long k) {
+      s->x.push_back(static_cast<double>(k));
+      s->y.push_back(v(k));
+    });
   };
   for (long b = 0; b < buckets; ++b) {
     const long lo = b * n / buckets, hi = (b + 1) * n / buckets;

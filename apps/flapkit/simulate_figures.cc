@@ -4,70 +4,12 @@
 #include <cmath>
 
 #include "flapkit/common.h"
+#include "flapkit/figures.h"
 #include "flapkit/simulate.h"
 
 namespace flapkit {
 namespace simulate_figures {  // one per file, like the command files (unity batches)
 namespace {
-
-// Points per polyline: a run of K samples is drawn as the first, smallest, largest and last
-// sample of each of kPlotBuckets equal slices of time (in time order), so a 10 s run at 10 kHz
-// keeps its envelope (the band that a 105 Hz sine fills at that width) in ~8,000 points instead
-// of 100,000 per line.
-constexpr long kPlotBuckets = 2000;
-
-void Decimate(const Eigen::VectorXd& t, const Eigen::VectorXd& y, std::vector<double>* xs,
-              std::vector<double>* ys) {
-  const long n = std::min(t.size(), y.size());
-  xs->clear();
-  ys->clear();
-  if (n <= 4 * kPlotBuckets) {
-    xs->assign(t.data(), t.data() + n);
-    ys->assign(y.data(), y.data() + n);
-    return;
-  }
-  for (long b = 0; b < kPlotBuckets; ++b) {
-    const long lo = b * n / kPlotBuckets, hi = (b + 1) * n / kPlotBuckets;  // [lo, hi)
-    long kmin = lo, kmax = lo;
-    for (long k = lo; k < hi; ++k) {
-      if (y(k) < y(kmin)) kmin = k;
-      if (y(k) > y(kmax)) kmax = k;
-    }
-    long keep[4] = {lo, std::min(kmin, kmax), std::max(kmin, kmax), hi - 1};
-    for (int i = 0; i < 4; ++i) {
-      if (i > 0 && keep[i] == keep[i - 1]) continue;
-      xs->push_back(t(keep[i]));
-      ys->push_back(y(keep[i]));
-    }
-  }
-}
-
-plot::Series TimeSeries(const std::string& label, const Eigen::VectorXd& t,
-                        const Eigen::VectorXd& y, int color,
-                        plot::Style style = plot::Style::kLine) {
-  plot::Series s;
-  s.label = label;
-  s.color = color;
-  s.style = style;
-  Decimate(t, y, &s.x, &s.y);
-  return s;
-}
-
-// The y range from the data, with the fraction `top` of the height left free above it.
-void LeaveRoomAtTop(plot::Panel* p, double top) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const plot::Series& s : p->series) {
-    for (double v : s.y) {
-      if (!std::isfinite(v)) continue;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  }
-  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
-  const double span = hi - lo;
-  p->y_min = lo - 0.04 * span;
-  p->y_max = hi + span * top / (1.0 - top);
-}
 
 // The reference frequencies of the run: f_r at t = 0 and after each frequency step.
 std::vector<double> ReferenceFrequencies(const afc::AfcConfig& c) {
@@ -101,9 +43,7 @@ std::vector<double> Decibels(const std::vector<double>& density) {
 
 using simulate_figures::Decibels;
 using simulate_figures::HarmonicName;
-using simulate_figures::LeaveRoomAtTop;
 using simulate_figures::ReferenceFrequencies;
-using simulate_figures::TimeSeries;
 
 // Three panels (Figs. 7-10, 19 and 23 of [PerezArancibia2011]): y_d and y over the whole run
 // (at this width a 105 Hz sine fills a band: its envelope); the last 5 reference cycles, where
@@ -119,17 +59,17 @@ plot::Figure SimulationTimeFigure(const afc::SimulationResult& res, const std::s
   // y first, y_d over it in black: where the output departs from the reference (the transient,
   // a clipped input) the blue shows. Both solid: PLplot dashes a line of thousands of points
   // into one SVG element per dash.
-  top.series.push_back(TimeSeries("y (output)", res.t, res.y, 1));
-  top.series.push_back(TimeSeries("y#dd#u (reference)", res.t, res.y_d, 9));
+  top.series.push_back(EnvelopeSeries("y (output)", res.t, res.y, 1));
+  top.series.push_back(EnvelopeSeries("y#dd#u (reference)", res.t, res.y_d, 9));
   const long n = res.t.size();
   const long cycle = std::max<long>(2, static_cast<long>(std::ceil(samples_per_cycle)));
   const long from = std::max<long>(0, n - 5 * cycle);
   if (n - from >= 2) {
     zoom.title = "The last 5 reference cycles";
-    zoom.series.push_back(
-        TimeSeries("y (output)", res.t.segment(from, n - from), res.y.segment(from, n - from), 1));
-    zoom.series.push_back(TimeSeries("y#dd#u (reference)", res.t.segment(from, n - from),
-                                     res.y_d.segment(from, n - from), 9));
+    zoom.series.push_back(EnvelopeSeries("y (output)", res.t.segment(from, n - from),
+                                         res.y.segment(from, n - from), 1));
+    zoom.series.push_back(EnvelopeSeries("y#dd#u (reference)", res.t.segment(from, n - from),
+                                         res.y_d.segment(from, n - from), 9));
   }
   bottom.title = "Tracking error e = y - y#dd#u: envelope (largest |e| per reference cycle)";
   bottom.y_label = "max |e| (y units)";
@@ -168,8 +108,8 @@ plot::Figure SimulationParamsFigure(const afc::SimulationResult& res, const afc:
   for (size_t i = 0; i < c.harmonics.size() && static_cast<long>(i) < res.alpha.cols(); ++i) {
     const int color = 1 + static_cast<int>(i % 8);
     const long col = static_cast<long>(i);
-    a.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.alpha.col(col), color));
-    b.series.push_back(TimeSeries(HarmonicName(c, i), res.t, res.beta.col(col), color));
+    a.series.push_back(EnvelopeSeries(HarmonicName(c, i), res.t, res.alpha.col(col), color));
+    b.series.push_back(EnvelopeSeries(HarmonicName(c, i), res.t, res.beta.col(col), color));
   }
   // The legends sit outside the frame (plot.h): only a little room above the data.
   LeaveRoomAtTop(&a, 0.04);
