@@ -65,6 +65,11 @@ nlohmann::json ReduceJson(const ReduceOutcome& outcome);
 /// The text report.
 std::string ReduceText(const ReduceOutcome& outcome);
 
+/// The LR-ADI iteration's keys of both the --json object and the reduced model's provenance:
+/// "iterations", "residuals" and "ranks" (each {"controllability", "observability"}) and
+/// "shifts" (their number).
+nlohmann::json AdiJson(const sysid::LowRankAdiSummary& adi);
+
 }  // namespace flapkit
 
 #endif  // FLAPKIT_REDUCE_H_

@@ -32,56 +32,48 @@ std::string HankelTable(const Eigen::VectorXd& h, int cut) {
   return o.str();
 }
 
-template <typename T>
-nlohmann::json Pair(T controllability, T observability) {
-  return {{"controllability", controllability}, {"observability", observability}};
+// The keys of both forms: the Hankel singular values and the reduced model's summary.
+nlohmann::json CommonJson(const ReduceOutcome& o, const Eigen::VectorXd& h,
+                          const sysid::StateSpace& model, double seconds) {
+  return {{"hankel_singular_values", std::vector<double>(h.data(), h.data() + h.size())},
+          {"max_pole_radius", model.MaxPoleRadius()},
+          {"dc_gain", model.DcGain()},
+          {"warnings", o.warnings},
+          {"seconds", seconds},
+          {"output", PathOrNull(o.output)},
+          {"plot", PathOrNull(o.plot)}};
 }
 
 nlohmann::json DenseJson(const ReduceOutcome& o) {
   const sysid::ReduceResult& r = o.dense;
-  const Eigen::VectorXd& h = r.hankel_singular_values;
   const bool band = o.band_hz.has_value();
-  return {{"hankel_singular_values", std::vector<double>(h.data(), h.data() + h.size())},
-          {"error_bound", band ? nlohmann::json(nullptr) : nlohmann::json(r.error_bound)},
-          {"order", o.order},
-          {"method", o.method},
-          {"band_hz", band ? nlohmann::json({o.band_hz->first, o.band_hz->second})
-                           : nlohmann::json(nullptr)},
-          {"unstable_states", r.unstable_states},
-          {"max_pole_radius", r.model.MaxPoleRadius()},
-          {"dc_gain", r.model.DcGain()},
-          {"warnings", o.warnings},
-          {"seconds", r.seconds},
-          {"output", PathOrNull(o.output)},
-          {"plot", PathOrNull(o.plot)}};
+  nlohmann::json j = CommonJson(o, r.hankel_singular_values, r.model, r.seconds);
+  j.update({{"error_bound", band ? nlohmann::json(nullptr) : nlohmann::json(r.error_bound)},
+            {"order", o.order},
+            {"method", o.method},
+            {"band_hz", band ? nlohmann::json({o.band_hz->first, o.band_hz->second})
+                             : nlohmann::json(nullptr)},
+            {"unstable_states", r.unstable_states}});
+  return j;
 }
 
 nlohmann::json SparseJson(const ReduceOutcome& o) {
   const sysid::SparseReduceResult& r = o.reduced_sparse;
-  const Eigen::VectorXd& h = r.hankel_singular_values;
-  return {{"hankel_singular_values", std::vector<double>(h.data(), h.data() + h.size())},
-          {"error_bound", r.error_bound},
-          {"order", r.model.order()},
-          {"method", "lr-adi"},
-          {"source", o.source},
-          {"states", o.full_order},
-          {"sample_rate_hz", o.sample_rate_hz},
-          {"identity_E", o.identity_E},
-          {"converged", r.converged},
-          {"iterations", Pair(r.adi.iterations_controllability, r.adi.iterations_observability)},
-          {"residuals", Pair(r.adi.residual_controllability, r.adi.residual_observability)},
-          {"ranks", Pair(r.adi.rank_controllability, r.adi.rank_observability)},
-          {"shifts", r.adi.shifts.size()},
-          {"factorizations", r.adi.factorizations},
-          {"tolerance", o.tolerance},
-          {"max_iterations", o.max_iterations},
-          {"max_pole_radius", r.model.MaxPoleRadius()},
-          {"dc_gain", r.model.DcGain()},
-          {"dc_gain_full", FiniteOrNull(o.full_dc_gain)},
-          {"warnings", o.warnings},
-          {"seconds", r.seconds},
-          {"output", PathOrNull(o.output)},
-          {"plot", PathOrNull(o.plot)}};
+  nlohmann::json j = CommonJson(o, r.hankel_singular_values, r.model, r.seconds);
+  j.update({{"error_bound", r.error_bound},
+            {"order", r.model.order()},
+            {"method", "lr-adi"},
+            {"source", o.source},
+            {"states", o.full_order},
+            {"sample_rate_hz", o.sample_rate_hz},
+            {"identity_E", o.identity_E},
+            {"converged", r.converged},
+            {"factorizations", r.adi.factorizations},
+            {"tolerance", o.tolerance},
+            {"max_iterations", o.max_iterations},
+            {"dc_gain_full", FiniteOrNull(o.full_dc_gain)}});
+  j.update(AdiJson(r.adi));
+  return j;
 }
 
 std::string DenseText(const ReduceOutcome& o) {
@@ -150,13 +142,8 @@ std::string ReduceText(const ReduceOutcome& o) {
 namespace reduce_command {
 namespace {
 
-struct ReduceFlags {
-  ReduceOptions options;
-  bool json = false;
-};
-
 Command AddReduceCommand(CLI::App& root) {
-  auto flags = std::make_shared<ReduceFlags>();
+  auto flags = std::make_shared<CommandFlags<ReduceOptions>>();
   ReduceOptions& f = flags->options;
   CLI::App* sub = root.add_subcommand(
       "reduce", "Balanced truncation of a model (Hankel singular values, error bound)");
@@ -186,16 +173,7 @@ Command AddReduceCommand(CLI::App& root) {
   sub->add_option("--max-iterations", f.max_iterations,
                   "--mtx: ADI steps per Gramian before giving up (default 300)");
   sub->add_option("--shifts", f.shifts, "--mtx: number of ADI shifts (default 0: automatic)");
-  return {sub, [flags]() {
-            const ReduceOutcome outcome = RunReduce(flags->options);
-            for (const std::string& w : outcome.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(ReduceJson(outcome));
-            } else {
-              std::cout << ReduceText(outcome);
-            }
-            return 0;
-          }};
+  return Rendered(sub, flags, &RunReduce, &ReduceJson, &ReduceText);
 }
 
 const bool kRegistered = RegisterCommand(20, &AddReduceCommand);

@@ -179,11 +179,6 @@ void CheckConverged(const ReduceOptions& f, const sysid::SparseReduceOptions& op
   }
 }
 
-template <typename T>
-nlohmann::json Pair(T controllability, T observability) {
-  return {{"controllability", controllability}, {"observability", observability}};
-}
-
 nlohmann::json SparseProvenance(const ReduceOptions& f, const sysid::SparseDescriptor& sys,
                                 const sysid::SparseReduceOptions& opt,
                                 const sysid::SparseReduceResult& r) {
@@ -198,16 +193,12 @@ nlohmann::json SparseProvenance(const ReduceOptions& f, const sysid::SparseDescr
                           {"order", sys.order()},
                           {"format", "Matrix Market descriptor (PREFIX_{E,A,B,C,D}.mtx)"},
                           {"identity_E", sys.identity_E()}};
-  prov["reduction"] = {
-      {"method", kSparseMethod},
-      {"order", r.model.order()},
-      {"error_bound", r.error_bound},
-      {"tolerance", opt.tolerance},
-      {"max_iterations", opt.max_iterations},
-      {"iterations", Pair(r.adi.iterations_controllability, r.adi.iterations_observability)},
-      {"residuals", Pair(r.adi.residual_controllability, r.adi.residual_observability)},
-      {"ranks", Pair(r.adi.rank_controllability, r.adi.rank_observability)},
-      {"shifts", r.adi.shifts.size()}};
+  prov["reduction"] = {{"method", kSparseMethod},
+                       {"order", r.model.order()},
+                       {"error_bound", r.error_bound},
+                       {"tolerance", opt.tolerance},
+                       {"max_iterations", opt.max_iterations}};
+  prov["reduction"].update(AdiJson(r.adi));
   return prov;
 }
 
@@ -299,6 +290,16 @@ ReduceOutcome RunReduce(const ReduceOptions& f) {
   o.output = f.out;
   o.plot = f.plot;
   return o;
+}
+
+nlohmann::json AdiJson(const sysid::LowRankAdiSummary& adi) {
+  auto pair = [](auto controllability, auto observability) {
+    return nlohmann::json{{"controllability", controllability}, {"observability", observability}};
+  };
+  return {{"iterations", pair(adi.iterations_controllability, adi.iterations_observability)},
+          {"residuals", pair(adi.residual_controllability, adi.residual_observability)},
+          {"ranks", pair(adi.rank_controllability, adi.rank_observability)},
+          {"shifts", adi.shifts.size()}};
 }
 
 }  // namespace flapkit
