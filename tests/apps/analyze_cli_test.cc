@@ -51,14 +51,8 @@ const std::vector<std::string> kContractKeys = {
     "modulus_margin", "delay_margin_samples", "closed_loop_stable", "max_pole_radius",
     "gain_crossings", "phase_crossings",      "notch_depth_db",     "time_constant_s"};
 
-class AnalyzeCliTest : public ::testing::Test {
+class AnalyzeCliTest : public TempDirTest {
  protected:
-  std::string File(const std::string& name) const { return dir_.File(name); }
-
-  std::string Write(const std::string& name, const std::string& text) const {
-    WriteText(File(name), text);
-    return File(name);
-  }
   std::string WriteConfig(const std::string& name, const json& config) const {
     return Write(name, config.dump(2) + "\n");
   }
@@ -70,10 +64,7 @@ class AnalyzeCliTest : public ::testing::Test {
   }
 
   json AnalyzeJson(const std::string& config, const std::string& args = "") const {
-    const CommandResult r = Analyze(config, "--json " + args);
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    return JsonOutput(r);
+    return QuietJsonOutput(Analyze(config, "--json " + args));
   }
 
   // `flapkit analyze ARGS` on bad input with every output flag given, three ways: (a) -o,
@@ -83,18 +74,9 @@ class AnalyzeCliTest : public ::testing::Test {
   void ExpectRejected(const std::string& args, const std::string& prefix,
                       const std::vector<std::string>& words) {
     const std::string out = File("out");
-    fs::remove_all(out);
-    fs::create_directory(out);
-    const std::vector<std::string> before = ListFolder(dir_.path());
     const std::string outputs = " -o " + Quote(out + "/c.json") + " --loop-out " +
                                 Quote(out + "/l.json") + " --csv-prefix " + Quote(out + "/r_");
-    for (const std::string& extra : {std::string(), std::string(" --json")}) {
-      SCOPED_TRACE("analyze " + args + extra);
-      const CommandResult r = RunFlapkit("analyze " + args + extra + outputs);
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out), std::vector<std::string>{}) << "output created on error";
-      EXPECT_EQ(ListFolder(dir_.path()), before) << "a file appeared in the test folder";
-    }
+    ExpectRejectedLeavingNoFiles("analyze " + args, outputs, out, dir_.path(), prefix, words);
     {
       SCOPED_TRACE("existing -o: analyze " + args);
       const std::string sentinel = "{\"format\": \"flapkit.afc/1\", \"note\": \"before\"}\n";
@@ -111,8 +93,6 @@ class AnalyzeCliTest : public ::testing::Test {
     ExpectRejected("--plant " + Quote(PlantPath()) + " --afc " + Quote(config) + " " + args, prefix,
                    words);
   }
-
-  TempDir dir_;
 };
 
 // ---------------------------------------------------------------------------------------------

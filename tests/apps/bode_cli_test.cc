@@ -37,15 +37,8 @@ std::vector<double> Cells(const std::string& line) {
   return v;
 }
 
-class BodeCliTest : public ::testing::Test {
+class BodeCliTest : public TempDirTest {
  protected:
-  std::string File(const std::string& name) const { return dir_.File(name); }
-
-  std::string Write(const std::string& name, const std::string& text) const {
-    WriteText(File(name), text);
-    return File(name);
-  }
-
   // The Appendix plant as a model file.
   std::string AppendixModel() const {
     const std::string path = File("plant.json");
@@ -57,50 +50,14 @@ class BodeCliTest : public ::testing::Test {
   // may appear there; (b) OUT exists: it stays byte-for-byte the same; (c) as (a) with --json.
   void ExpectBadInput(const std::string& args, const std::string& prefix,
                       const std::vector<std::string>& words) {
-    const std::string out_a = File("out_a"), out_b = File("out_b"), out_c = File("out_c");
-    for (const std::string& d : {out_a, out_b, out_c}) {
-      fs::remove_all(d);
-      fs::create_directory(d);
-    }
-    const std::string sentinel = "hz,magnitude_db,phase_deg,re,im\n1,2,3,4,5\n";
-    WriteText(out_b + "/r.csv", sentinel);
-    {
-      SCOPED_TRACE("fresh output: bode " + args);
-      const CommandResult r = RunFlapkit("bode " + args + " --csv " + Quote(out_a + "/r.csv"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out_a), std::vector<std::string>{}) << "output created on error";
-    }
-    {
-      SCOPED_TRACE("existing output: bode " + args);
-      const CommandResult r = RunFlapkit("bode " + args + " --csv " + Quote(out_b + "/r.csv"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ReadBytes(out_b + "/r.csv"), sentinel) << "existing output changed on error";
-      EXPECT_EQ(ListFolder(out_b), std::vector<std::string>{"r.csv"});
-    }
-    {
-      SCOPED_TRACE("--json: bode " + args);
-      const CommandResult r =
-          RunFlapkit("bode " + args + " --json --csv " + Quote(out_c + "/r.csv"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out_c), std::vector<std::string>{}) << "output created on error";
-    }
+    ExpectBadInputThreeWays({"bode", args, "--csv", File("out"), "r.csv",
+                             "hz,magnitude_db,phase_deg,re,im\n1,2,3,4,5\n"},
+                            prefix, words);
   }
 
   json BodeJson(const std::string& args) {
-    const CommandResult r = RunFlapkit("bode " + args + " --json");
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    json j;
-    try {
-      j = json::parse(r.out);
-    } catch (const json::exception& e) {
-      ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << Show(r);
-    }
-    EXPECT_TRUE(j.is_object()) << Show(r);
-    return j;
+    return QuietJsonOutput(RunFlapkit("bode " + args + " --json"));
   }
-
-  TempDir dir_;
 };
 
 // A model file with one key replaced (`value` is raw JSON text).

@@ -84,12 +84,6 @@ TEST(FlyCliTest, RejectsBadLiftRecord) {
 // ---------------------------------------------------------------------------------------------
 // --plot (issue 7): Figs. 21-22 as SVG or PNG; bad names rejected before any work.
 
-bool IsSvg(const std::string& bytes) {
-  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
-}
-bool IsPng(const std::string& bytes) {
-  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
-}
 constexpr size_t kMinPlotBytes = 10000;  // an empty PLplot page is ~1-2 kB
 
 TEST(FlyCliTest, PlannedPathPlotSvg) {
@@ -100,7 +94,7 @@ TEST(FlyCliTest, PlannedPathPlotSvg) {
   EXPECT_EQ(j["mode"], "planned-path");
   EXPECT_EQ(j["plots"], json::array({plot}));
   const std::string bytes = ReadBytes(plot);
-  EXPECT_TRUE(IsSvg(bytes));
+  EXPECT_TRUE(HasSvgSignature(bytes));
   EXPECT_GT(bytes.size(), kMinPlotBytes);
   const std::string svg = SvgText(bytes);
   // Symbols typeset: x_d and F_L with subscripts (read back without the tags).
@@ -117,7 +111,7 @@ TEST(FlyCliTest, HoverPlotPngShowsTheSetpoint) {
                                      Quote(png_name) + " --csv " + Quote(d.File("t.csv")));
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   const std::string png = ReadBytes(png_name);
-  EXPECT_TRUE(IsPng(png));
+  EXPECT_TRUE(HasPngSignature(png));
   EXPECT_GT(png.size(), kMinPlotBytes);
   EXPECT_NE(r.out.find("wrote " + png_name + "\n"), std::string::npos) << Show(r);
   const json j = JsonOutput(RunFlapkit(Base() + " --mass-mg 56 --hover-m 0.025 --seconds 3 "

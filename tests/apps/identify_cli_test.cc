@@ -92,70 +92,24 @@ std::string Csv(const Record& r) {
 // ---------------------------------------------------------------------------------------------
 // Files and commands.
 
-class IdentifyCliTest : public ::testing::Test {
+class IdentifyCliTest : public TempDirTest {
  protected:
-  std::string File(const std::string& name) const { return dir_.File(name); }
-
-  std::string Write(const std::string& name, const std::string& text) const {
-    WriteText(File(name), text);
-    return File(name);
-  }
-
   // `flapkit identify ARGS -o OUT` for bad input, three ways, each checked with
   // ExpectOneLineError: (a) OUT in an empty folder: no file may appear there (not even a
   // temporary one); (b) OUT exists: it must stay byte-for-byte the same and be the only file
   // there; (c) as (a) with --json: still nothing on stdout. Returns stderr of (a).
   std::string ExpectBadInput(const std::string& args, const std::string& prefix,
                              const std::vector<std::string>& words) {
-    const std::string out_a = File("out_a"), out_b = File("out_b"), out_c = File("out_c");
-    for (const std::string& d : {out_a, out_b, out_c}) {
-      fs::remove_all(d);
-      fs::create_directory(d);
-    }
-    const std::string sentinel =
-        "{\"format\": \"flapkit.statespace/1\", \"note\": \"written before the run\"}\n";
-    WriteText(out_b + "/m.json", sentinel);
-
-    std::string first_err;
-    {
-      SCOPED_TRACE("fresh output: identify " + args);
-      const CommandResult r = RunFlapkit("identify " + args + " -o " + Quote(out_a + "/m.json"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out_a), std::vector<std::string>{}) << "output created on error";
-      first_err = r.err;
-    }
-    {
-      SCOPED_TRACE("existing output: identify " + args);
-      const CommandResult r = RunFlapkit("identify " + args + " -o " + Quote(out_b + "/m.json"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ReadBytes(out_b + "/m.json"), sentinel) << "existing output changed on error";
-      EXPECT_EQ(ListFolder(out_b), std::vector<std::string>{"m.json"});
-    }
-    {
-      SCOPED_TRACE("--json: identify " + args);
-      const CommandResult r =
-          RunFlapkit("identify " + args + " --json -o " + Quote(out_c + "/m.json"));
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out_c), std::vector<std::string>{}) << "output created on error";
-    }
-    return first_err;
+    return ExpectBadInputThreeWays(
+        {"identify", args, "-o", File("out"), "m.json",
+         "{\"format\": \"flapkit.statespace/1\", \"note\": \"written before the run\"}\n"},
+        prefix, words);
   }
 
   // Identifies `args` with --json and returns the parsed stdout (which must be one object).
   json IdentifyJson(const std::string& args) {
-    const CommandResult r = RunFlapkit("identify " + args + " --json");
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    json j;
-    try {
-      j = json::parse(r.out);
-    } catch (const json::exception& e) {
-      ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << Show(r);
-    }
-    EXPECT_TRUE(j.is_object()) << Show(r);
-    return j;
+    return JsonOutput(RunFlapkit("identify " + args + " --json"));
   }
-
-  TempDir dir_;
 };
 
 // max over a few frequencies of |G - H| / |H|.

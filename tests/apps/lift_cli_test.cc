@@ -102,12 +102,6 @@ TEST_F(LiftBadInputTest, TargetNotPositive) {
 // ---------------------------------------------------------------------------------------------
 // --plot (issue 7): Fig. 17 as SVG or PNG; bad names rejected before any work.
 
-bool IsSvg(const std::string& bytes) {
-  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
-}
-bool IsPng(const std::string& bytes) {
-  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
-}
 constexpr size_t kMinPlotBytes = 5000;  // an empty PLplot page is ~1-2 kB
 
 TEST(LiftCliTest, PlotDrawsFigureSeventeenAsSvg) {
@@ -118,7 +112,7 @@ TEST(LiftCliTest, PlotDrawsFigureSeventeenAsSvg) {
                                        " --json"));
   EXPECT_EQ(j["plots"], json::array({plot}));
   const std::string bytes = ReadBytes(plot);
-  EXPECT_TRUE(IsSvg(bytes));
+  EXPECT_TRUE(HasSvgSignature(bytes));
   EXPECT_GT(bytes.size(), kMinPlotBytes);
   const std::string svg = SvgText(bytes);
   // One legend entry per frequency of the record, the axes with units, the target line.
@@ -135,7 +129,7 @@ TEST(LiftCliTest, PlotPngAndHumanOutputNamesTheFile) {
                                      " --target-mg 35 --u-limit 1.4 --plot " + Quote(plot));
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   const std::string png = ReadBytes(plot);
-  EXPECT_TRUE(IsPng(png));
+  EXPECT_TRUE(HasPngSignature(png));
   EXPECT_GT(png.size(), kMinPlotBytes);
   EXPECT_NE(r.out.find("wrote " + plot + "\n"), std::string::npos) << Show(r);
 }
@@ -152,7 +146,7 @@ TEST(LiftCliTest, PlotOfAForceRecord) {
                                        " --plot " + Quote(d.File("force.svg")) + " --json"));
   EXPECT_EQ(j["plots"], json::array({d.File("force.svg")}));
   const std::string bytes = ReadBytes(d.File("force.svg"));
-  EXPECT_TRUE(IsSvg(bytes));
+  EXPECT_TRUE(HasSvgSignature(bytes));
   const std::string svg = SvgText(bytes);
   EXPECT_NE(svg.find("lift force (mg)"), std::string::npos);
   EXPECT_NE(svg.find("moving average"), std::string::npos);

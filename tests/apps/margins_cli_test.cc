@@ -48,17 +48,6 @@ StateSpace Case2Loop() {
   return L;
 }
 
-// K z^-1 at 10 kHz.
-StateSpace GainDelay(double K) {
-  StateSpace L;
-  L.A = Eigen::MatrixXd::Zero(1, 1);
-  L.B = Eigen::VectorXd::Ones(1);
-  L.C = Eigen::RowVectorXd::Constant(1, K);
-  L.D = 0;
-  L.sample_rate_hz = 10000;
-  return L;
-}
-
 class MarginsCliTest : public ::testing::Test {
  protected:
   std::string Write(const std::string& name, const std::string& text) const {
@@ -69,17 +58,7 @@ class MarginsCliTest : public ::testing::Test {
     return Write(name, sysid::ToJson(L).dump(2));
   }
   json MarginsJson(const std::string& path) {
-    const CommandResult r = RunFlapkit("margins " + Quote(path) + " --json");
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    json j;
-    try {
-      j = json::parse(r.out);
-    } catch (const json::exception& e) {
-      ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << Show(r);
-    }
-    EXPECT_TRUE(j.is_object()) << Show(r);
-    return j;
+    return QuietJsonOutput(RunFlapkit("margins " + Quote(path) + " --json"));
   }
   // A valid 2-state model with one field replaced by `replacement` (raw JSON text).
   std::string ModelWith(const std::string& key, const std::string& replacement) const {

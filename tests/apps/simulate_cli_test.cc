@@ -43,15 +43,10 @@ double MaxAbs(const std::vector<double>& v) {
   return m;
 }
 
-class SimulateCliTest : public ::testing::Test {
+class SimulateCliTest : public TempDirTest {
  protected:
   void SetUp() override { case2_ = WriteConfig("case2.json", Case2()); }
 
-  std::string File(const std::string& name) const { return dir_.File(name); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    WriteText(File(name), text);
-    return File(name);
-  }
   std::string WriteConfig(const std::string& name, const json& config) const {
     return Write(name, config.dump(2) + "\n");
   }
@@ -62,10 +57,7 @@ class SimulateCliTest : public ::testing::Test {
   }
   // A successful `--json` run without warnings.
   json SimulateJson(const std::string& args, const std::string& config = "") const {
-    const CommandResult r = Simulate("--json " + args, config);
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    return JsonOutput(r);
+    return QuietJsonOutput(Simulate("--json " + args, config));
   }
 
   // `flapkit simulate ARGS` on bad input with --csv, --psd and --params-csv into an empty
@@ -74,18 +66,9 @@ class SimulateCliTest : public ::testing::Test {
   void ExpectRejected(const std::string& args, const std::string& prefix,
                       const std::vector<std::string>& words) {
     const std::string out = File("out");
-    fs::remove_all(out);
-    fs::create_directory(out);
-    const std::vector<std::string> before = ListFolder(dir_.path());
     const std::string outputs = " --csv " + Quote(out + "/ts.csv") + " --psd " +
                                 Quote(out + "/psd.csv") + " --params-csv " + Quote(out + "/p.csv");
-    for (const std::string& extra : {std::string(), std::string(" --json")}) {
-      SCOPED_TRACE("simulate " + args + extra);
-      const CommandResult r = RunFlapkit("simulate " + args + extra + outputs);
-      ExpectOneLineError(r, prefix, words);
-      EXPECT_EQ(ListFolder(out), std::vector<std::string>{}) << "output created on error";
-      EXPECT_EQ(ListFolder(dir_.path()), before) << "a file appeared in the test folder";
-    }
+    ExpectRejectedLeavingNoFiles("simulate " + args, outputs, out, dir_.path(), prefix, words);
   }
   void ExpectCase2Rejected(const std::string& args, const std::string& prefix,
                            const std::vector<std::string>& words) {
@@ -93,7 +76,6 @@ class SimulateCliTest : public ::testing::Test {
                    words);
   }
 
-  TempDir dir_;
   std::string case2_;
 };
 
@@ -419,12 +401,6 @@ TEST_F(SimulateCliTest, OutputFolderDoesNotExist) {
 // ---------------------------------------------------------------------------------------------
 // --plot-prefix (issue 7): Ptime, Pparams and Ppsd, SVG or PNG, checked before any work.
 
-bool IsSvg(const std::string& bytes) {
-  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
-}
-bool IsPng(const std::string& bytes) {
-  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
-}
 // The plots are real drawings, not empty pages: an empty PLplot page is ~1-2 kB.
 constexpr size_t kMinPlotBytes = 10000;
 
@@ -439,7 +415,7 @@ TEST_F(SimulateCliTest, PlotPrefixWritesTimeParamsAndPsdSvg) {
   std::vector<std::string> svg;
   for (const std::string& name : want) {
     const std::string bytes = ReadBytes(name);
-    EXPECT_TRUE(IsSvg(bytes)) << name;
+    EXPECT_TRUE(HasSvgSignature(bytes)) << name;
     EXPECT_GT(bytes.size(), kMinPlotBytes) << name;
     // Decimated: a 2 s run is 20,000 samples per line, drawn as at most 8,000 points.
     EXPECT_LT(bytes.size(), 2000000u) << name;
@@ -465,7 +441,7 @@ TEST_F(SimulateCliTest, PlotFormatPngAndHumanOutputNamesTheFiles) {
   ASSERT_EQ(r.exit_code, 0) << Show(r);
   for (const char* name : {"time.png", "params.png", "psd.png"}) {
     const std::string bytes = ReadBytes(prefix + name);
-    EXPECT_TRUE(IsPng(bytes)) << name;
+    EXPECT_TRUE(HasPngSignature(bytes)) << name;
     EXPECT_GT(bytes.size(), kMinPlotBytes) << name;
     EXPECT_NE(r.out.find("wrote " + prefix + name + "\n"), std::string::npos) << Show(r);
   }

@@ -88,17 +88,6 @@ Complex GRes(Complex z) {
   return s / ((z - c) * (z - c) + s * s);
 }
 
-sysid::StateSpace Dense(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
-                        const Eigen::RowVectorXd& C, double D, double fs) {
-  sysid::StateSpace m;
-  m.A = A;
-  m.B = B;
-  m.C = C;
-  m.D = D;
-  m.sample_rate_hz = fs;
-  return m;
-}
-
 class SparseCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -110,7 +99,7 @@ class SparseCliTest : public ::testing::Test {
     Eigen::MatrixXd A2(2, 2);
     A2 << 0.5, 0, 0, 0.25;
     sysid::WriteStateSpace(
-        Dense(A2, Eigen::VectorXd::Ones(2), Eigen::RowVectorXd::Ones(2), 0.5, 100.0),
+        MakeStateSpace(A2, Eigen::VectorXd::Ones(2), Eigen::RowVectorXd::Ones(2), 0.5, 100.0),
         File("two.json"));
 
     const double c = kResRadius * std::cos(kResTheta), s = kResRadius * std::sin(kResTheta);
@@ -123,7 +112,8 @@ class SparseCliTest : public ::testing::Test {
     Ar << c, -s, s, c;
     Eigen::RowVectorXd Cr(2);
     Cr << 0, 1;
-    sysid::WriteStateSpace(Dense(Ar, Eigen::Vector2d(1, 0), Cr, 0.0, kResFs), File("res.json"));
+    sysid::WriteStateSpace(MakeStateSpace(Ar, Eigen::Vector2d(1, 0), Cr, 0.0, kResFs),
+                           File("res.json"));
 
     WriteText(File("three_E.mtx"), Coordinate(3, 3, {"1 1 1", "2 2 2", "3 3 4"}));
     WriteText(File("three_A.mtx"), Coordinate(3, 3, {"1 1 0.9", "2 2 1", "3 3 -1.2"}));
@@ -137,7 +127,8 @@ class SparseCliTest : public ::testing::Test {
 
   sysid::StateSpace ThreeDense() const {
     Eigen::MatrixXd A = Eigen::Vector3d(0.9, 0.5, -0.3).asDiagonal();
-    return Dense(A, Eigen::VectorXd::Ones(3), Eigen::RowVector3d(1, 0.5, 0.1), 0.2, 1000.0);
+    return MakeStateSpace(A, Eigen::VectorXd::Ones(3), Eigen::RowVector3d(1, 0.5, 0.1), 0.2,
+                          1000.0);
   }
 
   // The SYNTHETIC beam of scripts/gen_beam.py with `states` states at 10 kHz, as PREFIX.

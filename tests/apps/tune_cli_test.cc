@@ -43,30 +43,16 @@ void ExpectMarginAtLeast(const json& j, const std::string& key, double min, bool
   EXPECT_GE(j.at(key).get<double>(), min) << j.dump(2);
 }
 
-class TuneCliTest : public ::testing::Test {
+class TuneCliTest : public TempDirTest {
  protected:
-  std::string File(const std::string& name) const { return dir_.File(name); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    WriteText(File(name), text);
-    return File(name);
-  }
-
   CommandResult Tune(const std::string& args) const { return RunFlapkit("tune " + args); }
 
   // A successful `tune ARGS --json` run without warnings.
-  json TuneJson(const std::string& args) const {
-    const CommandResult r = Tune(args + " --json");
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    return JsonOutput(r);
-  }
+  json TuneJson(const std::string& args) const { return QuietJsonOutput(Tune(args + " --json")); }
 
   json AnalyzeJson(const std::string& config, const std::string& plant = PlantPath()) const {
-    const CommandResult r =
-        RunFlapkit("analyze --plant " + Quote(plant) + " --afc " + Quote(config) + " --json");
-    EXPECT_EQ(r.exit_code, 0) << Show(r);
-    EXPECT_EQ(r.err, "") << Show(r);
-    return JsonOutput(r);
+    return QuietJsonOutput(
+        RunFlapkit("analyze --plant " + Quote(plant) + " --afc " + Quote(config) + " --json"));
   }
 
   // `flapkit tune ARGS` on bad input: with -o and --header into an empty folder (unless
@@ -76,19 +62,10 @@ class TuneCliTest : public ::testing::Test {
   void ExpectRejected(const std::string& args, const std::vector<std::string>& words,
                       const std::string& outputs = "") {
     const std::string out = File("out");
-    fs::remove_all(out);
-    fs::create_directory(out);
-    const std::vector<std::string> before = ListFolder(dir_.path());
     const std::string flags =
         outputs.empty() ? " -o " + Quote(out + "/c.json") + " --header " + Quote(out + "/c.h")
                         : " " + outputs;
-    for (const std::string& extra : {std::string(), std::string(" --json")}) {
-      SCOPED_TRACE("tune " + args + flags + extra);
-      const CommandResult r = Tune(args + flags + extra);
-      ExpectOneLineError(r, "", words);
-      EXPECT_EQ(ListFolder(out), std::vector<std::string>{}) << "output created on error";
-      EXPECT_EQ(ListFolder(dir_.path()), before) << "a file appeared in the test folder";
-    }
+    ExpectRejectedLeavingNoFiles("tune " + args + flags, "", out, dir_.path(), "", words);
     if (outputs.empty()) {
       SCOPED_TRACE("existing -o: tune " + args);
       const std::string sentinel = "{\"format\": \"flapkit.afc/1\", \"note\": \"before\"}\n";
@@ -99,8 +76,6 @@ class TuneCliTest : public ::testing::Test {
       EXPECT_EQ(ListFolder(out), std::vector<std::string>{"c.json"});
     }
   }
-
-  TempDir dir_;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -29,17 +29,6 @@ namespace {
 
 std::string Data(const std::string& name) { return SourcePath("data/" + name); }
 
-// K z^-1 at 10 kHz.
-sysid::StateSpace GainDelay(double K) {
-  sysid::StateSpace L;
-  L.A = Eigen::MatrixXd::Zero(1, 1);
-  L.B = Eigen::VectorXd::Ones(1);
-  L.C = Eigen::RowVectorXd::Constant(1, K);
-  L.D = 0;
-  L.sample_rate_hz = 10000;
-  return L;
-}
-
 }  // namespace
 }  // namespace typed_runs_simulate_test
 

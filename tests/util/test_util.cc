@@ -37,6 +37,47 @@ sysid::StateSpace AppendixPlant() {
   return p;
 }
 
+sysid::StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
+                                 const Eigen::RowVectorXd& C, double D, double fs) {
+  sysid::StateSpace s;
+  s.A = A;
+  s.B = B;
+  s.C = C;
+  s.D = D;
+  s.sample_rate_hz = fs;
+  return s;
+}
+
+sysid::StateSpace FirstOrder(double k, double b, double a, double fs) {
+  sysid::StateSpace s;
+  s.A = Eigen::MatrixXd::Constant(1, 1, a);
+  s.B = Eigen::VectorXd::Constant(1, 1.0);
+  s.C = Eigen::RowVectorXd::Constant(1, k * (a - b));
+  s.D = k;
+  s.sample_rate_hz = fs;
+  return s;
+}
+
+sysid::StateSpace StaticGain(double D, double fs) {
+  sysid::StateSpace g;
+  g.A.resize(0, 0);
+  g.B.resize(0);
+  g.C.resize(0);
+  g.D = D;
+  g.sample_rate_hz = fs;
+  return g;
+}
+
+sysid::StateSpace GainDelay(double K, double fs) {
+  sysid::StateSpace L;
+  L.A = Eigen::MatrixXd::Zero(1, 1);
+  L.B = Eigen::VectorXd::Ones(1);
+  L.C = Eigen::RowVectorXd::Constant(1, K);
+  L.D = 0;
+  L.sample_rate_hz = fs;
+  return L;
+}
+
 Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed) {
   std::mt19937_64 gen(seed);
   std::normal_distribution<double> d(0.0, std);
@@ -337,6 +378,14 @@ std::string SvgText(const std::string& svg) {
     }
   }
   return out;
+}
+
+bool HasSvgSignature(const std::string& bytes) {
+  return bytes.rfind("<?xml", 0) == 0 || bytes.find("<svg") != std::string::npos;
+}
+
+bool HasPngSignature(const std::string& bytes) {
+  return bytes.size() > 8 && bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
 }
 
 bool SvgHasText(const std::string& svg, const std::string& text) {

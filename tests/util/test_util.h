@@ -44,6 +44,22 @@ std::string FlapkitBinary();
 /// sampled at 10 kHz.
 sysid::StateSpace AppendixPlant();
 
+/// K z^-1 at `fs` (one state: A = 0, B = 1, C = K, D = 0): |G(e^{jw})| = K at every frequency,
+/// phase -w (one sample of delay).
+sysid::StateSpace GainDelay(double K, double fs = 10000);
+
+/// The model x(k+1) = A x(k) + B u(k), y(k) = C x(k) + D u(k), sampled at `fs`.
+sysid::StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
+                                 const Eigen::RowVectorXd& C, double D, double fs);
+
+/// The static gain G(z) = D: no states (A 0 x 0, B and C empty), sampled at `fs`.
+sysid::StateSpace StaticGain(double D, double fs = 1.0);
+
+/// The first-order model k (z - b) / (z - a) = k + k (a - b) / (z - a), sampled at `fs`, in
+/// that D + C / (z - a) form: A = a, B = 1, C = k (a - b), D = k (feedthrough nonzero, so every
+/// D path of a formula is exercised).
+sysid::StateSpace FirstOrder(double k, double b, double a, double fs);
+
 /// Gaussian white noise, standard deviation `std`, from a fixed-seed std::mt19937_64.
 Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed);
 
@@ -170,6 +186,48 @@ CsvTable ReadCsv(const std::string& path);
 /// when the exit code is not 0 or stdout is not one JSON object.
 nlohmann::json JsonOutput(const CommandResult& r);
 
+/// JsonOutput of a run that also printed nothing on stderr (no warnings).
+nlohmann::json QuietJsonOutput(const CommandResult& r);
+
+/// A CLI test's fixture base: a temporary folder `dir_` per test, File() naming a file in it and
+/// Write() writing one (returning its path).
+class TempDirTest : public ::testing::Test {
+ protected:
+  std::string File(const std::string& name) const { return dir_.File(name); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    WriteText(File(name), text);
+    return File(name);
+  }
+
+  TempDir dir_;
+};
+
+/// `flapkit COMMAND ARGS OUT_FLAG OUT` on bad input, three ways, each checked with
+/// ExpectOneLineError(r, prefix, words): (a) OUT in the empty folder `folder`_a: no file may
+/// appear there (not even a temporary one); (b) OUT exists in `folder`_b, holding `sentinel`: it
+/// stays byte-for-byte the same and is the only file there; (c) as (a) in `folder`_c with
+/// --json before OUT_FLAG: still nothing on stdout. OUT is the file `name` of each folder, and
+/// the traces read "fresh output: ", "existing output: ", "--json: " + COMMAND + " " + ARGS.
+/// Returns stderr of (a).
+struct BadInputRun {
+  std::string command;   ///< "bode"
+  std::string args;      ///< what the test gives
+  std::string out_flag;  ///< "--csv" or "-o"
+  std::string folder;    ///< prefix of the three folders (created, emptied)
+  std::string name;      ///< the output file's name in each folder
+  std::string sentinel;  ///< the existing output's bytes in (b)
+};
+std::string ExpectBadInputThreeWays(const BadInputRun& run, const std::string& prefix,
+                                    const std::vector<std::string>& words);
+
+/// `flapkit RUN` (a command and its arguments) on bad input, then again with --json, each with
+/// `outputs` (flags naming files in the folder `out`, emptied first) appended: each run must be
+/// the contract's one-line error (ExpectOneLineError(r, prefix, words)), and neither may create
+/// a file in `out` or in the test folder `dir`. The trace reads RUN and the --json.
+void ExpectRejectedLeavingNoFiles(const std::string& run, const std::string& outputs,
+                                  const std::string& out, const std::string& dir,
+                                  const std::string& prefix, const std::vector<std::string>& words);
+
 /// The strings of an SVG written by PLplot's svg driver: the content of each <text> element,
 /// inner tags (tspan for sub/superscripts) removed and character references (&#x31;) decoded.
 std::vector<std::string> SvgStrings(const std::string& svg);
@@ -177,6 +235,12 @@ std::vector<std::string> SvgStrings(const std::string& svg);
 /// All the text of such an SVG as one string: character references decoded (ASCII only; others
 /// become '?') and tags dropped, so that each label reads as one substring.
 std::string SvgText(const std::string& svg);
+
+/// True when `bytes` start like an SVG file (an XML declaration) or hold an <svg> element.
+bool HasSvgSignature(const std::string& bytes);
+
+/// True when `bytes` start with the 8-byte PNG signature (and hold more than it).
+bool HasPngSignature(const std::string& bytes);
 
 /// True when one of SvgStrings(svg) contains `text`.
 bool SvgHasText(const std::string& svg, const std::string& text);
