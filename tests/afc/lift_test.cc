@@ -13,23 +13,14 @@
 namespace lift_test {  // one per file: tests/CMakeLists.txt compiles unity batches
 namespace {
 
+using flapkit_test::GainDelay;  // P(z) = k / z: |P(e^{jw})| = k at every frequency
+
 constexpr double kTol = 1e-12;
 
 std::vector<afc::LiftPoint> Points(double hz, std::vector<std::pair<double, double>> al) {
   std::vector<afc::LiftPoint> out;
   for (const auto& [a, l] : al) out.push_back({hz, a, l, 0});
   return out;
-}
-
-// P(z) = k / z: |P(e^{jw})| = k at every frequency.
-sysid::StateSpace Gain(double k) {
-  sysid::StateSpace p;
-  p.A = Eigen::MatrixXd::Zero(1, 1);
-  p.B = Eigen::VectorXd::Ones(1);
-  p.C = Eigen::RowVectorXd::Constant(1, k);
-  p.D = 0;
-  p.sample_rate_hz = 10000;
-  return p;
 }
 
 // Hand derivation: A = (0,1,2,3), F = (1,3,5,8). mean A = 1.5, mean F = 4.25, S_xx = 5,
@@ -67,7 +58,7 @@ TEST(LiftLineTest, WarnsForTwoPointsAndLowRSquared) {
 // target 15.5 needs 2.05 > 2: infeasible; the largest lift is 10 * 2 - 5 = 15.
 TEST(LiftPlanTest, TableTwoDefinitions) {
   const afc::LiftLines l = afc::FitLiftLines(Points(150, {{1, 5}, {2, 15}, {3, 25}}));
-  afc::LiftPlan p = afc::PlanLift(l, Gain(2.0), 15.0, 1.0);
+  afc::LiftPlan p = afc::PlanLift(l, GainDelay(2.0), 15.0, 1.0);
   ASSERT_EQ(p.feasibility.size(), 1u);
   EXPECT_NEAR(p.feasibility[0].plant_gain, 2.0, kTol);
   EXPECT_NEAR(p.feasibility[0].max_amplitude, 2.0, kTol);
@@ -76,13 +67,13 @@ TEST(LiftPlanTest, TableTwoDefinitions) {
   EXPECT_TRUE(p.feasibility[0].feasible);
   EXPECT_NEAR(*p.feasibility[0].rms_u, 1.0 / std::sqrt(2.0), kTol);
   EXPECT_EQ(*p.recommended_hz, 150);
-  p = afc::PlanLift(l, Gain(2.0), 15.5, 1.0);
+  p = afc::PlanLift(l, GainDelay(2.0), 15.5, 1.0);
   EXPECT_FALSE(p.feasibility[0].feasible);
   EXPECT_FALSE(p.feasibility[0].rms_u);
   EXPECT_FALSE(p.recommended_hz);
   EXPECT_EQ(p.best_hz, 150);
   EXPECT_NEAR(p.best_max_lift_mg, 15.0, 1e-11);
-  EXPECT_THROW(afc::PlanLift(l, Gain(2.0), 0.0), std::invalid_argument);
+  EXPECT_THROW(afc::PlanLift(l, GainDelay(2.0), 0.0), std::invalid_argument);
 }
 
 // Two feasible lines on |P| = 2, target 10: at 100 Hz F = 10 A (A = 1, RMS 1/(2 sqrt 2));
@@ -90,7 +81,7 @@ TEST(LiftPlanTest, TableTwoDefinitions) {
 TEST(LiftPlanTest, RecommendsSmallestRmsOfU) {
   auto pts = Points(100, {{0, 0}, {1, 10}, {2, 20}});
   for (const auto& q : Points(200, {{0, 0}, {1, 20}, {2, 40}})) pts.push_back(q);
-  const afc::LiftPlan p = afc::PlanLift(afc::FitLiftLines(pts), Gain(2.0), 10.0);
+  const afc::LiftPlan p = afc::PlanLift(afc::FitLiftLines(pts), GainDelay(2.0), 10.0);
   EXPECT_NEAR(*p.feasibility[1].rms_u, 0.5 / (2 * std::sqrt(2.0)), kTol);
   EXPECT_EQ(*p.recommended_hz, 200);
   EXPECT_EQ(*p.runner_up_hz, 100);
@@ -124,7 +115,7 @@ TEST(LiftPlanTest, SyntheticRecordGivesTableTwoPattern) {
 TEST(LiftPlanTest, UnstablePlantIsWarnedAbout) {
   const afc::LiftLines l = afc::FitLiftLines(Points(150, {{1, 5}, {2, 15}, {3, 25}}));
   for (double a : {0.5, 1.0, 1.2}) {
-    sysid::StateSpace p = Gain(2.0);
+    sysid::StateSpace p = GainDelay(2.0);
     p.A(0, 0) = a;
     const afc::LiftPlan plan = afc::PlanLift(l, p, 15.0, 1.0);
     if (a < 1) {
@@ -137,7 +128,7 @@ TEST(LiftPlanTest, UnstablePlantIsWarnedAbout) {
         << plan.warnings[0];
     EXPECT_NE(plan.warnings[0].find("not its steady-state gain"), std::string::npos);
   }
-  EXPECT_TRUE(afc::PlanLift(l, Gain(2.0), 15.0, 1.0).warnings.empty());
+  EXPECT_TRUE(afc::PlanLift(l, GainDelay(2.0), 15.0, 1.0).warnings.empty());
 }
 
 // Issue 16: lift was quadratic in the rows (every row was compared with every other row, and

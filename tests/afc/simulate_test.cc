@@ -232,12 +232,7 @@ TEST(SimulateAdaptive, EdgePlantsMatchTranscription) {
   first_order.C = Eigen::RowVectorXd::Constant(1, 0.5);
   first_order.D = 0.2;
   first_order.sample_rate_hz = kFs;
-  StateSpace static_gain;
-  static_gain.A.resize(0, 0);
-  static_gain.B.resize(0);
-  static_gain.C.resize(0);
-  static_gain.D = -0.7;
-  static_gain.sample_rate_hz = kFs;
+  StateSpace static_gain = StaticGain(-0.7, kFs);
   StateSpace block = AppendixPlant();
   block.A.setZero();
   block.A.block(0, 0, 2, 2) << 0.99, -0.05, 0.05, 0.99;

@@ -195,12 +195,7 @@ TEST(BodeResponseTest, ColumnsMatchTheModel) {
 }
 
 TEST(BodeResponseTest, NegativeStaticGainStartsAtPlus180) {
-  sysid::StateSpace s;
-  s.A.resize(0, 0);
-  s.B.resize(0);
-  s.C.resize(0);
-  s.D = -2.0;
-  s.sample_rate_hz = 100.0;
+  const sysid::StateSpace s = StaticGain(-2.0, 100.0);
   const sysid::FrequencyResponseTable t = sysid::BodeResponse(s, {0.0, 10.0, 50.0});
   for (size_t k = 0; k < 3; ++k) {
     EXPECT_EQ(t.phase_deg[k], 180.0);
@@ -527,11 +522,7 @@ TEST(NormalizeDcGainTest, RejectsZeroInfiniteAndUnderflowingDcGains) {
   integ.C(0) = 1.0;
   integ.D = 0.0;
   ExpectInvalidArgument([&] { sysid::NormalizeDcGain(integ); }, {"infinite", "pole at z = 1"});
-  sysid::StateSpace tiny;  // a static gain 1e-320: 1 / G(1) overflows
-  tiny.A.resize(0, 0);
-  tiny.B.resize(0);
-  tiny.C.resize(0);
-  tiny.D = 1e-320;
+  const sysid::StateSpace tiny = StaticGain(1e-320);  // 1 / G(1) overflows
   ExpectInvalidArgument([&] { sysid::NormalizeDcGain(tiny); }, {"too small"});
   sysid::StateSpace bad = AppendixPlant();
   bad.C(0) = NAN;

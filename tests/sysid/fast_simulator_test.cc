@@ -119,11 +119,7 @@ TEST(FastSimulator, BlockDiagonalFormIsTheRecursionToRounding) {
 }
 
 TEST(FastSimulator, StaticGainAndBadStates) {
-  StateSpace g;
-  g.A.resize(0, 0);
-  g.B.resize(0);
-  g.C.resize(0);
-  g.D = 2.5;
+  StateSpace g = StaticGain(2.5);
   FastSimulator f(g);
   EXPECT_EQ(f.Output(2.0), 5.0);
   FastSimulator h(Jordan());

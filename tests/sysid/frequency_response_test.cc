@@ -196,12 +196,7 @@ TEST(FrequencyEvaluatorTest, SecondOrderBothPaths) {
 }
 
 TEST(FrequencyEvaluatorTest, StaticGain) {
-  sysid::StateSpace s;
-  s.A.resize(0, 0);
-  s.B.resize(0);
-  s.C.resize(0);
-  s.D = -3.0;
-  s.sample_rate_hz = 100.0;
+  const sysid::StateSpace s = StaticGain(-3.0, 100.0);
   const sysid::FrequencyEvaluator ev(s);
   EXPECT_EQ(ev.AtHz(10.0), Complex(-3.0));
   EXPECT_EQ(s.Evaluate(10.0), Complex(-3.0));

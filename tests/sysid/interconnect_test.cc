@@ -29,17 +29,9 @@ using sysid::StateSpace;
 // Appendix plant's lightly damped poles. [measured 2e-15]
 constexpr double kRelTol = 1e-12;
 
-// A first-order model (z - b)/(z - a) scaled by g, in the D + C / (z - a) form: D = g,
-// C B = g (a - b); feedthrough nonzero, so every D path of the formulas is exercised.
-StateSpace FirstOrder(double a, double b, double g, double fs) {
-  StateSpace s;
-  s.A = Eigen::MatrixXd::Constant(1, 1, a);
-  s.B = Eigen::VectorXd::Constant(1, 1.0);
-  s.C = Eigen::RowVectorXd::Constant(1, g * (a - b));
-  s.D = g;
-  s.sample_rate_hz = fs;
-  return s;
-}
+// FirstOrder(g, b, a, fs) (test_util.h): the first-order model (z - b)/(z - a) scaled by g, in
+// the D + C / (z - a) form: D = g, C B = g (a - b); feedthrough nonzero, so every D path of the
+// formulas is exercised.
 
 std::vector<Complex> Points() {
   std::vector<Complex> z;
@@ -52,9 +44,9 @@ double RelErr(Complex a, Complex b) { return std::abs(a - b) / std::max(1e-300, 
 
 TEST(Series, ResponseIsTheProductAndStatesAreFirstsThenSeconds) {
   const StateSpace p = AppendixPlant();
-  const StateSpace lead = FirstOrder(0.5, 0.8, 1.7, p.sample_rate_hz);
+  const StateSpace lead = FirstOrder(1.7, 0.8, 0.5, p.sample_rate_hz);
   for (const auto& [g1, g2] : std::vector<std::pair<StateSpace, StateSpace>>{
-           {p, lead}, {lead, p}, {lead, FirstOrder(-0.3, 0.1, -0.4, p.sample_rate_hz)}}) {
+           {p, lead}, {lead, p}, {lead, FirstOrder(-0.4, 0.1, -0.3, p.sample_rate_hz)}}) {
     const StateSpace s = sysid::Series(g1, g2);
     ASSERT_EQ(s.order(), g1.order() + g2.order());
     EXPECT_EQ(s.sample_rate_hz, g1.sample_rate_hz);
@@ -74,7 +66,7 @@ TEST(Series, ResponseIsTheProductAndStatesAreFirstsThenSeconds) {
 
 TEST(Parallel, ResponseIsTheSum) {
   const StateSpace p = AppendixPlant();
-  const StateSpace lead = FirstOrder(0.5, 0.8, 1.7, p.sample_rate_hz);
+  const StateSpace lead = FirstOrder(1.7, 0.8, 0.5, p.sample_rate_hz);
   const StateSpace s = sysid::Parallel(p, lead);
   ASSERT_EQ(s.order(), p.order() + 1);
   double worst = 0;
@@ -94,7 +86,7 @@ TEST(Parallel, ResponseIsTheSum) {
 }
 
 TEST(Scale, ResponseIsKTimes) {
-  const StateSpace lead = FirstOrder(0.5, 0.8, 1.7, 100.0);
+  const StateSpace lead = FirstOrder(1.7, 0.8, 0.5, 100.0);
   for (double k : {-2.5, 0.0, 1e-3}) {
     const StateSpace s = sysid::Scale(lead, k);
     EXPECT_EQ(s.A, lead.A);
@@ -108,7 +100,7 @@ TEST(Scale, ResponseIsKTimes) {
 }
 
 TEST(Series, DifferentSampleRatesAreRefusedWithTheFix) {
-  const StateSpace a = FirstOrder(0.5, 0.8, 1.0, 1000.0), b = FirstOrder(0.5, 0.8, 1.0, 2000.0);
+  const StateSpace a = FirstOrder(1.0, 0.8, 0.5, 1000.0), b = FirstOrder(1.0, 0.8, 0.5, 2000.0);
   for (const auto& call :
        {+[](const StateSpace&x, const StateSpace&y) { sysid::Series(x, y); },
         +[](const StateSpace&x, const StateSpace&y) { sysid::Parallel(x, y); }}) {

@@ -7,8 +7,10 @@
 #include <complex>
 #include <string>
 
+#include "sysid/interconnect.h"
 #include "sysid/margins.h"
 #include "sysid/state_space.h"
+#include "util/test_util.h"
 
 namespace sysid {
 namespace margins_rules_test {  // one per file: tests/CMakeLists.txt compiles unity batches
@@ -17,33 +19,7 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double kPi = M_PI;
 
-StateSpace FirstOrder(double k, double b, double a, double fs) {
-  // k (z - b) / (z - a) = k + k (a - b) / (z - a).
-  StateSpace s;
-  s.A = Eigen::MatrixXd::Constant(1, 1, a);
-  s.B = Eigen::VectorXd::Constant(1, 1.0);
-  s.C = Eigen::RowVectorXd::Constant(1, k * (a - b));
-  s.D = k;
-  s.sample_rate_hz = fs;
-  return s;
-}
-
-// u -> first -> second -> y.
-StateSpace SeriesOf(const StateSpace& first, const StateSpace& second) {
-  const int n1 = first.order(), n2 = second.order();
-  StateSpace s;
-  s.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
-  s.A.topLeftCorner(n1, n1) = first.A;
-  s.A.bottomRightCorner(n2, n2) = second.A;
-  s.A.bottomLeftCorner(n2, n1) = second.B * first.C;
-  s.B.resize(n1 + n2);
-  s.B << first.B, second.B * first.D;
-  s.C.resize(n1 + n2);
-  s.C << second.D * first.C, second.C;
-  s.D = second.D * first.D;
-  s.sample_rate_hz = first.sample_rate_hz;
-  return s;
-}
+using flapkit_test::FirstOrder;  // k (z - b) / (z - a)
 
 // L = 1/(1 + s) discretised with a zero-order hold: (1 - a)/(z - a), a = e^{-T}. |L(1)| = 1
 // exactly (the DC gain of the ZOH is that of 1/(1 + s)) and |L| < 1 at every w > 0: |L| touches
@@ -87,8 +63,8 @@ TEST(MarginsRulesTest, RoundingNoiseNearAZeroOnTheCircleIsNotAPhaseCrossing) {
   const double fs = 100.0, T = 1.0 / fs;
   const double k = (T / 2) / (1 + T / 2), a = (1 - T / 2) / (1 + T / 2);
   const StateSpace g = FirstOrder(k, -1.0, a, fs);
-  const StateSpace L = SeriesOf(SeriesOf(g, g), g);
-  const Margins m = ComputeMargins(L);
+  const StateSpace L = Series(Series(g, g), g)  // u -> g -> g -> g -> y;
+      const Margins m = ComputeMargins(L);
   ASSERT_EQ(m.status, MarginsStatus::kSuccess) << m.message;
   for (const PhaseCrossing& c : m.phase_crossings) {
     EXPECT_LT(c.gain_margin_db, 100.0) << "a crossing of rounding noise at " << c.hz << " Hz";
@@ -106,12 +82,7 @@ TEST(MarginsRulesTest, RoundingNoiseNearAZeroOnTheCircleIsNotAPhaseCrossing) {
 // L = 0: 1 + L = 1 everywhere, so the modulus margin (min |1 + L|) is 1, not "inf at 0 Hz"
 // (issue 16); no crossing of either kind, no gain or phase margin. With and without states.
 TEST(MarginsRulesTest, ZeroLoopHasModulusMarginOne) {
-  StateSpace none;
-  none.A.resize(0, 0);
-  none.B.resize(0);
-  none.C.resize(0);
-  none.D = 0;
-  none.sample_rate_hz = 1000;
+  StateSpace none = flapkit_test::StaticGain(0, 1000);
   StateSpace silent = FirstOrder(1.0, 0.5, 0.5, 1000);  // (z - 0.5)/(z - 0.5) - 1 = 0
   silent.D = 0;
   silent.C(0) = 0;

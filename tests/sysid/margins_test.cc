@@ -79,13 +79,7 @@ constexpr double kCertificateTol = 1e-8;
 
 StateSpace Make(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& C,
                 double D) {
-  StateSpace s;
-  s.A = A;
-  s.B = B;
-  s.C = C;
-  s.D = D;
-  s.sample_rate_hz = kFs;
-  return s;
+  return flapkit_test::MakeStateSpace(A, B, C, D, kFs);
 }
 
 // u -> first -> second -> y, i.e. second(z) first(z). States: first's, then second's.

@@ -60,14 +60,6 @@ TEST(SubspaceTest, AutoOrderFindsTheTrueOrderOfNoiseFreeData) {
   EXPECT_EQ(r.order, 4) << r.singular_values.transpose();
 }
 
-}  // namespace
-}  // namespace subspace_test
-}  // namespace sysid
-
-namespace sysid {
-namespace subspace_test {  // one per file: tests/CMakeLists.txt compiles unity batches
-namespace {
-
 // Regression: noise-free data from rest, means removed (the default). Removing the sample
 // means adds an exact constant, a fifth "state"; CVA's canonical correlations are then five
 // exact 1s and the order-4 cut picked an arbitrary subspace (38.6% fit, no warning). Now CVA
@@ -86,14 +78,6 @@ TEST(SubspaceTest, CvaTieAtTheCutOnNoiseFreeDetrendedDataFallsBackToMoesp) {
   // The offset is not part of the model, so the fit is not exact, but close (n4sid: 99.3%).
   EXPECT_LT(flapkit_test::MaxRelativeResponseError(r.model, truth, 10.0, 4000.0), 0.05);
 }
-
-}  // namespace
-}  // namespace subspace_test
-}  // namespace sysid
-
-namespace sysid {
-namespace subspace_test {  // one per file: tests/CMakeLists.txt compiles unity batches
-namespace {
 
 bool Contains(const std::vector<std::string>& v, const std::string& needle) {
   for (const std::string& s : v)
