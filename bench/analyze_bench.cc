@@ -33,21 +33,7 @@ constexpr double kN = 95.238;  // f_r = 105 Hz, Section IV-A
 const StateSpace& SyntheticPlant() { return flapkit_bench::SyntheticPlant48(); }
 
 // The seed paper's Appendix 4th-order plant (data/reference/appendix_plant_4th_order.json).
-const StateSpace& AppendixPlant() {
-  static const StateSpace P = [] {
-    StateSpace p;
-    p.A.resize(4, 4);
-    p.A << 0.9920, -0.0684, 0.0148, 0.0346, 0.0684, 0.9602, 0.1562, 0.0089, 0.0148, -0.1562, 0.8619,
-        -0.4068, -0.0346, 0.0089, 0.4068, 0.8308;
-    p.B.resize(4);
-    p.B << -0.0327, 0.0591, 0.0632, -0.0562;
-    p.C.resize(4);
-    p.C << -0.4644, -0.8401, 0.8980, 0.7987;
-    p.sample_rate_hz = kFs;
-    return p;
-  }();
-  return P;
-}
+const StateSpace& AppendixPlant() { return flapkit_bench::AppendixPlant4(); }
 
 afc::AfcConfig Config(afc::Scheme scheme, const std::vector<double>& gamma,
                       const std::vector<double>& phi) {

@@ -44,4 +44,33 @@ const sysid::StateSpace& SyntheticPlant48() {
   return P;
 }
 
+const sysid::StateSpace& AppendixPlant4() {
+  static const sysid::StateSpace P = [] {
+    sysid::StateSpace p;
+    p.A.resize(4, 4);
+    p.A << 0.9920, -0.0684, 0.0148, 0.0346, 0.0684, 0.9602, 0.1562, 0.0089, 0.0148, -0.1562, 0.8619,
+        -0.4068, -0.0346, 0.0089, 0.4068, 0.8308;
+    p.B.resize(4);
+    p.B << -0.0327, 0.0591, 0.0632, -0.0562;
+    p.C.resize(4);
+    p.C << -0.4644, -0.8401, 0.8980, 0.7987;
+    p.sample_rate_hz = 10000.0;
+    return p;
+  }();
+  return P;
+}
+
+sysid::StateSpace WithHiddenJordanBlock(const sysid::StateSpace& sys) {
+  const int n = sys.order();
+  sysid::StateSpace out = sys;
+  out.A = Eigen::MatrixXd::Zero(n + 2, n + 2);
+  out.A.topLeftCorner(n, n) = sys.A;
+  out.A.bottomRightCorner(2, 2) << 0.5, 1.0, 0.0, 0.5;
+  out.B = Eigen::VectorXd::Zero(n + 2);
+  out.B.head(n) = sys.B;
+  out.C = Eigen::RowVectorXd::Zero(n + 2);
+  out.C.head(n) = sys.C;
+  return out;
+}
+
 }  // namespace flapkit_bench

@@ -53,21 +53,6 @@ sysid::StateSpace RandomModalSystem(int n, uint64_t seed) {
   return s;
 }
 
-// The same transfer function with a hidden 2 x 2 Jordan block: FrequencyEvaluator refuses the
-// modal form (singular eigenvector matrix) and uses the Hessenberg path.
-sysid::StateSpace WithHiddenJordanBlock(const sysid::StateSpace& sys) {
-  const int n = sys.order();
-  sysid::StateSpace out = sys;
-  out.A = Eigen::MatrixXd::Zero(n + 2, n + 2);
-  out.A.topLeftCorner(n, n) = sys.A;
-  out.A.bottomRightCorner(2, 2) << 0.5, 1.0, 0.0, 0.5;
-  out.B = Eigen::VectorXd::Zero(n + 2);
-  out.B.head(n) = sys.B;
-  out.C = Eigen::RowVectorXd::Zero(n + 2);
-  out.C.head(n) = sys.C;
-  return out;
-}
-
 const sysid::StateSpace& Model48() {
   static const sysid::StateSpace s = RandomModalSystem(48, 48);
   return s;
@@ -103,7 +88,7 @@ void BM_Modal48(benchmark::State& state) { EvaluatePoints(state, Model48(), true
 BENCHMARK(BM_Modal48)->Unit(benchmark::kMillisecond);
 
 void BM_Hessenberg48(benchmark::State& state) {
-  static const sysid::StateSpace s = WithHiddenJordanBlock(Model48());
+  static const sysid::StateSpace s = flapkit_bench::WithHiddenJordanBlock(Model48());
   EvaluatePoints(state, s, false);
 }
 BENCHMARK(BM_Hessenberg48)->Unit(benchmark::kMillisecond);

@@ -89,18 +89,7 @@ const StateSpace& SyntheticLoop() {
 }
 
 const StateSpace& Case2Loop() {
-  static const StateSpace L = [] {
-    StateSpace P;
-    P.A.resize(4, 4);
-    P.A << 0.9920, -0.0684, 0.0148, 0.0346, 0.0684, 0.9602, 0.1562, 0.0089, 0.0148, -0.1562, 0.8619,
-        -0.4068, -0.0346, 0.0089, 0.4068, 0.8308;
-    P.B.resize(4);
-    P.B << -0.0327, 0.0591, 0.0632, -0.0562;
-    P.C.resize(4);
-    P.C << -0.4644, -0.8401, 0.8980, 0.7987;
-    P.sample_rate_hz = kFs;
-    return Loop(P, HrsQ({-0.001}, {0.4}, 95.238));
-  }();
+  static const StateSpace L = Loop(flapkit_bench::AppendixPlant4(), HrsQ({-0.001}, {0.4}, 95.238));
   return L;
 }
 

@@ -33,19 +33,7 @@ constexpr double kFs = 10000.0;
 const StateSpace& SyntheticPlant() { return flapkit_bench::SyntheticPlant48(); }
 
 const StateSpace& HessenbergPlant() {
-  static const StateSpace P = [] {
-    const StateSpace& s = SyntheticPlant();
-    const int n = s.order();
-    StateSpace p = s;
-    p.A = Eigen::MatrixXd::Zero(n + 2, n + 2);
-    p.A.topLeftCorner(n, n) = s.A;
-    p.A.bottomRightCorner(2, 2) << 0.5, 1.0, 0.0, 0.5;
-    p.B = Eigen::VectorXd::Zero(n + 2);
-    p.B.head(n) = s.B;
-    p.C = Eigen::RowVectorXd::Zero(n + 2);
-    p.C.head(n) = s.C;
-    return p;
-  }();
+  static const StateSpace P = flapkit_bench::WithHiddenJordanBlock(SyntheticPlant());
   return P;
 }
 
