@@ -63,8 +63,8 @@ TEST(MarginsRulesTest, RoundingNoiseNearAZeroOnTheCircleIsNotAPhaseCrossing) {
   const double fs = 100.0, T = 1.0 / fs;
   const double k = (T / 2) / (1 + T / 2), a = (1 - T / 2) / (1 + T / 2);
   const StateSpace g = FirstOrder(k, -1.0, a, fs);
-  const StateSpace L = Series(Series(g, g), g)  // u -> g -> g -> g -> y;
-      const Margins m = ComputeMargins(L);
+  const StateSpace L = Series(Series(g, g), g);  // u -> g -> g -> g -> y
+  const Margins m = ComputeMargins(L);
   ASSERT_EQ(m.status, MarginsStatus::kSuccess) << m.message;
   for (const PhaseCrossing& c : m.phase_crossings) {
     EXPECT_LT(c.gain_margin_db, 100.0) << "a crossing of rounding noise at " << c.hz << " Hz";
