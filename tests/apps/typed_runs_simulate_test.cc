@@ -39,7 +39,7 @@ using typed_runs_simulate_test::Data;
 TEST(TypedRuns, MarginsOutcomeIsWhatTheJsonShows) {
   TempDir dir;
   const std::string loop = dir.File("loop.json");
-  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(typed_runs_simulate_test::GainDelay(0.5))));
+  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(GainDelay(0.5))));
   flapkit::MarginsOptions options;
   options.loop = loop;
   const flapkit::MarginsOutcome out = flapkit::RunMargins(options);
