@@ -29,17 +29,6 @@ namespace {
 
 std::string Data(const std::string& name) { return SourcePath("data/" + name); }
 
-// K z^-1 at 10 kHz.
-sysid::StateSpace GainDelay(double K) {
-  sysid::StateSpace L;
-  L.A = Eigen::MatrixXd::Zero(1, 1);
-  L.B = Eigen::VectorXd::Ones(1);
-  L.C = Eigen::RowVectorXd::Constant(1, K);
-  L.D = 0;
-  L.sample_rate_hz = 10000;
-  return L;
-}
-
 }  // namespace
 }  // namespace typed_runs_simulate_test
 
@@ -50,7 +39,7 @@ using typed_runs_simulate_test::Data;
 TEST(TypedRuns, MarginsOutcomeIsWhatTheJsonShows) {
   TempDir dir;
   const std::string loop = dir.File("loop.json");
-  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(typed_runs_simulate_test::GainDelay(0.5))));
+  sysid::WriteFileAtomic(loop, sysid::DumpJson(sysid::ToJson(GainDelay(0.5))));
   flapkit::MarginsOptions options;
   options.loop = loop;
   const flapkit::MarginsOutcome out = flapkit::RunMargins(options);
