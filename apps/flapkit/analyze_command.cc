@@ -62,7 +62,7 @@ Command AddAnalyzeCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunAnalyze, &AnalyzeJson, &AnalyzeText);
 }
 
-static const bool kRegistered = RegisterCommand(50, &AddAnalyzeCommand);
+static const bool kRegistered = RegisterCommand(50, "analyze", &AddAnalyzeCommand);
 
 }  // namespace
 }  // namespace analyze_command

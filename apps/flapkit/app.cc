@@ -254,10 +254,17 @@ int Main(int argc, char** argv) {
   root.require_subcommand(0, 1);
   root.fallthrough(false);
 
+  // Only the command that the line names, when that is known before parsing (SoleCommand): the
+  // others' flags would be built for nothing.
   std::map<std::string, Command> commands;
-  for (CommandFactory factory : RegisteredCommands()) {
-    const Command c = factory(root);
+  if (const CommandFactory sole = SoleCommand(argc, argv)) {
+    const Command c = sole(root);
     commands[c.app->get_name()] = c;
+  } else {
+    for (CommandFactory factory : RegisteredCommands()) {
+      const Command c = factory(root);
+      commands[c.app->get_name()] = c;
+    }
   }
 
   std::string help_topic;

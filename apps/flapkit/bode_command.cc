@@ -236,7 +236,7 @@ Command AddBodeCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunBode, &BodeJson, &BodeText);
 }
 
-const bool kRegistered = RegisterCommand(30, &AddBodeCommand);
+const bool kRegistered = RegisterCommand(30, "bode", &AddBodeCommand);
 
 }  // namespace
 }  // namespace bode_command

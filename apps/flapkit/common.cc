@@ -20,24 +20,54 @@
 namespace flapkit {
 
 namespace {
-std::vector<std::pair<int, CommandFactory>>& Registry() {
-  static std::vector<std::pair<int, CommandFactory>> registry;
+struct Registration {
+  int order;
+  std::string name;
+  CommandFactory factory;
+};
+std::vector<Registration>& Registry() {
+  static std::vector<Registration> registry;
   return registry;
+}
+std::vector<Registration> Sorted() {
+  auto entries = Registry();
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.order < b.order; });
+  return entries;
 }
 }  // namespace
 
-bool RegisterCommand(int order, CommandFactory factory) {
-  Registry().emplace_back(order, factory);
+bool RegisterCommand(int order, const char* name, CommandFactory factory) {
+  Registry().push_back({order, name, factory});
   return true;
 }
 
 std::vector<CommandFactory> RegisteredCommands() {
-  auto entries = Registry();
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<CommandFactory> out;
-  for (const auto& e : entries) out.push_back(e.second);
+  for (const Registration& e : Sorted()) out.push_back(e.factory);
   return out;
+}
+
+std::vector<std::string> RegisteredCommandNames() {
+  std::vector<std::string> out;
+  for (const Registration& e : Sorted()) out.push_back(e.name);
+  return out;
+}
+
+CommandFactory SoleCommand(int argc, char** argv) {
+  if (argc < 2) return nullptr;
+  CommandFactory found = nullptr;
+  for (const Registration& e : Registry()) {
+    if (e.name == argv[1]) found = e.factory;
+  }
+  if (found == nullptr) return nullptr;
+  for (int k = 2; k < argc; ++k) {
+    if (std::string(argv[k]) == "help") return nullptr;
+    for (const Registration& e : Registry()) {
+      if (e.name == argv[k]) return nullptr;
+    }
+  }
+  return found;
 }
 
 void Warn(const std::string& message) {

@@ -60,10 +60,20 @@ struct Command {
 using CommandFactory = Command (*)(CLI::App& root);
 
 /// Each subcommand file registers its factory with a file-scope
-///   static const bool kRegistered = RegisterCommand(order, &AddFooCommand);
+///   static const bool kRegistered = RegisterCommand(order, "foo", &AddFooCommand);
 /// `order` sorts the commands in `flapkit help` (the pipeline order: identify 10, reduce 20,
-/// bode 30, margins 40, ...).
-bool RegisterCommand(int order, CommandFactory factory);
+/// bode 30, margins 40, ...); `name` is the subcommand's name, as its factory declares it, so
+/// that a command line naming one command builds only that one (SoleCommand; the full set is
+/// 5,000 allocations, a third of the program's start-up under the sanitizers).
+bool RegisterCommand(int order, const char* name, CommandFactory factory);
+
+/// The factory of the command that `argv` runs when it can be known before parsing: argv[1]
+/// names a registered command and no later argument is a command name or "help" (where the
+/// full set decides how CLI11 reads it). nullptr otherwise: build them all.
+CommandFactory SoleCommand(int argc, char** argv);
+
+/// The registered names, sorted by order (tests check each against its factory's).
+std::vector<std::string> RegisteredCommandNames();
 
 /// The registered factories, sorted by order.
 std::vector<CommandFactory> RegisteredCommands();

@@ -131,7 +131,7 @@ Command AddCompareCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunCompare, &CompareJson, &CompareText);
 }
 
-const bool kRegistered = RegisterCommand(35, &AddCompareCommand);
+const bool kRegistered = RegisterCommand(35, "compare", &AddCompareCommand);
 
 }  // namespace
 }  // namespace compare_command

@@ -64,7 +64,7 @@ Command AddFlyCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunFly, &FlyJson, &FlyText);
 }
 
-static const bool kRegistered = RegisterCommand(90, &AddFlyCommand);
+static const bool kRegistered = RegisterCommand(90, "fly", &AddFlyCommand);
 
 }  // namespace
 }  // namespace fly_command

@@ -243,7 +243,7 @@ Command AddIdentifyCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunIdentify, &IdentifyJson, &IdentifyText);
 }
 
-const bool kRegistered = RegisterCommand(10, &AddIdentifyCommand);
+const bool kRegistered = RegisterCommand(10, "identify", &AddIdentifyCommand);
 
 }  // namespace
 }  // namespace identify_command

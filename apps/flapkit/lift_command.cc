@@ -61,7 +61,7 @@ Command AddLiftCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunLift, &LiftJson, &LiftText);
 }
 
-static const bool kRegistered = RegisterCommand(80, &AddLiftCommand);
+static const bool kRegistered = RegisterCommand(80, "lift", &AddLiftCommand);
 
 }  // namespace
 }  // namespace lift_command

@@ -63,7 +63,7 @@ Command AddMarginsCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunMargins, &MarginsJson, &MarginsText);
 }
 
-static const bool kRegistered = RegisterCommand(40, &AddMarginsCommand);
+static const bool kRegistered = RegisterCommand(40, "margins", &AddMarginsCommand);
 
 }  // namespace
 }  // namespace margins_command

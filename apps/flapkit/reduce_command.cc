@@ -176,7 +176,7 @@ Command AddReduceCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunReduce, &ReduceJson, &ReduceText);
 }
 
-const bool kRegistered = RegisterCommand(20, &AddReduceCommand);
+const bool kRegistered = RegisterCommand(20, "reduce", &AddReduceCommand);
 
 }  // namespace
 }  // namespace reduce_command

@@ -812,7 +812,7 @@ Command AddReportCommand(CLI::App& root) {
   return {sub, [f]() { return RunReport(*f); }};
 }
 
-const bool kRegistered = RegisterCommand(100, &AddReportCommand);
+const bool kRegistered = RegisterCommand(100, "report", &AddReportCommand);
 
 }  // namespace
 }  // namespace report_command

@@ -73,7 +73,7 @@ Command AddSimulateCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunSimulate, &SimulateJson, &SimulateText);
 }
 
-static const bool kRegistered = RegisterCommand(60, &AddSimulateCommand);
+static const bool kRegistered = RegisterCommand(60, "simulate", &AddSimulateCommand);
 
 }  // namespace
 }  // namespace simulate_command

@@ -171,7 +171,7 @@ Command AddTuneCommand(CLI::App& root) {
   return Rendered(sub, flags, &RunTune, &TuneJson, &TuneText);
 }
 
-const bool kRegistered = RegisterCommand(70, &AddTuneCommand);
+const bool kRegistered = RegisterCommand(70, "tune", &AddTuneCommand);
 
 }  // namespace
 }  // namespace tune_command
