@@ -5,7 +5,6 @@
 #include <iostream>
 #include <map>
 #include <new>
-#include <sstream>
 
 #include "flapkit/common.h"
 #include "sysid/error.h"
@@ -212,40 +211,6 @@ bool WantsJson(int argc, char** argv) {
 }
 
 }  // namespace
-
-void RunInProcess(const std::vector<std::string>& args, std::string* out) {
-  CLI::App root(kAbout, "flapkit");
-  root.require_subcommand(1, 1);
-  root.fallthrough(false);
-  std::map<std::string, Command> commands;
-  for (CommandFactory factory : RegisteredCommands()) {
-    const Command c = factory(root);
-    commands[c.app->get_name()] = c;
-  }
-  std::vector<std::string> argv_storage = {"flapkit"};
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_storage) argv.push_back(a.data());
-  try {
-    root.parse(static_cast<int>(argv.size()), argv.data());
-  } catch (const CLI::ParseError& e) {
-    const CLI::App* sub = root.get_subcommands().empty() ? nullptr : root.get_subcommands().back();
-    throw UsageError(ParseMessage(e, root, sub));
-  }
-  // The command's stdout goes to `out`; restored however the command ends.
-  std::ostringstream captured;
-  struct Restore {
-    std::streambuf* old;
-    ~Restore() { std::cout.rdbuf(old); }
-  } restore{std::cout.rdbuf(captured.rdbuf())};
-  CheckNoEmptyValues(*root.get_subcommands().front());
-  sysid::OutputTransaction outputs;  // the stage's files, in place only when it succeeds
-  const int code = commands.at(root.get_subcommands().front()->get_name()).run();
-  std::cout.flush();
-  *out = captured.str();
-  if (code != 0) throw NumericalError("exit status " + std::to_string(code));
-  outputs.Commit();
-}
 
 int Main(int argc, char** argv) {
   sysid::InstallSignalCleanup();
