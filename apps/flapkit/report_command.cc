@@ -8,7 +8,6 @@
 // folder next to DIR and renamed into place at the end, so a failure leaves nothing behind.
 // The flags and the rendering; the run is report_pipeline.cc, the page report_html.cc
 // (flapkit/report.h).
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -16,24 +15,24 @@
 #include "flapkit/common.h"
 #include "flapkit/margins_report.h"
 #include "flapkit/report.h"
+#include "flapkit/run_support.h"
 
 namespace flapkit {
 
 nlohmann::json ReportJson(const ReportOutcome& o) {
-  // A number as the stages' --json gave it: null when not finite.
-  auto value = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, s] : o.stage_seconds) stages[name] = s;
   const sysid::Margins& m = o.analysis.analysis.margins;
-  return {{"out", o.out},
-          {"index", o.index},
-          {"fit_percent", value(o.identify.report.fit())},
-          {"rms_error", value(o.simulation.result.rms_error)},
-          {"rms_error_without_control", value(o.simulation.result.rms_error_without_control)},
-          {"gain_margin_db", OptionalNumber(m.gain_margin_db)},
-          {"phase_margin_deg", OptionalNumber(m.phase_margin_deg)},
-          {"stage_seconds", stages},
-          {"seconds", o.seconds}};
+  return {
+      {"out", o.out},
+      {"index", o.index},
+      {"fit_percent", FiniteOrNull(o.identify.report.fit())},
+      {"rms_error", FiniteOrNull(o.simulation.result.rms_error)},
+      {"rms_error_without_control", FiniteOrNull(o.simulation.result.rms_error_without_control)},
+      {"gain_margin_db", OptionalNumber(m.gain_margin_db)},
+      {"phase_margin_deg", OptionalNumber(m.phase_margin_deg)},
+      {"stage_seconds", stages},
+      {"seconds", o.seconds}};
 }
 
 std::string ReportText(const ReportOutcome& o) {
