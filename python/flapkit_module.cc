@@ -205,7 +205,7 @@ sysid::StateSpace Balred(const sysid::StateSpace& sys, int order, const std::str
     o.band_lo_hz = band->first;
     o.band_hi_hz = band->second;
   }
-  if (const std::string err = o.Validate(sys.sample_rate_hz); !err.empty()) {
+  if (const std::string err = o.Validate(); !err.empty()) {
     throw std::invalid_argument(err);
   }
   sysid::ReduceResult r;

@@ -67,6 +67,14 @@ std::pair<double, double> MaximizeOn(const F& f, double a, double b) {
 
 }  // namespace
 
+std::string AnalyzeOptions::Validate() const {
+  if (!(band_hz > 0) || !std::isfinite(band_hz)) {
+    return "the notch band half-width must be positive (got " + std::to_string(band_hz) + " Hz)";
+  }
+  if (band_points < 8) return "band_points must be >= 8";
+  return margins.Validate();
+}
+
 Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
                  const AnalyzeOptions& options, const sysid::StateSpace* model) {
   const auto start = std::chrono::steady_clock::now();
@@ -87,24 +95,22 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
         " Hz but the controller at " + std::to_string(config.sample_rate_hz) +
         " Hz (use a model identified at the controller's rate)");
   }
-  if (!(options.band_hz > 0) || !std::isfinite(options.band_hz)) {
-    throw std::invalid_argument("the notch band half-width must be positive (got " +
-                                std::to_string(options.band_hz) + " Hz)");
-  }
+  // The options' own checks; the band's lower limit depends on the config's sample rate.
+  if (const std::string err = options.Validate(); !err.empty()) throw std::invalid_argument(err);
   if (options.band_hz < MinBandHz(config.sample_rate_hz)) {
-    throw std::invalid_argument(
-        "the notch band half-width " + Num(options.band_hz) + " Hz is below " +
-        Num(MinBandHz(config.sample_rate_hz)) + " Hz (1e-9 rad/sample at " +
-        Num(config.sample_rate_hz) + " Hz), the analysis' resolution next to a harmonic: give "
-        "a wider band (--band-hz)");
+    throw std::invalid_argument("the notch band half-width " + Num(options.band_hz) +
+                                " Hz is below " + Num(MinBandHz(config.sample_rate_hz)) +
+                                " Hz (1e-9 rad/sample at " + Num(config.sample_rate_hz) +
+                                " Hz), the analysis' resolution next to a harmonic: give "
+                                "a wider band ('band_hz')");
   }
-  if (options.band_points < 8) throw std::invalid_argument("band_points must be >= 8");
   if (static_cast<long>(config.harmonics.size()) > options.max_harmonics) {
     throw std::invalid_argument(
         "the controller has " + std::to_string(config.harmonics.size()) +
         " harmonics, above the analysis' limit of " + std::to_string(options.max_harmonics) +
         " (the margins are cubic in the loop's order, 2 states per harmonic: give "
-        "--max-harmonics " + std::to_string(config.harmonics.size()) + " to analyze it anyway)");
+        "'max_harmonics' " +
+        std::to_string(config.harmonics.size()) + " to analyze it anyway)");
   }
 
   Analysis a;
@@ -220,6 +226,10 @@ Analysis Analyze(const sysid::StateSpace& plant, const AfcConfig& config,
   }
   a.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  a.summary = sysid::MakeSummary(a.margins.status == sysid::MarginsStatus::kSuccess
+                                     ? sysid::SummaryStatus::kOk
+                                     : sysid::SummaryStatus::kFailed,
+                                 "margins: " + a.margins.message, a.warnings, a.seconds);
   return a;
 }
 

@@ -250,6 +250,7 @@ FlightResult SimulateFlight(const FlightOptions& o) {
                          " steps");
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.summary = sysid::MakeSummary(sysid::SummaryStatus::kOk, "", r.warnings, r.seconds);
   return r;
 }
 

@@ -2,6 +2,7 @@
 #include "afc/lift.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -244,7 +245,16 @@ std::vector<std::vector<size_t>> FrequencyGroups(const std::vector<LiftPoint>& p
   return groups;
 }
 
+std::string LiftFitOptions::Validate() const {
+  if (min_points < 0) return "min_points is " + std::to_string(min_points) + ", must be >= 0";
+  if (std::isnan(min_r_squared)) return "min_r_squared is NaN, must be a number (at most 1)";
+  return "";
+}
+
 LiftLines FitLiftLines(const std::vector<LiftPoint>& points, const LiftFitOptions& options) {
+  if (const std::string err = options.Validate(); !err.empty()) {
+    throw std::invalid_argument("FitLiftLines: " + err);
+  }
   if (points.empty()) throw std::invalid_argument("FitLiftLines: no points");
   for (const LiftPoint& p : points) {
     if (!std::isfinite(p.frequency_hz) || !std::isfinite(p.amplitude) || !std::isfinite(p.lift_mg)) {
@@ -319,6 +329,7 @@ LiftLines FitLiftLines(const std::vector<LiftPoint>& points, const LiftFitOption
 
 LiftPlan PlanLift(const LiftLines& lines, const sysid::StateSpace& plant, double target_mg,
                   double u_limit) {
+  const auto t0 = std::chrono::steady_clock::now();
   if (!std::isfinite(target_mg) || !(target_mg > 0)) {
     throw std::invalid_argument("target lift is " + Num(target_mg) + " mg: give a value > 0");
   }
@@ -362,6 +373,11 @@ LiftPlan PlanLift(const LiftLines& lines, const sysid::StateSpace& plant, double
   });
   if (!ok.empty()) plan.recommended_hz = ok[0]->frequency_hz;
   if (ok.size() > 1) plan.runner_up_hz = ok[1]->frequency_hz;
+  plan.summary = sysid::MakeSummary(
+      ok.empty() ? sysid::SummaryStatus::kInfeasible : sysid::SummaryStatus::kOk,
+      "no frequency reaches " + Num(plan.target_mg) + " mg within u_limit " + Num(plan.u_limit) +
+          " (the most is " + Num(plan.best_max_lift_mg) + " mg, at " + Num(plan.best_hz) + " Hz)",
+      plan.warnings, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return plan;
 }
 

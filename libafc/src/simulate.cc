@@ -292,6 +292,11 @@ SimulationResult RunLoop(const sysid::StateSpace& plant, const sysid::StateSpace
   }
   const long wn = res.window_end - res.window_begin;
   res.rms_error_without_control = wn > 0 ? std::sqrt(rms_open / static_cast<double>(wn)) : 0.0;
+  // The common summary (sysid/summary.h): a diverged run failed; its message is the warning
+  // that says where (the first one pushed above).
+  res.summary = sysid::MakeSummary(
+      done < K ? sysid::SummaryStatus::kFailed : sysid::SummaryStatus::kOk,
+      done < K ? res.warnings.front() : std::string(), res.warnings, res.seconds);
   return res;
 }
 
@@ -485,7 +490,7 @@ SimulationResult SimulateAdaptive(const sysid::StateSpace& plant, const AfcConfi
     out.alpha.conservativeResize(out.e.size(), out.alpha.cols());
     out.beta.conservativeResize(out.e.size(), out.beta.cols());
   }
-  return out;
+  return out;  // out.summary filled by RunLoop
 }
 
 SimulationResult SimulateLti(const sysid::StateSpace& plant, const AfcConfig& config,

@@ -371,8 +371,9 @@ std::string TuneOptions::Validate() const {
   if (!(band_hz > 0) || !std::isfinite(band_hz)) return "the notch band half-width must be positive";
   if (band_hz < MinBandHz(sample_rate_hz)) {
     return "the notch band half-width " + Num(band_hz) + " Hz is below " +
-           Num(MinBandHz(sample_rate_hz)) + " Hz (1e-9 rad/sample), the analysis' resolution next "
-           "to a harmonic: give a wider band (--band-hz)";
+           Num(MinBandHz(sample_rate_hz)) +
+           " Hz (1e-9 rad/sample), the analysis' resolution next "
+           "to a harmonic: give a wider band ('band_hz')";
   }
   if (max_notch_db && !std::isfinite(*max_notch_db)) return "the notch requirement must be finite";
   if (!(max_pole_radius > 0 && max_pole_radius < 1)) return "the pole-radius limit must be in (0, 1)";
@@ -382,10 +383,11 @@ std::string TuneOptions::Validate() const {
   if (start_scales.empty()) return "give at least one start";
   if (max_evaluations < 10) return "allow at least 10 evaluations per start";
   if (max_evaluations > kMaxTuneEvaluations) {
-    return "--max-evaluations is " + std::to_string(max_evaluations) + ", above tune's limit of " +
+    return "'max_evaluations' is " + std::to_string(max_evaluations) + ", above tune's limit of " +
            std::to_string(kMaxTuneEvaluations) +
            " per start and round (it bounds a run to minutes; the search stalls after a few "
-           "hundred): give at most " + std::to_string(kMaxTuneEvaluations);
+           "hundred): give at most " +
+           std::to_string(kMaxTuneEvaluations);
   }
   if (!scheme.empty() && scheme != "afc" && scheme != "hrs") return "scheme must be afc or hrs";
   if (scheme == "afc" && harmonics.size() != 1) return "scheme afc has one harmonic";
@@ -586,13 +588,19 @@ TuneResult Tune(const std::vector<sysid::StateSpace>& plants, const TuneOptions&
   if (result.feasible && result.worst_notch_db > -3.0) {
     result.warnings.push_back("the worst notch is " + Num(result.worst_notch_db) +
                               " dB: the margins are met only with gains so small that the design "
-                              "barely rejects anything (require depth with --max-notch-db, or "
+                              "barely rejects anything (require depth with 'max_notch_db', or "
                               "relax the margins)");
   }
   config.predicted = PredictedJson(result.analyses.front());
   config.predicted["tuned_for_plants"] = static_cast<int>(plants.size());
   result.config = config;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::string violated;
+  for (const std::string& v : result.violations) violated += (violated.empty() ? "" : "; ") + v;
+  result.summary = sysid::MakeSummary(
+      result.feasible ? sysid::SummaryStatus::kOk : sysid::SummaryStatus::kInfeasible,
+      violated.empty() ? "no design meets the constraints" : violated, result.warnings,
+      result.seconds);
   return result;
 }
 

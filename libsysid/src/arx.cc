@@ -167,6 +167,8 @@ ArxResult IdentifyArx(const VectorXd& u_in, const VectorXd& y_in, double fs,
     result.message = "the ARX model is not finite";
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.summary = MakeSummary(result.success ? SummaryStatus::kOk : SummaryStatus::kFailed,
+                               result.message, result.warnings, result.seconds);
   return result;
 }
 

@@ -165,20 +165,16 @@ AdditiveSplit SplitStableUnstable(const StateSpace& sys, double radius) {
   return out;
 }
 
-std::string ReduceOptions::Validate(double fs) const {
-  if (order < 1) return "--order is " + std::to_string(order) + ", must be at least 1";
+// Messages name the option fields in quotes ('order', 'band' for band_lo_hz:band_hi_hz), never a
+// program's flags: flapkit maps the names to its flags (apps/flapkit/common.cc, FlagText).
+std::string ReduceOptions::Validate() const {
+  if (order < 1) return "'order' is " + std::to_string(order) + ", must be at least 1";
   const bool band = band_lo_hz != 0.0 || band_hi_hz != 0.0;
-  if (band) {
-    if (!(band_lo_hz > 0.0) || !(band_hi_hz > band_lo_hz)) {
-      return "--band " + Str(band_lo_hz) + ":" + Str(band_hi_hz) +
-             " must satisfy 0 < LO < HI (in Hz)";
-    }
-    if (!(band_hi_hz < 0.5 * fs)) {
-      return "--band upper edge " + Str(band_hi_hz) + " Hz must be below the Nyquist frequency " +
-             Str(0.5 * fs) + " Hz";
-    }
+  if (band && (!(band_lo_hz > 0.0) || !(band_hi_hz > band_lo_hz))) {
+    return "'band' " + Str(band_lo_hz) + ":" + Str(band_hi_hz) +
+           " must satisfy 0 < LO < HI (in Hz)";
   }
-  if (!(stability_radius > 0.0)) return "stability_radius must be positive";
+  if (!(stability_radius > 0.0)) return "'stability_radius' must be positive";
   return "";
 }
 
@@ -192,16 +188,22 @@ StateSpace BandPassFilter(double lo_hz, double hi_hz, double fs) {
   return w;
 }
 
-ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
+namespace {
+
+ReduceResult ReduceModelSteps(const StateSpace& sys, const ReduceOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string err = options.Validate(); !err.empty()) throw std::invalid_argument(err);
   sys.Validate();
-  if (const std::string err = options.Validate(sys.sample_rate_hz); !err.empty()) {
-    throw std::invalid_argument(err);
+  const bool weighted = options.band_lo_hz != 0.0 || options.band_hi_hz != 0.0;
+  if (weighted && !(options.band_hi_hz < 0.5 * sys.sample_rate_hz)) {
+    throw std::invalid_argument("'band' upper edge " + Str(options.band_hi_hz) +
+                                " Hz must be below the Nyquist frequency " +
+                                Str(0.5 * sys.sample_rate_hz) + " Hz");
   }
   const int n = sys.order();
   if (options.order >= n) {
-    throw std::invalid_argument("--order " + std::to_string(options.order) +
-                                " must be below the model's order " + std::to_string(n));
+    throw std::invalid_argument("'order' " + std::to_string(options.order) +
+                                " must be below the model's " + std::to_string(n) + " states");
   }
   ReduceResult result;
   // The Schur reordering of the split is only needed when some pole is outside.
@@ -220,14 +222,14 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
   if (nu > 0) {
     if (nu == n) {
       throw std::invalid_argument(
-          "--order " + std::to_string(options.order) + " is below the " + std::to_string(nu) +
+          "'order' " + std::to_string(options.order) + " is below the " + std::to_string(nu) +
           " states of the model's unstable part: every pole is on or outside the unit circle, "
           "and reduce keeps those exactly, so this model cannot be reduced");
     }
     if (options.order < nu) {
       throw std::invalid_argument(
-          "--order " + std::to_string(options.order) + " is below the " + std::to_string(nu) +
-          " states of the model's unstable part, which reduce keeps exactly (give --order " +
+          "'order' " + std::to_string(options.order) + " is below the " + std::to_string(nu) +
+          " states of the model's unstable part, which reduce keeps exactly (give 'order' " +
           std::to_string(nu) + " or more)");
     }
     result.warnings.push_back(std::to_string(nu) + " pole(s) on or outside the unit circle " +
@@ -263,7 +265,7 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
     result.status = ReduceStatus::kNumericalFailure;
     result.message = "Hankel singular value " + std::to_string(r) + " is " + Str(hsv(r - 1)) +
                      ", numerically zero: the model's minimal order is below " +
-                     std::to_string(options.order) + " (give a smaller --order)";
+                     std::to_string(options.order) + " (give a smaller 'order')";
     return result;
   }
   result.error_bound = band ? std::nan("") : 2.0 * hsv.tail(ns - r).sum();
@@ -322,6 +324,16 @@ ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+}  // namespace
+
+ReduceResult ReduceModel(const StateSpace& sys, const ReduceOptions& options) {
+  ReduceResult r = ReduceModelSteps(sys, options);
+  r.summary =
+      MakeSummary(r.status == ReduceStatus::kSuccess ? SummaryStatus::kOk : SummaryStatus::kFailed,
+                  r.message, r.warnings, r.seconds);
+  return r;
 }
 
 }  // namespace sysid

@@ -652,11 +652,11 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   // to 2e8, and its closed-loop poles came out 1e-2 from the circle at a true gain margin).
   const StateSpace L = Balance(loop);  // validates loop
   if (const std::string err = options.Validate(); !err.empty()) {
-    throw std::invalid_argument("ComputeMargins: " + err);
+    throw std::invalid_argument(err);
   }
   if (std::abs(1.0 + L.D) <= kIllPosedTol * std::max(1.0, std::abs(L.D))) {
     throw std::invalid_argument(
-        "ComputeMargins: D is " + Num(L.D) +
+        "D is " + Num(L.D) +
         ": the loop is ill-posed (1 + D = 0, so 1/(1 + L) has no realization; a loop gain "
         "needs |1 + D| > 0, usually D = 0)");
   }
@@ -677,6 +677,9 @@ Margins ComputeMargins(const StateSpace& loop, const MarginsOptions& options) {
   if (options.certify) CertifyMargins(L, options, &m);  // 6.
   m.evaluations = at.count();
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  m.summary =
+      MakeSummary(m.status == MarginsStatus::kSuccess ? SummaryStatus::kOk : SummaryStatus::kFailed,
+                  m.message, m.warnings, m.seconds);
   return m;
 }
 

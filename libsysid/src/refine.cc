@@ -307,6 +307,14 @@ RefineResult RefineModel(const StateSpace& start, const Eigen::VectorXd& u_in,
   double sse_start = 0;  // the start's own sum of squares, with its least-squares x0
   auto finish = [&](RefineResult& res) {
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // The common summary (sysid/summary.h): an iteration that met a tolerance is kOk; one that
+    // stopped at its budget or without improving did not converge; a start that cannot be
+    // refined is a failure of the refinement (the start is returned).
+    const SummaryStatus status = res.status == RefineStatus::kConverged ? SummaryStatus::kOk
+                                 : res.status == RefineStatus::kNotRefined
+                                     ? SummaryStatus::kFailed
+                                     : SummaryStatus::kNotConverged;
+    res.summary = MakeSummary(status, res.message, res.warnings, res.seconds);
     return res;
   };
   {

@@ -284,20 +284,24 @@ Eigen::VectorXcd SparseFrequencyEvaluator::AtHz(const std::vector<double>& hz) c
 
 // ------------------------------------------------------------------------------------------
 
+// Messages name the option fields in quotes ('order', 'tolerance'), never a program's flags:
+// flapkit maps the names to its flags (apps/flapkit/common.cc, FlagText).
 std::string SparseReduceOptions::Validate() const {
-  if (order < 1) return "--order is " + std::to_string(order) + ", must be at least 1";
+  if (order < 1) return "'order' is " + std::to_string(order) + ", must be at least 1";
   if (!(tolerance > 0.0 && tolerance < 1.0)) {
-    return "tolerance " + Str(tolerance) + " must be in (0, 1) (relative ADI residual)";
+    return "'tolerance' " + Str(tolerance) + " must be in (0, 1) (relative ADI residual)";
   }
   if (max_iterations < 1) {
-    return "max_iterations is " + std::to_string(max_iterations) + ", must be at least 1";
+    return "'max_iterations' is " + std::to_string(max_iterations) + ", must be at least 1";
   }
-  if (shifts < 0) return "shifts is " + std::to_string(shifts) + ", must be 0 (automatic) or more";
+  if (shifts < 0) {
+    return "'shifts' is " + std::to_string(shifts) + ", must be 0 (automatic) or more";
+  }
   if (!(shift_reuse >= 0.0 && shift_reuse < 1.0)) {
-    return "shift_reuse " + Str(shift_reuse) + " must be in [0, 1) (pseudo-hyperbolic distance)";
+    return "'shift_reuse' " + Str(shift_reuse) + " must be in [0, 1) (pseudo-hyperbolic distance)";
   }
   if (!(factorization_memory >= 0.0)) {
-    return "factorization_memory " + Str(factorization_memory) + " must be 0 or more (bytes)";
+    return "'factorization_memory' " + Str(factorization_memory) + " must be 0 or more (bytes)";
   }
   return "";
 }
@@ -321,14 +325,17 @@ LowRankGramians ComputeLowRankGramians(const SparseDescriptor& sys,
   return result;
 }
 
-SparseReduceResult ReduceSparse(const SparseDescriptor& sys, const SparseReduceOptions& options) {
+namespace {
+
+SparseReduceResult ReduceSparseSteps(const SparseDescriptor& sys,
+                                     const SparseReduceOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (const std::string err = options.Validate(); !err.empty()) throw InputError("", 0, 0, err);
   sys.Validate();
   const int n = sys.order();
   if (options.order >= n) {
     throw InputError("", 0, 0,
-                     "--order " + std::to_string(options.order) + " must be below the model's " +
+                     "'order' " + std::to_string(options.order) + " must be below the model's " +
                          std::to_string(n) + " states");
   }
   SparseReduceResult result;
@@ -400,10 +407,34 @@ SparseReduceResult ReduceSparse(const SparseDescriptor& sys, const SparseReduceO
     result.seconds = elapsed();
     return result;
   }
+  // The approximate Hankel singular values come from Gramians known to a relative residual
+  // `tolerance`; a perturbation of that size moves sigma_i^2 by up to about tolerance *
+  // sigma_1^2, so values (and a bound) below sqrt(tolerance) * sigma_1 are not resolved.
+  // Measured on the 200-state beam of scripts/gen_beam.py: at order 8 the bound 9.9e-8 is below
+  // that level (4.5e-5) and the actual error, 1.0e-7, exceeds it; at order 6 (bound 4.8e-5) it
+  // does not (2.2e-5).
+  const double resolution = std::sqrt(options.tolerance) * hsv(0);
+  if (result.error_bound < resolution) {
+    result.warnings.push_back("the error bound " + internal::FormatG(result.error_bound, 3) +
+                              " is below the resolution of the approximate Hankel singular "
+                              "values (about sqrt('tolerance') * sigma_1 = " +
+                              internal::FormatG(resolution, 3) +
+                              "): the actual error can be larger (check with flapkit compare, "
+                              "or lower 'tolerance')");
+  }
   result.model = std::move(red);
   result.converged = true;
   result.seconds = elapsed();
   return result;
+}
+
+}  // namespace
+
+SparseReduceResult ReduceSparse(const SparseDescriptor& sys, const SparseReduceOptions& options) {
+  SparseReduceResult r = ReduceSparseSteps(sys, options);
+  r.summary = MakeSummary(r.converged ? SummaryStatus::kOk : SummaryStatus::kNotConverged,
+                          r.message, r.warnings, r.seconds);
+  return r;
 }
 
 }  // namespace sysid

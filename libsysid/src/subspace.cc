@@ -75,8 +75,7 @@ std::string SubspaceOptions::Validate() const {
   if (horizon > 0 && horizon < 2) return "horizon must be at least 2";
   if (order > 0 && horizon > 0 && horizon <= order) {
     return "horizon " + std::to_string(horizon) + " must exceed the order " +
-           std::to_string(order) + " (give --horizon " + std::to_string(order + 1) +
-           " or more)";
+           std::to_string(order) + " (give 'horizon' " + std::to_string(order + 1) + " or more)";
   }
   if (!(max_pole_radius > 0 && max_pole_radius <= 1)) return "max_pole_radius must be in (0, 1]";
   if (!(rank_tolerance > 0 && rank_tolerance < 1)) return "rank_tolerance must be in (0, 1)";
@@ -180,8 +179,7 @@ void CheckExcitation(const internal::AffineSignal& u, const MatrixXd& Guu,
       throw std::invalid_argument(
           "the input is not persistently exciting enough for order " +
           std::to_string(std::max(n, 1)) + ": " + what +
-          (max_order >= 1 ? " (give --order " + std::to_string(max_order) + " or less"
-                          : " (none") +
+          (max_order >= 1 ? " (give 'order' " + std::to_string(max_order) + " or less" : " (none") +
           ", or excite more frequencies: white noise, a sweep, a multisine with more lines)");
     }
     result->warnings.push_back("the input is persistently exciting of order " +
@@ -426,10 +424,10 @@ void Project(const VectorXd& u_in, const VectorXd& y_in, const SubspaceOptions& 
   }
   const Index needed = 2 * i0 - 1 + kColumnsPerRow * 4 * i0;
   if (N < needed) {
-    throw std::invalid_argument(
-        "the record has " + std::to_string(N) + " samples; order " +
-        std::to_string(options.order) + " with horizon " + std::to_string(i0) + " needs at least " +
-        std::to_string(needed) + " (record longer data or give a smaller --order/--horizon)");
+    throw std::invalid_argument("the record has " + std::to_string(N) + " samples; order " +
+                                std::to_string(options.order) + " with horizon " +
+                                std::to_string(i0) + " needs at least " + std::to_string(needed) +
+                                " (record longer data or give a smaller 'order'/'horizon')");
   }
 
   CheckDynamicRange(u_in, "u");
@@ -669,6 +667,14 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The common summary of a result (sysid/summary.h) from its status, message, warnings, seconds.
+IdentifyResult Summarized(IdentifyResult r) {
+  r.summary = MakeSummary(
+      r.status == IdentifyStatus::kSuccess ? SummaryStatus::kOk : SummaryStatus::kFailed, r.message,
+      r.warnings, r.seconds);
+  return r;
+}
+
 }  // namespace
 
 IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, double fs,
@@ -680,7 +686,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
   CheckSampleRate(fs);
   Projection p;
   Project(u_in, y_in, options, &p);
-  if (p.base.status != IdentifyStatus::kSuccess) return p.base;
+  if (p.base.status != IdentifyStatus::kSuccess) return Summarized(p.base);
   // --order auto searches the orders the input supports (all below i, for an input whose
   // Hankel matrix does not saturate).
   const int i = p.i;
@@ -691,7 +697,7 @@ IdentifyResult IdentifySubspace(const VectorXd& u_in, const VectorXd& y_in, doub
       options.order > 0 ? options.order : OrderFromLargestGap(p.base.singular_values, max_auto);
   IdentifyResult result = ModelOfOrder(&p, n, fs, options);
   if (result.status == IdentifyStatus::kSuccess) result.seconds = SecondsSince(t0);
-  return result;
+  return Summarized(std::move(result));
 }
 
 std::vector<IdentifyResult> IdentifySubspaceOrders(const VectorXd& u, const VectorXd& y, double fs,
@@ -711,7 +717,7 @@ std::vector<IdentifyResult> IdentifySubspaceOrders(const VectorXd& u, const Vect
   CheckSampleRate(fs);
   Projection p;
   Project(u, y, opt, &p);
-  if (p.base.status != IdentifyStatus::kSuccess) return {p.base};
+  if (p.base.status != IdentifyStatus::kSuccess) return {Summarized(p.base)};
   const double shared = SecondsSince(t0);
   std::vector<IdentifyResult> results;
   results.reserve(static_cast<size_t>(max_order - min_order + 1));
@@ -719,6 +725,7 @@ std::vector<IdentifyResult> IdentifySubspaceOrders(const VectorXd& u, const Vect
     const auto t1 = std::chrono::steady_clock::now();
     results.push_back(ModelOfOrder(&p, n, fs, opt));
     results.back().seconds = shared + SecondsSince(t1);
+    results.back() = Summarized(std::move(results.back()));
   }
   return results;
 }

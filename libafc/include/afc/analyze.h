@@ -48,6 +48,10 @@ struct AnalyzeOptions {
   /// harmonics took over 300 s). `analyze --max-harmonics` raises it.
   int max_harmonics = 100;
   sysid::MarginsOptions margins;
+
+  /// Empty when valid, else what is wrong, naming the field ('band_hz', ...). The band's lower
+  /// limit MinBandHz(fs) depends on the config's sample rate: Analyze checks it.
+  std::string Validate() const;
 };
 
 struct HarmonicAnalysis {
@@ -71,6 +75,9 @@ struct Analysis {
   double peak_sensitivity_hz = 0.0;
   std::vector<std::string> warnings;
   double seconds = 0.0;
+  /// The common summary (sysid/summary.h): kOk, or kFailed when the margins failed
+  /// (margins.status, its message).
+  sysid::Summary summary;
 };
 
 /// Analyzes `config` on `plant`. Throws std::invalid_argument when the plant is invalid or its

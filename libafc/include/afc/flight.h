@@ -83,6 +83,8 @@ struct FlightResult {
   double rms_tracking_error_m = 0.0;        ///< RMS of x - x_d over the run
   std::vector<std::string> warnings;
   double seconds = 0.0;  ///< wall time
+  /// The common summary (sysid/summary.h): kOk with the warnings and the wall time.
+  sysid::Summary summary;
 };
 
 /// Simulates the flight. Throws std::invalid_argument when options.Validate() is not empty.

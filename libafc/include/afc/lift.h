@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace afc {
 
@@ -68,6 +69,9 @@ struct LiftLine {
 struct LiftFitOptions {
   int min_points = 3;
   double min_r_squared = 0.9;
+  /// Empty when valid, else what is wrong, naming the field ('min_points' >= 1, 'min_r_squared'
+  /// finite).
+  std::string Validate() const;
 };
 
 struct LiftLines {
@@ -109,6 +113,9 @@ struct LiftPlan {
   /// is not a steady-state gain, which the plan assumes. The plan is still made; lift and fly
   /// print the warning (docs/reliability.md, "Numerical limits and judgements").
   std::vector<std::string> warnings;
+  /// The common summary (sysid/summary.h): kOk when a frequency is recommended, else
+  /// kInfeasible (no frequency reaches the target within u_limit).
+  sysid::Summary summary;
 };
 
 /// Table II for `lines` on `plant`. Throws std::invalid_argument when target_mg or u_limit is not

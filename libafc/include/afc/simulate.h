@@ -25,6 +25,7 @@
 #include "afc/config.h"
 #include "afc/psd.h"  // WelchPsd, once declared here
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace afc {
 
@@ -56,6 +57,9 @@ struct SimulationResult {
   double rms_error_without_control = 0.0;
   std::vector<std::string> warnings;
   double seconds = 0.0;  ///< wall time of the simulation loop
+  /// The common summary (sysid/summary.h): kOk, or kFailed when the run diverged (rms_error
+  /// infinite; the message says where).
+  sysid::Summary summary;
 };
 
 /// Conventions of both simulators (afc/src/simulate.cc):

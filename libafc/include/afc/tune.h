@@ -76,6 +76,9 @@ struct TuneResult {
   int rounds = 0;
   std::vector<std::string> warnings;
   double seconds = 0.0;
+  /// The common summary (sysid/summary.h): kOk when feasible, else kInfeasible with the
+  /// violations joined by "; " as its message.
+  sysid::Summary summary;
 };
 
 /// The closed-form start of docs/tuning.md for harmonic `index` on `plant`: for small gamma the

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -40,6 +41,9 @@ struct ArxResult {
   double max_pole_radius_before = 0;
   double rms_residual = 0;  ///< of the one-step equation error
   double seconds = 0;
+  /// The common summary (sysid/summary.h), filled from the fields above: kOk, or kFailed (success
+  /// false).
+  Summary summary;
 };
 
 /// Fits an ARX model. Throws std::invalid_argument for invalid options or data (too short,

@@ -26,6 +26,7 @@
 
 #include "sysid/interconnect.h"
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -59,7 +60,9 @@ struct ReduceOptions {
   double band_hi_hz = 0.0;
   /// Poles with |p| >= this are kept exactly (the unstable part).
   double stability_radius = 1.0;
-  std::string Validate(double sample_rate_hz) const;
+  /// Empty when valid, else what is wrong, naming the field ('order', 'band'). What depends on
+  /// the model (order below the model's, band below its Nyquist frequency) ReduceModel checks.
+  std::string Validate() const;
 };
 
 enum class ReduceStatus { kSuccess, kNumericalFailure };
@@ -73,6 +76,9 @@ struct ReduceResult {
   double error_bound = 0.0;                ///< 2 sum of the discarded values (no band)
   int unstable_states = 0;                 ///< kept exactly
   double seconds = 0.0;
+  /// The common summary (sysid/summary.h), filled from the fields above: kOk, or kFailed
+  /// (kNumericalFailure).
+  Summary summary;
 };
 
 /// Reduces `sys` to `options.order` states. Throws std::invalid_argument for invalid options (an

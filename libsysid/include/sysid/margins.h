@@ -77,6 +77,7 @@
 #include <vector>
 
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -182,6 +183,8 @@ struct Margins {
   int grid_points = 0;  ///< size of the frequency grid
   int evaluations = 0;  ///< evaluations of L in all (grid, root polishing, minimization)
   double seconds = 0;   ///< wall time of ComputeMargins
+  /// The common summary (sysid/summary.h): kOk, or kFailed (status not kSuccess; message).
+  Summary summary;
 };
 
 /// Margins of the loop gain L in negative feedback. Throws std::invalid_argument when L is not

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -103,6 +104,10 @@ struct RefineResult {
   double max_pole_radius = 0;            ///< of the result
   double predictor_max_pole_radius = 0;  ///< of A - K C (noise model), else of A
   double seconds = 0;
+  /// The common summary (sysid/summary.h): kConverged -> kOk; kIterationLimit and
+  /// kNoImprovement -> kNotConverged; kNotRefined -> kFailed (the start is returned); message
+  /// as above.
+  Summary summary;
 };
 
 /// Refines `start` on the record u, y. Throws std::invalid_argument for invalid options, sizes

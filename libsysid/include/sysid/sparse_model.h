@@ -23,6 +23,7 @@
 
 #include "sysid/matrix_market.h"  // SparseMatrixD and the reader, once declared here
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -83,7 +84,8 @@ struct SparseReduceOptions {
   double shift_reuse = 0.3;
   /// Bytes of sparse LU factorizations kept for reuse (the newest one is always kept).
   double factorization_memory = 1.5e9;
-  std::string Validate() const;    ///< empty when valid, else a message
+  /// Empty when valid, else what is wrong, naming the field ('order' is 0, ...).
+  std::string Validate() const;
 };
 
 /// What the low-rank ADI iteration did (ComputeLowRankGramians): embedded in LowRankGramians
@@ -113,6 +115,9 @@ struct SparseReduceResult {
   double error_bound = 0.0;                ///< 2 sum of the discarded approximate values
   LowRankAdiSummary adi;                   ///< the Gramian factors' iteration
   double seconds = 0.0;                    ///< wall time of the whole reduction
+  /// The common summary (sysid/summary.h), filled from the fields above: kOk, or kNotConverged
+  /// (converged false).
+  Summary summary;
 };
 
 /// Low-rank Gramian factors of a stable sparse descriptor model (the first half of ReduceSparse,

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "sysid/state_space.h"
+#include "sysid/summary.h"
 
 namespace sysid {
 
@@ -116,6 +117,9 @@ struct IdentifyResult {
   double max_pole_radius_before = 0;  ///< of the raw estimate
   double rms_residual = 0;            ///< simulation error on the identification data
   double seconds = 0;                 ///< wall time of the identification itself
+  /// The common summary (sysid/summary.h), filled from the fields above: kOk, or kFailed (status
+  /// kNumericalFailure).
+  Summary summary;
 };
 
 /// The model identified on u / su, y / sy, made the model of u, y: G = (sy / su) G_s (B and C
