@@ -75,6 +75,13 @@ int FailJson(bool json, int code, const std::string& message,
   return Fail(code, message);
 }
 
+// The error of a command's run: its message through FlagText (the libraries' option fields as
+// the program's flags), then FailJson.
+int FailRun(bool json, int code, const std::string& message,
+            const nlohmann::json& details = nlohmann::json()) {
+  return FailJson(json, code, FlagText(message), details);
+}
+
 // What an option accepts, in words, from its CLI11 type and its help text.
 std::string Accepts(const CLI::Option* opt) {
   std::string type = opt->get_type_name();
@@ -312,21 +319,21 @@ int Main(int argc, char** argv) {
     if (code == 0) outputs.Commit();
     return code;
   } catch (const sysid::OutputError& e) {
-    return FailJson(json, 2, e.what());
+    return FailRun(json, 2, e.what());
   } catch (const DetailedError& e) {
-    return FailJson(json, e.code(), e.what(), e.details());
+    return FailRun(json, e.code(), e.what(), e.details());
   } catch (const sysid::InputError& e) {
-    return FailJson(json, 2, e.what());
+    return FailRun(json, 2, e.what());
   } catch (const UsageError& e) {
-    return FailJson(json, 2, e.what());
+    return FailRun(json, 2, e.what());
   } catch (const NumericalError& e) {
-    return FailJson(json, 1, e.what());
+    return FailRun(json, 1, e.what());
   } catch (const std::invalid_argument& e) {
-    return FailJson(json, 2, e.what());
+    return FailRun(json, 2, e.what());
   } catch (const std::bad_alloc&) {
-    return FailJson(json, 1, "out of memory (" + OutOfMemoryAdvice(name) + ")");
+    return FailRun(json, 1, "out of memory (" + OutOfMemoryAdvice(name) + ")");
   } catch (const std::exception& e) {
-    return FailJson(json, 1, e.what());
+    return FailRun(json, 1, e.what());
   }
 }
 

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "internal/number_format.h"
 #include "sysid/error.h"
@@ -40,8 +42,41 @@ std::vector<CommandFactory> RegisteredCommands() {
   return out;
 }
 
+namespace common {
+namespace {
+
+// The one map from the libraries' option fields to the program's flags (issue 17, item 6).
+constexpr std::pair<const char*, const char*> kFieldFlags[] = {
+    {"'order'", "--order"},                      // sysid::ReduceOptions, SparseReduceOptions,
+                                                 // SubspaceOptions
+    {"'band'", "--band"},                        // ReduceOptions::band_lo_hz:band_hi_hz
+    {"'horizon'", "--horizon"},                  // SubspaceOptions
+    {"'tolerance'", "--tolerance"},              // SparseReduceOptions
+    {"'max_iterations'", "--max-iterations"},    // SparseReduceOptions
+    {"'shifts'", "--shifts"},                    // SparseReduceOptions
+    {"'band_hz'", "--band-hz"},                  // afc::AnalyzeOptions, TuneOptions
+    {"'max_harmonics'", "--max-harmonics"},      // afc::AnalyzeOptions
+    {"'max_evaluations'", "--max-evaluations"},  // afc::TuneOptions
+    {"'max_notch_db'", "--max-notch-db"},        // afc::TuneOptions
+};
+
+}  // namespace
+}  // namespace common
+
+std::string FlagText(std::string text) {
+  for (const auto& [field, flag] : common::kFieldFlags) {
+    const size_t n = std::char_traits<char>::length(field);
+    for (size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
+      text.replace(at, n, flag);
+      at += std::char_traits<char>::length(flag);
+    }
+  }
+  return text;
+}
+
 void Warn(const std::string& message) {
-  std::cerr << "flapkit: warning: " << sysid::Printable(message, kMaxMessageChars) << "\n";
+  std::cerr << "flapkit: warning: " << sysid::Printable(FlagText(message), kMaxMessageChars)
+            << "\n";
 }
 
 void Progress(const std::string& message) {

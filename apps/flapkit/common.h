@@ -67,7 +67,14 @@ bool RegisterCommand(int order, CommandFactory factory);
 /// The registered factories, sorted by order.
 std::vector<CommandFactory> RegisteredCommands();
 
-/// "flapkit: warning: ..." on stderr.
+/// The libraries' messages name option fields in quotes ('order', 'band_hz'), never flags
+/// (docs/architecture.md, "One result shape"): `text` with each field of the program's table
+/// (common.cc, kFieldFlags: 'order' -> --order, 'band' -> --band, 'band_hz' -> --band-hz, ...)
+/// replaced by its flag. Applied where the program shows a message: Warn, WarningLog::Add and
+/// a command's error line (FailRun, app.cc).
+std::string FlagText(std::string text);
+
+/// "flapkit: warning: ..." on stderr (the message through FlagText).
 void Warn(const std::string& message);
 
 /// Progress line on stderr, only when stderr is a terminal.

@@ -26,10 +26,7 @@ MarginsOutcome RunMargins(const MarginsOptions& options) {
     out.margins = sysid::ComputeMargins(out.loop);
   } catch (const std::invalid_argument& e) {
     // The model itself is the problem (e.g. D = -1): name the file.
-    std::string what = e.what();
-    const std::string prefix = "ComputeMargins: ";
-    if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-    throw UsageError(options.loop + ": " + what);
+    throw UsageError(options.loop + ": " + e.what());
   }
   out.warnings = out.margins.warnings;
   if (out.margins.status != sysid::MarginsStatus::kSuccess) {

@@ -120,9 +120,8 @@ void CheckModelFlags(const ReduceOptions& f) {
 ReduceOutcome RunDense(const ReduceOptions& f) {
   const sysid::ReduceOptions opt = PlanDense(f);
   const sysid::StateSpace sys = sysid::ReadStateSpace(f.model);
-  if (const std::string err = opt.Validate(sys.sample_rate_hz); !err.empty()) {
-    throw UsageError(err);
-  }
+  // The band's Nyquist limit depends on the model: ReduceModel checks it.
+  if (const std::string err = opt.Validate(); !err.empty()) throw UsageError(err);
   if (f.order >= sys.order()) {
     throw UsageError("--order " + std::to_string(f.order) + " must be below the model's order " +
                      std::to_string(sys.order()) + " (" + f.model + ")");
@@ -235,23 +234,9 @@ ReduceOutcome RunSparse(const ReduceOptions& f) {
         " s");
   }
   CheckConverged(f, opt, r);
-  // The approximate Hankel singular values come from Gramians known to a relative residual
-  // `tolerance`; a perturbation of that size moves sigma_i^2 by up to about tolerance *
-  // sigma_1^2, so values (and a bound) below sqrt(tolerance) * sigma_1 are not resolved. Measured
-  // on the 200-state beam of scripts/gen_beam.py: at --order 8 the bound 9.9e-8 is below that
-  // level (4.5e-5) and the actual error, 1.0e-7, exceeds it; at --order 6 (bound 4.8e-5) it does
-  // not (2.2e-5).
   WarningLog log;
-  log.Add(r.warnings);  // e.g. the order cut at the numerical rank
-  const Eigen::VectorXd& hsv = r.hankel_singular_values;
-  if (hsv.size() > 0 && r.error_bound < std::sqrt(opt.tolerance) * hsv(0)) {
-    log.Add("the error bound " + Fmt(r.error_bound, 3) +
-            " is below the resolution of the approximate Hankel singular values "
-            "(about sqrt(--tolerance) * sigma_1 = " +
-            Fmt(std::sqrt(opt.tolerance) * hsv(0), 3) +
-            "): the actual error can be larger (check with flapkit compare, or lower "
-            "--tolerance)");
-  }
+  // e.g. the order cut at the numerical rank, the error bound below the HSVs' resolution
+  log.Add(r.summary.warnings);
   // G(1) of the full model by one sparse solve (the model is stable, so z = 1 is regular).
   o.full_dc_gain = std::numeric_limits<double>::quiet_NaN();
   try {

@@ -30,9 +30,10 @@ class WarningLog {
   }
   WarningLog(const WarningLog&) = delete;
   WarningLog& operator=(const WarningLog&) = delete;
-  void Add(const std::string& w) { warnings_.push_back(w); }
+  /// Library warnings name option fields; the Outcome's name the flags (FlagText).
+  void Add(const std::string& w) { warnings_.push_back(FlagText(w)); }
   void Add(const std::vector<std::string>& ws) {
-    warnings_.insert(warnings_.end(), ws.begin(), ws.end());
+    for (const std::string& w : ws) Add(w);
   }
   /// The warnings for the Outcome; the log is empty afterwards.
   std::vector<std::string> Take() { return std::exchange(warnings_, {}); }
