@@ -158,6 +158,11 @@ TEST(AnalyzeTest, Case2MarginsNotchAndTimeConstant) {
   const AfcConfig c = ConfigOf(kCase2, Scheme::kAfc);
   const Analysis a = afc::Analyze(P, c);
   EXPECT_TRUE(a.margins.closed_loop_stable);
+  // The common summary (sysid/summary.h; issue 17, item 6): the margins succeeded, so kOk.
+  EXPECT_EQ(a.margins.status, sysid::MarginsStatus::kSuccess);
+  EXPECT_EQ(a.summary.status, sysid::SummaryStatus::kOk);
+  EXPECT_EQ(a.summary.warnings, a.warnings);
+  EXPECT_EQ(a.summary.seconds, a.seconds);
   ASSERT_TRUE(a.margins.gain_margin_db && a.margins.phase_margin_deg);
   EXPECT_NEAR(*a.margins.gain_margin_db, 34.7022, 1e-4);
   EXPECT_NEAR(*a.margins.gain_margin_hz, 60.3178, 1e-4);
@@ -214,7 +219,9 @@ TEST(AnalyzeTest, BandBelowTheResolutionIsBadInput) {
       afc::Analyze(P, c, o);
       ADD_FAILURE() << "band " << band << " Hz accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("--band-hz"), std::string::npos) << e.what();
+      // The option field, not the program's flag (issue 17, item 6; the CLI says --band-hz).
+      EXPECT_NE(std::string(e.what()).find("('band_hz')"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find("--band-hz"), std::string::npos) << e.what();
     }
   }
   AnalyzeOptions o;

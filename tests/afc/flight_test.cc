@@ -44,6 +44,10 @@ TEST(FlightTest, HoversFiftySixMgAtTwoAndAHalfCm) {
   o.seconds = 4;
   ASSERT_GT(o.sensor_noise_m, 0);
   const afc::FlightResult r = afc::SimulateFlight(o);
+  // The common summary (sysid/summary.h; issue 17, item 6).
+  EXPECT_EQ(r.summary.status, sysid::SummaryStatus::kOk);
+  EXPECT_EQ(r.summary.warnings, r.warnings);
+  EXPECT_EQ(r.summary.seconds, r.seconds);
   ASSERT_TRUE(r.settling_time_s) << "did not settle";
   EXPECT_LT(*r.settling_time_s, 2.0);
   // Stays within 1 mm from settling to the end (that is the definition; check it directly).

@@ -76,12 +76,20 @@ TEST(LiftPlanTest, TableTwoDefinitions) {
   EXPECT_TRUE(p.feasibility[0].feasible);
   EXPECT_NEAR(*p.feasibility[0].rms_u, 1.0 / std::sqrt(2.0), kTol);
   EXPECT_EQ(*p.recommended_hz, 150);
+  // The common summary (sysid/summary.h; issue 17, item 6): kOk with a recommendation.
+  EXPECT_EQ(p.summary.status, sysid::SummaryStatus::kOk);
+  EXPECT_EQ(p.summary.message, "");
+  EXPECT_EQ(p.summary.warnings, p.warnings);
   p = afc::PlanLift(l, Gain(2.0), 15.5, 1.0);
   EXPECT_FALSE(p.feasibility[0].feasible);
   EXPECT_FALSE(p.feasibility[0].rms_u);
   EXPECT_FALSE(p.recommended_hz);
   EXPECT_EQ(p.best_hz, 150);
   EXPECT_NEAR(p.best_max_lift_mg, 15.0, 1e-11);
+  // No recommendation: kInfeasible, the message the largest lift of the hand derivation.
+  EXPECT_EQ(p.summary.status, sysid::SummaryStatus::kInfeasible);
+  EXPECT_EQ(p.summary.message,
+            "no frequency reaches 15.5 mg within u_limit 1 (the most is 15 mg, at 150 Hz)");
   EXPECT_THROW(afc::PlanLift(l, Gain(2.0), 0.0), std::invalid_argument);
 }
 

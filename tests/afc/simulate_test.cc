@@ -499,6 +499,11 @@ TEST(SimulateAdaptive, StopsAtDivergenceWithFiniteValues) {
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings[0].find("diverged at t = "), std::string::npos) << r.warnings[0];
   EXPECT_TRUE(std::isinf(r.rms_error));
+  // The common summary (sysid/summary.h; issue 17, item 6): a diverged run failed, saying where.
+  EXPECT_EQ(r.summary.status, sysid::SummaryStatus::kFailed);
+  EXPECT_EQ(r.summary.message, r.warnings[0]);
+  EXPECT_EQ(r.summary.warnings, r.warnings);
+  EXPECT_EQ(r.summary.seconds, r.seconds);
   EXPECT_NO_THROW(afc::TimeSeriesCsv(r));
 }
 

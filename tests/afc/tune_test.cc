@@ -245,6 +245,12 @@ TEST(Tune, NearNinetyDegreesIsMetOnlyByShallowNotchesAndSaysSo) {
   EXPECT_GT(r.worst_notch_db, -3.0);
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings.front().find("barely rejects"), std::string::npos) << r.warnings.front();
+  // The field, not the flag (issue 17, item 6; the CLI says --max-notch-db).
+  EXPECT_NE(r.warnings.front().find("require depth with 'max_notch_db'"), std::string::npos);
+  // The common summary (sysid/summary.h): feasible, so kOk, with the warning.
+  EXPECT_EQ(r.summary.status, sysid::SummaryStatus::kOk);
+  EXPECT_EQ(r.summary.message, "");
+  EXPECT_EQ(r.summary.warnings, r.warnings);
 }
 
 // With the default depth requirement (-3 dB) or a stricter one the same request is impossible:
@@ -267,6 +273,9 @@ TEST(Tune, ImpossibleConstraintsAreReportedNotHidden) {
       named = named || v.find("phase margin") != std::string::npos ||
               v.find("notch at harmonic") != std::string::npos;
     EXPECT_TRUE(named) << r.violations.front();
+    // The common summary (sysid/summary.h): kInfeasible, the violations as its message.
+    EXPECT_EQ(r.summary.status, sysid::SummaryStatus::kInfeasible);
+    EXPECT_EQ(r.summary.message.rfind(r.violations.front(), 0), 0u) << r.summary.message;
   }
 }
 
@@ -312,7 +321,8 @@ TEST(Tune, RejectsBadOptions) {
   // Issue 16: a band narrower than afc::MinBandHz (1e-9 rad/sample) crashed in Analyze.
   o = Options(2);
   o.band_hz = 1e-9;
-  expect_bad(o, "--band-hz");
+  expect_bad(o, "give a wider band ('band_hz')");  // the field, not the flag (issue 17, item 6)
+  EXPECT_EQ(o.Validate().find("--band-hz"), std::string::npos);
   o = Options(2);
   o.weights = {1};
   expect_bad(o, "one weight per harmonic");

@@ -410,6 +410,14 @@ TEST_F(SparseCliTest, ReduceWarnsWhenTheBoundIsBelowTheResolution) {
   ASSERT_EQ(j.at("warnings").size(), 1u) << j.dump();
   EXPECT_NE(j.at("warnings")[0].get<std::string>().find("resolution"), std::string::npos);
   EXPECT_NE(r.err.find("flapkit: warning: the error bound"), std::string::npos) << Show(r);
+  // The warning is ReduceSparse's, naming the field 'tolerance'; the program names its flag
+  // (FlagText, issue 17, items 1 and 6), in the JSON and on stderr alike.
+  for (const std::string& text : {j.at("warnings")[0].get<std::string>(), r.err}) {
+    EXPECT_NE(text.find("(about sqrt(--tolerance) * sigma_1 = "), std::string::npos) << text;
+    EXPECT_NE(text.find("(check with flapkit compare, or lower --tolerance)"), std::string::npos)
+        << text;
+    EXPECT_EQ(text.find("'tolerance'"), std::string::npos) << text;
+  }
 }
 
 TEST_F(SparseCliTest, ReduceNonConvergenceExitsOneWithTheResidual) {

@@ -279,7 +279,10 @@ TEST(SparseReduce, StripModel20000To20MatchesWithinErrorBound) {
   const SparseReduceResult r = ReduceSparse(s, o);
   ASSERT_TRUE(r.converged) << r.message;
   ASSERT_EQ(r.model.order(), 20);
-  EXPECT_TRUE(r.warnings.empty());
+  // Issue 17, item 1: ReduceSparse itself warns when the bound is below the resolution of the
+  // approximate HSVs, sqrt(tolerance) sigma_1 (the app judged it before); no other warning.
+  const bool unresolved = r.error_bound < std::sqrt(o.tolerance) * r.hankel_singular_values(0);
+  EXPECT_EQ(r.warnings.size(), unresolved ? 1u : 0u);
   const SparseFrequencyEvaluator ev(s);
   // Slack for rounding: both responses are evaluated to about cond * eps relative (measured on
   // the 2,000-state strip model: a floor of 2.4e-8 = 5e-9 sigma_1 whatever the ADI tolerance,
@@ -366,8 +369,11 @@ TEST(SparseReduce, OrderAboveTheNumericalRankIsCutWithAWarning) {
   ASSERT_TRUE(r.converged) << r.message;
   ASSERT_LT(r.model.order(), 60);
   ASSERT_GE(r.model.order(), 4);
-  ASSERT_EQ(r.warnings.size(), 1u);
+  // The cut, then (issue 17, item 1: the judgement moved here from the app) the bound below the
+  // HSVs' resolution, as `reduce --mtx` always printed them.
+  ASSERT_EQ(r.warnings.size(), 2u);
   EXPECT_NE(r.warnings[0].find("numerically nonzero"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[1].find("below the resolution"), std::string::npos) << r.warnings[1];
   const auto& h = r.hankel_singular_values;
   EXPECT_GT(h(r.model.order() - 1), 1e-14 * h(0));
   if (r.model.order() < h.size()) {
@@ -405,7 +411,10 @@ TEST(SparseReduce, InvalidOptionsThrow) {
   const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 2), kFs);  // 8 states
   SparseReduceOptions o;
   o.order = 0;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("--order is 0"),
+  // The library names the option field, never the program's flag (issue 17, item 6).
+  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("'order' is 0"),
+            std::string::npos);
+  EXPECT_EQ(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("--order"),
             std::string::npos);
   o.order = 8;
   EXPECT_NE(flapkit_test::InputErrorOf([&] {

@@ -152,8 +152,10 @@ TEST(SubspaceTest, ThreeSinusoidsSupportOrderTwoAtMost) {
       EXPECT_NE(what.find("not persistently exciting enough for order " + std::to_string(order)),
                 std::string::npos)
           << what;
-      EXPECT_NE(what.find("supports order 2 at most (give --order 2 or less"), std::string::npos)
+      // The option field, not the program's flag (issue 17, item 6; the CLI says --order).
+      EXPECT_NE(what.find("supports order 2 at most (give 'order' 2 or less"), std::string::npos)
           << what;
+      EXPECT_EQ(what.find("--order"), std::string::npos) << what;
       EXPECT_NE(what.find("numerical rank 6"), std::string::npos) << what;
     }
   }
