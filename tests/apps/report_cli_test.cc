@@ -28,12 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Fmt(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
 // The report of the README's first command, made once for the suite (it takes about a second in
 // Release and is read by several tests).
 class ReportCliTest : public ::testing::Test {

@@ -27,12 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Fmt(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
 // The message of the exception `f()` throws, with whether it was a UsageError (exit 2).
 template <typename F>
 std::string ErrorOf(F&& f, bool* usage) {

@@ -211,6 +211,12 @@ std::string Quote(const std::string& s) {
   return q + "'";
 }
 
+std::string Fmt(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
 std::string Show(const CommandResult& r) {
   return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
          r.err;

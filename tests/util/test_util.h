@@ -150,6 +150,9 @@ std::vector<std::string> ListFolder(const std::string& path);
 /// `s` in single quotes for the shell.
 std::string Quote(const std::string& s);
 
+/// `v` in printf's %.*g with `digits` significant digits, as the report prints its numbers.
+std::string Fmt(double v, int digits);
+
 /// `flapkit ARGS` through the shell (the binary under test). A free function: inside a test
 /// fixture, plain `Run` names testing::Test::Run.
 CommandResult RunFlapkit(const std::string& args);
