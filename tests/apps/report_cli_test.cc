@@ -197,11 +197,7 @@ class ReportInputTest : public ::testing::Test {
     // A little output noise: on noise-free, detrended data CVA warns of a tie at the cut
     // (subspace.h), and the failing-stage test wants the error line alone on stderr.
     const Eigen::VectorXd y = sysid::Simulate(p, u) + WhiteNoise(20000, 1e-4, 8);
-    std::string csv = "t,u,y\n";
-    for (Eigen::Index k = 0; k < u.size(); ++k) {
-      csv += Fmt(k * 1e-4, 10) + "," + Fmt(u(k), 17) + "," + Fmt(y(k), 17) + "\n";
-    }
-    WriteText(dir_.File("rec.csv"), csv);
+    WriteIoCsv(dir_.File("rec.csv"), u, y, 10000.0);
   }
   std::string Args(const std::string& out) const {
     return "report --data " + Quote(dir_.File("rec.csv")) +

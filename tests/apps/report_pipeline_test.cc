@@ -51,11 +51,7 @@ class ReportPipelineTest : public ::testing::Test {
   void SetUp() override {
     const Eigen::VectorXd u = WhiteNoise(20000, 0.3, 7);
     const Eigen::VectorXd y = sysid::Simulate(plant_, u) + WhiteNoise(20000, 1e-4, 8);
-    std::string csv = "t,u,y\n";
-    for (Eigen::Index k = 0; k < u.size(); ++k) {
-      csv += Fmt(k * 1e-4, 10) + "," + Fmt(u(k), 17) + "," + Fmt(y(k), 17) + "\n";
-    }
-    WriteText(dir_.File("rec.csv"), csv);
+    WriteIoCsv(dir_.File("rec.csv"), u, y, 10000.0);
     options_.data = dir_.File("rec.csv");
     options_.order = 4;
     options_.reduce = "2";

@@ -217,6 +217,16 @@ std::string Fmt(double v, int digits) {
   return buf;
 }
 
+void WriteIoCsv(const std::string& path, const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                double fs) {
+  const double dt = 1.0 / fs;
+  std::string csv = "t,u,y\n";
+  for (Eigen::Index k = 0; k < u.size(); ++k) {
+    csv += Fmt(k * dt, 10) + "," + Fmt(u(k), 17) + "," + Fmt(y(k), 17) + "\n";
+  }
+  WriteText(path, csv);
+}
+
 std::string Show(const CommandResult& r) {
   return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out + "\n--- stderr:\n" +
          r.err;

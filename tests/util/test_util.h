@@ -153,6 +153,11 @@ std::string Quote(const std::string& s);
 /// `v` in printf's %.*g with `digits` significant digits, as the report prints its numbers.
 std::string Fmt(double v, int digits);
 
+/// Writes an identification record as the CLI reads it: a "t,u,y" header, then t (k / fs, 10
+/// significant digits), u and y (17 digits, exact) per row.
+void WriteIoCsv(const std::string& path, const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                double fs);
+
 /// `flapkit ARGS` through the shell (the binary under test). A free function: inside a test
 /// fixture, plain `Run` names testing::Test::Run.
 CommandResult RunFlapkit(const std::string& args);
