@@ -88,6 +88,16 @@ constexpr std::pair<const char*, const char*> kFieldFlags[] = {
     {"'max_harmonics'", "--max-harmonics"},      // afc::AnalyzeOptions
     {"'max_evaluations'", "--max-evaluations"},  // afc::TuneOptions
     {"'max_notch_db'", "--max-notch-db"},        // afc::TuneOptions
+    {"'na'", "--na"},                            // sysid::ArxOptions
+    {"'nb'", "--nb"},                            // ArxOptions
+    {"'nk'", "--nk"},                            // ArxOptions
+    {"'stabilize' off", "--allow-unstable"},     // ArxOptions, SubspaceOptions (stabilize = false)
+    {"'fs_hz'", "--fs"},                         // sysid::CsvOptions, MatOptions
+    {"'time_column'", "--time"},                 // CsvOptions
+    {"'time_var'", "--time-var"},                // MatOptions
+    {"'input_var'", "--input-var"},              // MatOptions
+    {"'output_var'", "--output-var"},            // MatOptions
+    {"'ReduceSparse'", "reduce --mtx"},          // sysid::ReduceSparse (ReadStateSpace's hint)
 };
 
 }  // namespace

@@ -109,7 +109,7 @@ void PlanArx(const IdentifyOptions& f, Plan* p) {
   ao.nk = f.nk;
   ao.detrend = !f.no_detrend;
   ao.stabilize = !f.allow_unstable;
-  if (const std::string err = ao.Validate(); !err.empty()) throw UsageError("--" + err);
+  if (const std::string err = ao.Validate(); !err.empty()) throw UsageError(err);
 }
 
 Plan MakePlan(const IdentifyOptions& f) {
@@ -422,6 +422,7 @@ IdentifyOutcome RunIdentify(const IdentifyOptions& f) {
     scan_report = IdentifyBySubspace(f, records, p, &o);
   }
   log.Add(o.identify_warnings);
+  for (std::string& w : o.identify_warnings) w = FlagText(w);  // as shown ("warnings" in --json)
   RefineAndValidate(f, records, scan_report, &o, &log);
   o.model.provenance = Provenance(f, records, o);
   o.dc_gain_before = o.model.DcGain();

@@ -129,14 +129,14 @@ bool HasVariable(mat_t* mat, const std::string& name) {
   return v != nullptr;
 }
 
-// A real numeric (double or single) vector; `what` says which flag names it.
+// A real numeric (double or single) vector; `field` names the MatOptions field that names it.
 Eigen::VectorXd ReadVector(mat_t* mat, const std::string& path, const std::string& name,
-                           const std::string& flag) {
+                           const std::string& field) {
   VarPtr info(Mat_VarReadInfo(mat, name.c_str()));
   if (!info) {
     throw InputError(
         path, 0, 0,
-        "no variable '" + name + "' (" + Variables(mat) + "; choose one with " + flag + ")");
+        "no variable '" + name + "' (" + Variables(mat) + "; choose one with " + field + ")");
   }
   const matio_classes c = info->class_type;
   if (c != MAT_C_DOUBLE && c != MAT_C_SINGLE) {
@@ -281,8 +281,8 @@ IoRecord ReadIo(const std::string& path, const MatOptions& options) {
   if (Mat_GetVersion(mat.get()) == MAT_FT_MAT5) CheckV5Complete(path);
   IoRecord rec;
   rec.source = path;
-  rec.u = ReadVector(mat.get(), path, options.input_var, "--input-var");
-  rec.y = ReadVector(mat.get(), path, options.output_var, "--output-var");
+  rec.u = ReadVector(mat.get(), path, options.input_var, "'input_var'");
+  rec.y = ReadVector(mat.get(), path, options.output_var, "'output_var'");
   rec.header = {options.input_var, options.output_var};
   if (rec.u.size() != rec.y.size()) {
     throw InputError(path, 0, 0,
@@ -302,12 +302,12 @@ IoRecord ReadIo(const std::string& path, const MatOptions& options) {
       time_var = "time";
     else {
       throw InputError(path, 0, 0,
-                       "no sample rate: give --fs HZ, or --time-var NAME for a time "
+                       "no sample rate: give 'fs_hz' HZ, or 'time_var' NAME for a time "
                        "vector (" +
                            Variables(mat.get()) + ")");
     }
   }
-  const Eigen::VectorXd t = ReadVector(mat.get(), path, time_var, "--time-var");
+  const Eigen::VectorXd t = ReadVector(mat.get(), path, time_var, "'time_var'");
   if (t.size() != rec.u.size()) {
     throw InputError(path, 0, 0,
                      "time vector '" + time_var + "' has " + std::to_string(t.size()) +
@@ -315,7 +315,7 @@ IoRecord ReadIo(const std::string& path, const MatOptions& options) {
                          " (give vectors of one length)");
   }
   if (t.size() < 2)
-    throw InputError(path, 0, 0, "time vector '" + time_var + "' has one sample: give --fs");
+    throw InputError(path, 0, 0, "time vector '" + time_var + "' has one sample: give 'fs_hz'");
   // As for CSV records (csv.cc): each step is compared with the median step (one dropped
   // sample is reported where it is), the rate is 1 / the mean step.
   const double dt = (t(t.size() - 1) - t(0)) / static_cast<double>(t.size() - 1);
@@ -328,18 +328,19 @@ IoRecord ReadIo(const std::string& path, const MatOptions& options) {
     if (!(step > 0)) {
       throw InputError(path, 0, 0,
                        "time vector '" + time_var + "' does not increase at sample " +
-                           std::to_string(k + 1) + " (it must increase strictly; or give --fs)");
+                           std::to_string(k + 1) + " (it must increase strictly; or give 'fs_hz')");
     }
     if (!(std::abs(step - reference) <= options.time_tolerance * reference)) {
       throw InputError(path, 0, 0,
                        "time vector '" + time_var + "' is not uniform at sample " +
                            std::to_string(k + 1) + " (step " + std::to_string(step) +
                            " s, median step " + std::to_string(reference) +
-                           " s; resample, or give --fs)");
+                           " s; resample, or give 'fs_hz')");
     }
   }
   if (!(dt > 0) || !std::isfinite(1.0 / dt)) {
-    throw InputError(path, 0, 0, "time vector '" + time_var + "' gives no sample rate (give --fs)");
+    throw InputError(path, 0, 0,
+                     "time vector '" + time_var + "' gives no sample rate (give 'fs_hz')");
   }
   rec.sample_rate_hz = 1.0 / dt;
   return rec;

@@ -16,10 +16,10 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::string ArxOptions::Validate() const {
-  if (na < 0) return "na is " + std::to_string(na) + ", must be >= 0";
-  if (nb < 1) return "nb is " + std::to_string(nb) + ", must be >= 1";
-  if (nk < 0) return "nk is " + std::to_string(nk) + ", must be >= 0";
-  if (!(max_pole_radius > 0 && max_pole_radius <= 1)) return "max_pole_radius must be in (0, 1]";
+  if (na < 0) return "'na' is " + std::to_string(na) + ", must be >= 0";
+  if (nb < 1) return "'nb' is " + std::to_string(nb) + ", must be >= 1";
+  if (nk < 0) return "'nk' is " + std::to_string(nk) + ", must be >= 0";
+  if (!(max_pole_radius > 0 && max_pole_radius <= 1)) return "'max_pole_radius' must be in (0, 1]";
   return "";
 }
 
@@ -151,7 +151,7 @@ ArxResult IdentifyArx(const VectorXd& u_in, const VectorXd& y_in, double fs,
       result.warnings.push_back(
           "the ARX estimate had " + std::to_string(st.reflected) +
           " pole(s) on or outside the unit circle: reflected inside (p -> 1/conj(p)) and the "
-          "numerator re-fitted by least squares on the simulation error; --allow-unstable keeps "
+          "numerator re-fitted by least squares on the simulation error; 'stabilize' off keeps "
           "them");
     }
   }

@@ -505,7 +505,9 @@ void Parser::ChooseColumns() {
       if (index[kTime] == 0) index[kTime] = FindName("time");
     }
     if (index[kTime] == 0) {
-      Fail(0, 0, "no sample rate: give --fs HZ or a time column named t or time (or --time COL)");
+      Fail(0, 0,
+           "no sample rate: give 'fs_hz' HZ or a time column named t or time (or 'time_column' "
+           "COL)");
     }
   }
   auto describe = [&](int column) {
@@ -521,7 +523,7 @@ void Parser::ChooseColumns() {
     if (index[kTime] == index[role]) {
       Fail(0, 0,
            "the " + std::string(RoleName(role)) + " and the time are the same " +
-               describe(index[role]) + " (choose different columns, or give --fs HZ)");
+               describe(index[role]) + " (choose different columns, or give 'fs_hz' HZ)");
     }
   }
   layout_.role_of.assign(static_cast<std::size_t>(n) + 1, kNone);
@@ -682,7 +684,7 @@ double Parser::SampleRateFromTime() const {
   if (rows < 2) {
     Fail(0, 0,
          "one data row: a time column needs at least two rows to give the sample rate "
-         "(add rows or give --fs HZ)");
+         "(add rows or give 'fs_hz' HZ)");
   }
   const double mean = (t_prev_ - t_first_) / static_cast<double>(rows - 1);
   if (!keep_time_) return CheckedRate(mean);  // TimeIsUniform() holds
@@ -713,9 +715,9 @@ double Parser::SampleRateFromTime() const {
              " from the previous row differs from the "
              "median step " +
              FormatDouble(reference, 6) + " by " +
-             FormatDouble(std::fabs(step - reference) / reference, 3) +
-             " relative, more than " + FormatDouble(options_.time_tolerance) +
-             " (the time column must be uniform; fix it or give --fs HZ)";
+             FormatDouble(std::fabs(step - reference) / reference, 3) + " relative, more than " +
+             FormatDouble(options_.time_tolerance) +
+             " (the time column must be uniform; fix it or give 'fs_hz' HZ)";
     } else {
       continue;
     }
@@ -731,7 +733,7 @@ double Parser::CheckedRate(double mean) const {
   if (!std::isfinite(fs) || !(fs > 0.0)) {
     Fail(0, 0,
          "the mean time step " + FormatDouble(mean) +
-             " gives no finite sample rate (check the time column or give --fs HZ)");
+             " gives no finite sample rate (check the time column or give 'fs_hz' HZ)");
   }
   return fs;
 }
@@ -752,7 +754,7 @@ void Parser::CheckTimeAgainstFs() const {
   const double rate = 1.0 / step;
   const double fs = options_.fs_hz;
   if (std::isfinite(rate) && rate > 0.0 && std::fabs(rate - fs) <= 1e-3 * fs) return;
-  std::string what = "--fs " + FormatDouble(fs) + " Hz disagrees with the time in " +
+  std::string what = "'fs_hz' " + FormatDouble(fs) + " Hz disagrees with the time in " +
                      layout_.FieldName(layout_.index[kTime]) + ": its mean step " +
                      FormatDouble(step, 6) + " gives " +
                      (std::isfinite(rate) && rate > 0.0 ? FormatDouble(rate, 6) + " Hz"
@@ -764,7 +766,7 @@ void Parser::CheckTimeAgainstFs() const {
       std::fabs(decades - static_cast<double>(std::lround(decades))) < 0.005) {
     what += "its unit may not be seconds; ";
   }
-  Fail(0, 0, what + "give the right --fs, or leave --fs out to take the rate from the time)");
+  Fail(0, 0, what + "give the right 'fs_hz', or leave 'fs_hz' out to take the rate from the time)");
 }
 
 // A rate from the time column outside 1 Hz .. 10 MHz: the column is probably not in seconds.
@@ -773,7 +775,7 @@ std::string Parser::TimeUnitWarning(double fs) const {
   return source_ + ": the time in " + layout_.FieldName(layout_.index[kTime]) +
          " gives a sample rate of " + FormatDouble(fs, 6) + " Hz, " +
          (fs < 1.0 ? "below 1 Hz" : "above 10 MHz") +
-         ": its unit may not be seconds (give the time in seconds, or --fs HZ)";
+         ": its unit may not be seconds (give the time in seconds, or 'fs_hz' HZ)";
 }
 
 IoRecord Parser::Run() {

@@ -46,8 +46,8 @@ void Rethrow(const internal::MatStatus& s) {
 }  // namespace
 
 std::string MatOptions::Validate() const {
-  if (!std::isfinite(fs_hz) || fs_hz < 0) return "--fs must be a positive number of Hz";
-  if (fs_hz > 0 && !time_var.empty()) return "give either --fs or --time-var, not both";
+  if (!std::isfinite(fs_hz) || fs_hz < 0) return "'fs_hz' must be a positive number of Hz";
+  if (fs_hz > 0 && !time_var.empty()) return "give either 'fs_hz' or 'time_var', not both";
   if (input_var.empty() || output_var.empty()) return "the variable names must not be empty";
   return "";
 }

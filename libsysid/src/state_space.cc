@@ -213,12 +213,13 @@ StateSpace StateSpaceFromJson(const json& j, const std::string& source) {
   // The state count limit, before any matrix is read (docs/reliability.md, "Numerical limits
   // and judgements"): the dense algorithms are cubic in it.
   if (j["A"].is_array() && j["A"].size() > static_cast<size_t>(MaxDenseStates())) {
-    throw InputError(source, 0, 0,
-                     "\"A\" has " + std::to_string(j["A"].size()) +
-                         " rows, above the limit of " + std::to_string(MaxDenseStates()) +
-                         " states for a dense model (the eigenvalue and frequency-response "
-                         "algorithms are cubic in the order; set FLAPKIT_MAX_STATES to raise "
-                         "it, or give a large sparse model as Matrix Market files: reduce --mtx)");
+    throw InputError(
+        source, 0, 0,
+        "\"A\" has " + std::to_string(j["A"].size()) + " rows, above the limit of " +
+            std::to_string(MaxDenseStates()) +
+            " states for a dense model (the eigenvalue and frequency-response "
+            "algorithms are cubic in the order; set FLAPKIT_MAX_STATES to raise "
+            "it, or give a large sparse model as Matrix Market files: 'ReduceSparse')");
   }
   Eigen::MatrixXd A = ReadMatrix(j["A"], source, "A", false);
   Eigen::MatrixXd B = ReadMatrix(j["B"], source, "B", true);

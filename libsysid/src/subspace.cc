@@ -648,7 +648,7 @@ IdentifyResult ModelOfOrder(Projection* p, int n, double fs, const SubspaceOptio
     result.warnings.push_back(
         "the estimate had " + std::to_string(result.reflected_poles) + " pole(s) on or outside " +
         "the unit circle (largest radius " + Str(result.max_pole_radius_before) +
-        "): reflected inside (p -> 1/conj(p)) and B, D re-fitted; --allow-unstable keeps them");
+        "): reflected inside (p -> 1/conj(p)) and B, D re-fitted; 'stabilize' off keeps them");
   }
   if (!result.model.B.allFinite() || !result.model.C.allFinite() ||
       !std::isfinite(result.model.D)) {

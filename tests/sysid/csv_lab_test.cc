@@ -99,12 +99,13 @@ TEST(CsvLabTest, FsMustAgreeWithATimeColumnWhenAsked) {
   EXPECT_DOUBLE_EQ(ok.sample_rate_hz, 1000.5);
   EXPECT_EQ(ok.time_index, 0);
   EXPECT_EQ(ErrorOf(text, Fs(500, true)),
-            "f.csv: --fs 500 Hz disagrees with the time in field 1 ('t'): its mean step 0.001 "
-            "gives 1000 Hz (give the right --fs, or leave --fs out to take the rate from the "
+            "f.csv: 'fs_hz' 500 Hz disagrees with the time in field 1 ('t'): its mean step 0.001 "
+            "gives 1000 Hz (give the right 'fs_hz', or leave 'fs_hz' out to take the rate from the "
             "time)");
   // A factor of 1000: the time is probably in ms (or fs in kHz).
-  EXPECT_NE(ErrorOf(text, Fs(1e6, true)).find("(its unit may not be seconds; give the right --fs"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(text, Fs(1e6, true)).find("(its unit may not be seconds; give the right 'fs_hz'"),
+      std::string::npos);
   // Not asked (other readers: lift's fs = 1 "in samples"): the time column is ignored.
   EXPECT_DOUBLE_EQ(ParseIoCsv(text, kSource, Fs(1)).sample_rate_hz, 1.0);
   // A column named t that is the input is not a time.
@@ -118,7 +119,7 @@ TEST(CsvLabTest, TimeColumnOutsideOneHertzToTenMegahertzIsAWarning) {
   ASSERT_EQ(ms.warnings.size(), 1u);
   EXPECT_EQ(ms.warnings[0],
             "f.csv: the time in field 1 ('t') gives a sample rate of 0.5 Hz, below 1 Hz: its unit "
-            "may not be seconds (give the time in seconds, or --fs HZ)");
+            "may not be seconds (give the time in seconds, or 'fs_hz' HZ)");
   const IoRecord ns = ParseIoCsv("t,u,y\n0,1,2\n1e-8,3,4\n2e-8,5,6\n", kSource);
   ASSERT_EQ(ns.warnings.size(), 1u);
   EXPECT_NE(ns.warnings[0].find("1e+08 Hz, above 10 MHz"), std::string::npos) << ns.warnings[0];

@@ -130,9 +130,10 @@ TEST(CsvTest, NamesAreCaseSensitive) {
   const IoRecord r = ParseIoCsv("T,U,Y\n0,1,2\n1,3,4\n", kSource, Fs(1.0));
   EXPECT_EQ(r.input_index, 2);
   EXPECT_EQ(r.output_index, 3);
-  EXPECT_EQ(ErrorOf("T,U,Y\n0,1,2\n1,3,4\n"),
-            "f.csv: no sample rate: give --fs HZ or a time column named t or time (or --time "
-            "COL)");
+  EXPECT_EQ(
+      ErrorOf("T,U,Y\n0,1,2\n1,3,4\n"),
+      "f.csv: no sample rate: give 'fs_hz' HZ or a time column named t or time (or 'time_column' "
+      "COL)");
 }
 
 TEST(CsvTest, ColumnsByNameAndByIndex) {
@@ -293,10 +294,11 @@ TEST(CsvTest, TimeWithinToleranceIsAccepted) {
 }
 
 TEST(CsvTest, NonUniformTimeNamesTheFirstBadLine) {
-  EXPECT_EQ(ErrorOf("t,u,y\n0,1,1\n0.1,1,1\n# comment\n0.25,1,1\n0.3,1,1\n"),
-            "f.csv:5:1: field 1 ('t'): time step 0.15 from the previous row differs from the median "
-            "step 0.1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix it "
-            "or give --fs HZ)");
+  EXPECT_EQ(
+      ErrorOf("t,u,y\n0,1,1\n0.1,1,1\n# comment\n0.25,1,1\n0.3,1,1\n"),
+      "f.csv:5:1: field 1 ('t'): time step 0.15 from the previous row differs from the median "
+      "step 0.1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix it "
+      "or give 'fs_hz' HZ)");
 }
 
 TEST(CsvTest, NonUniformTimeColumnPointsAtTheTimeCell) {
@@ -305,7 +307,7 @@ TEST(CsvTest, NonUniformTimeColumnPointsAtTheTimeCell) {
   EXPECT_EQ(ErrorOf("u ,  clock,y\n1,   0,2\n1,   1,2\n1,   2,2\n1,   3.5,2\n1,   4,2\n", options),
             "f.csv:5:6: field 2 ('clock'): time step 1.5 from the previous row differs from the "
             "median step 1 by 0.5 relative, more than 1e-06 (the time column must be uniform; fix "
-            "it or give --fs HZ)");
+            "it or give 'fs_hz' HZ)");
 }
 
 TEST(CsvTest, TimeMustIncreaseStrictly) {
@@ -327,16 +329,18 @@ TEST(CsvTest, ToleranceIsAnOption) {
 TEST(CsvTest, OneRowWithTimeColumnHasNoSampleRate) {
   EXPECT_EQ(ErrorOf("t,u,y\n0,1,2\n"),
             "f.csv: one data row: a time column needs at least two rows to give the sample rate "
-            "(add rows or give --fs HZ)");
+            "(add rows or give 'fs_hz' HZ)");
 }
 
 TEST(CsvTest, NoSampleRate) {
-  EXPECT_EQ(ErrorOf("a,b\n1,2\n"),
-            "f.csv: no sample rate: give --fs HZ or a time column named t or time (or --time "
-            "COL)");
-  EXPECT_EQ(ErrorOf("0,1,2\n"),
-            "f.csv: no sample rate: give --fs HZ or a time column named t or time (or --time "
-            "COL)");
+  EXPECT_EQ(
+      ErrorOf("a,b\n1,2\n"),
+      "f.csv: no sample rate: give 'fs_hz' HZ or a time column named t or time (or 'time_column' "
+      "COL)");
+  EXPECT_EQ(
+      ErrorOf("0,1,2\n"),
+      "f.csv: no sample rate: give 'fs_hz' HZ or a time column named t or time (or 'time_column' "
+      "COL)");
 }
 
 TEST(CsvTest, InvalidOptionsThrowInvalidArgument) {
@@ -486,7 +490,7 @@ TEST(CsvTest, SameColumnTwice) {
             "columns)");
   EXPECT_EQ(ErrorOf("t,y\n0,1\n"),
             "f.csv: the input and the time are the same column 1 ('t') (choose different "
-            "columns, or give --fs HZ)");
+            "columns, or give 'fs_hz' HZ)");
 }
 
 TEST(CsvTest, DuplicateHeaderName) {
