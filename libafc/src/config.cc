@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "internal/enum_name.h"
 #include "internal/number_format.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
@@ -76,15 +77,8 @@ Scheme ParseScheme(const std::string& s, const Reader& rd) {
 }  // namespace
 
 const char* ToString(Scheme scheme) {
-  switch (scheme) {
-    case Scheme::kAfc:
-      return "afc";
-    case Scheme::kHrs:
-      return "hrs";
-    case Scheme::kModelBased:
-      return "model-based";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"afc", "hrs", "model-based"};
+  return sysid::internal::EnumName<Scheme::kModelBased>(scheme, kNames, "?");
 }
 
 double AfcConfig::Omega(int index) const { return 2.0 * M_PI * index / samples_per_cycle; }

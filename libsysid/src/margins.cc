@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "internal/enum_name.h"
 #include "internal/line_search.h"
 #include "internal/number_format.h"
 #include "sysid/balancing.h"
@@ -188,15 +189,8 @@ double DegreesOf(double rad) { return rad * 180.0 / kPi; }
 }  // namespace
 
 const char* ToString(MarginsStatus status) {
-  switch (status) {
-    case MarginsStatus::kSuccess:
-      return "success";
-    case MarginsStatus::kEigenvalueFailure:
-      return "eigenvalue failure";
-    case MarginsStatus::kCertificateFailed:
-      return "certificate failed";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {"success", "eigenvalue failure", "certificate failed"};
+  return internal::EnumName<MarginsStatus::kCertificateFailed>(status, kNames, "unknown");
 }
 
 std::string MarginsOptions::Validate() const {

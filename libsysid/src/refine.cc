@@ -10,6 +10,7 @@
 #include <string>
 #include <unsupported/Eigen/NonLinearOptimization>
 
+#include "internal/enum_name.h"
 #include "internal/modal_predictor.h"
 #include "sysid/data_scale.h"
 #include "sysid/validation.h"
@@ -251,17 +252,9 @@ std::string RefineOptions::Validate() const {
 }
 
 const char* ToString(RefineStatus s) {
-  switch (s) {
-    case RefineStatus::kConverged:
-      return "converged";
-    case RefineStatus::kIterationLimit:
-      return "iteration_limit";
-    case RefineStatus::kNoImprovement:
-      return "no_improvement";
-    case RefineStatus::kNotRefined:
-      return "not_refined";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"converged", "iteration_limit", "no_improvement",
+                                           "not_refined"};
+  return internal::EnumName<RefineStatus::kNotRefined>(s, kNames, "?");
 }
 
 RefineResult RefineModel(const StateSpace& start, const Eigen::VectorXd& u_in,

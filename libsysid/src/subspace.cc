@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "internal/enum_name.h"
 #include "internal/hankel_gram.h"
 #include "internal/modal_fit.h"
 #include "sysid/data_scale.h"
@@ -58,15 +59,8 @@ void UnscaleModel(double su, double sy, StateSpace* model, Eigen::VectorXd* x0) 
 }
 
 const char* ToString(SubspaceWeighting w) {
-  switch (w) {
-    case SubspaceWeighting::kN4sid:
-      return "n4sid";
-    case SubspaceWeighting::kMoesp:
-      return "moesp";
-    case SubspaceWeighting::kCva:
-      return "cva";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"n4sid", "moesp", "cva"};
+  return internal::EnumName<SubspaceWeighting::kCva>(w, kNames, "?");
 }
 
 std::string SubspaceOptions::Validate() const {
@@ -87,15 +81,8 @@ std::string SubspaceOptions::Validate() const {
 }
 
 const char* ToString(SubspaceProjection p) {
-  switch (p) {
-    case SubspaceProjection::kAuto:
-      return "auto";
-    case SubspaceProjection::kGram:
-      return "gram";
-    case SubspaceProjection::kLq:
-      return "lq";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"auto", "gram", "lq"};
+  return internal::EnumName<SubspaceProjection::kLq>(p, kNames, "?");
 }
 
 SubspaceProjection AutoProjection(long samples, int horizon) {

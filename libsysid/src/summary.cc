@@ -1,20 +1,13 @@
 // sysid/summary.h
 #include "sysid/summary.h"
 
+#include "internal/enum_name.h"
+
 namespace sysid {
 
 const char* ToString(SummaryStatus status) {
-  switch (status) {
-    case SummaryStatus::kOk:
-      return "ok";
-    case SummaryStatus::kNotConverged:
-      return "not_converged";
-    case SummaryStatus::kInfeasible:
-      return "infeasible";
-    case SummaryStatus::kFailed:
-      return "failed";
-  }
-  return "failed";
+  static constexpr const char* kNames[] = {"ok", "not_converged", "infeasible", "failed"};
+  return internal::EnumName<SummaryStatus::kFailed>(status, kNames, "failed");
 }
 
 Summary MakeSummary(SummaryStatus status, const std::string& message,
