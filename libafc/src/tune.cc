@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "afc/lti_equivalent.h"
+#include "internal/frequency_grid.h"
 #include "internal/number_format.h"
 #include "sysid/balancing.h"
 #include "sysid/frequency_response.h"
@@ -39,17 +40,11 @@ class GridLoop {
     // The grid: linear and logarithmic base grids, geometric offsets around each harmonic (a
     // pole on the circle) and around each plant pole within 0.5 of the circle.
     std::vector<double> w;
-    for (int k = 0; k <= 4096; ++k) w.push_back(M_PI * k / 4096);
+    sysid::internal::AppendLinearGrid(4096, &w);
     for (int k = 0; k < 512; ++k) w.push_back(1e-5 * std::pow(M_PI / 1e-5, k / 511.0));
-    auto around = [&](double centre, double first, double last, double ratio) {
-      for (double d = first; d < last; d *= ratio) {
-        if (centre - d > 0) w.push_back(centre - d);
-        if (centre + d < M_PI) w.push_back(centre + d);
-      }
-    };
     // Around a harmonic (a pole on the circle): 1e-6 to 0.1 rad/sample, 5 % steps. The gain
     // crossings that bound each notch sit about one pole distance (1e-4 to 1e-2) away.
-    for (double wi : omega_) around(wi, 1e-6, 0.1, 1.05);
+    for (double wi : omega_) sysid::internal::AppendAround(wi, 1e-6, 0.1, 1.05, &w);
     // Around a lightly damped plant pole at distance d from the circle: 0.05 d to 20 d, 10 %
     // steps; farther away the base grid resolves the response.
     const Eigen::VectorXcd poles = plant.Poles();
@@ -57,11 +52,11 @@ class GridLoop {
       const double d = std::abs(1.0 - std::abs(poles(k)));
       if (d < 0.1 && poles(k).imag() >= 0) {
         w.push_back(std::arg(poles(k)));
-        around(std::arg(poles(k)), std::max(1e-9, 0.05 * d), 20 * d, 1.1);
+        sysid::internal::AppendAround(std::arg(poles(k)), std::max(1e-9, 0.05 * d), 20 * d, 1.1,
+                                      &w);
       }
     }
-    std::sort(w.begin(), w.end());
-    w.erase(std::unique(w.begin(), w.end()), w.end());
+    sysid::internal::SortUnique(&w);
     for (double x : w) {
       bool at_harmonic = false;
       for (double wi : omega_) at_harmonic = at_harmonic || std::abs(x - wi) < 1e-9;

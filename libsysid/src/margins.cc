@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "internal/enum_name.h"
+#include "internal/frequency_grid.h"
 #include "internal/line_search.h"
 #include "internal/number_format.h"
 #include "sysid/balancing.h"
@@ -311,26 +312,17 @@ std::vector<double> MakeGrid(const CriticalPoints& critical, const MarginsOption
   const double h = kPi / options.linear_points;
   grid.reserve(static_cast<size_t>(options.linear_points + options.log_points) + 2 +
                critical.points.size() * 400);
-  grid.push_back(0.0);
-  grid.push_back(kPi);  // exactly: pi k / k need not round back to pi
-  for (int k = 1; k < options.linear_points; ++k) grid.push_back(kPi * k / options.linear_points);
-  const double log_span = std::log(kPi / options.min_log_w);
-  for (int k = 0; k < options.log_points; ++k) {
-    grid.push_back(options.min_log_w * std::exp(log_span * k / (options.log_points - 1)));
-  }
+  internal::AppendLinearGrid(options.linear_points, &grid);
+  internal::AppendLogGrid(options.min_log_w, options.log_points, &grid);
   // Beyond delta_max the local spacing (ratio - 1) delta exceeds the linear grid's h.
   const double delta_max = h / (options.local_ratio - 1.0);
   for (const CriticalPoint& c : critical.points) {
     if (!c.on_circle) grid.push_back(c.theta);
     const double delta_min =
         c.on_circle ? options.min_offset : std::max(options.min_offset, kInnerFraction * c.dist);
-    for (double delta = delta_min; delta < delta_max; delta *= options.local_ratio) {
-      if (c.theta - delta > 0) grid.push_back(c.theta - delta);
-      if (c.theta + delta < kPi) grid.push_back(c.theta + delta);
-    }
+    internal::AppendAround(c.theta, delta_min, delta_max, options.local_ratio, &grid);
   }
-  std::sort(grid.begin(), grid.end());
-  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  internal::SortUnique(&grid);
   grid.erase(
       std::remove_if(grid.begin(), grid.end(), [](double w) { return !(w >= 0.0 && w <= kPi); }),
       grid.end());
