@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "internal/number_format.h"
+#include "internal/text_fields.h"
 #include "sysid/bode.h"
 #include "sysid/csv.h"
 #include "sysid/error.h"
@@ -60,40 +61,15 @@ char DetectDelimiter(std::string_view line) {
 }
 
 // Fields of a line with their 1-based starting columns (blanks around fields trimmed).
-struct FieldAt {
-  std::string text;
-  long column = 0;
-};
-std::vector<FieldAt> Fields(std::string_view line, char delimiter) {
-  std::vector<FieldAt> out;
-  size_t pos = 0;
-  auto trim = [&](size_t b, size_t e) {
-    while (b < e && (line[b] == ' ' || line[b] == '\t')) ++b;
-    while (e > b && (line[e - 1] == ' ' || line[e - 1] == '\t')) --e;
-    out.push_back({std::string(line.substr(b, e - b)), static_cast<long>(b) + 1});
-  };
-  if (delimiter == ' ') {
-    while (pos < line.size()) {
-      while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t')) ++pos;
-      if (pos >= line.size()) break;
-      size_t e = pos;
-      while (e < line.size() && line[e] != ' ' && line[e] != '\t') ++e;
-      trim(pos, e);
-      pos = e;
-    }
-    return out;
-  }
-  while (true) {
-    const size_t e = line.find(delimiter, pos);
-    trim(pos, e == std::string_view::npos ? line.size() : e);
-    if (e == std::string_view::npos) break;
-    pos = e + 1;
-  }
-  return out;
+using sysid::internal::TextField;
+std::vector<TextField> Fields(std::string_view line, char delimiter) {
+  return delimiter == ' ' ? sysid::internal::BlankSeparatedFields(line, " \t")
+                          : sysid::internal::DelimitedFields(line, delimiter, " \t");
 }
 
-bool IsNumber(const std::string& s) {
-  if (s.empty()) return false;
+bool IsNumber(std::string_view text) {
+  if (text.empty()) return false;
+  const std::string s(text);
   char* end = nullptr;
   std::strtod(s.c_str(), &end);
   return end == s.c_str() + s.size();
@@ -111,13 +87,17 @@ LiftRecord ParseLiftCsv(std::string_view text, const std::string& source) {
                             "(one experiment each)");
   }
   const char delimiter = DetectDelimiter(lines[0].text);
-  const std::vector<FieldAt> first = Fields(lines[0].text, delimiter);
-  const bool header = std::any_of(first.begin(), first.end(),
-                                  [](const FieldAt& f) { return !f.text.empty() && !IsNumber(f.text); });
+  const std::vector<TextField> first = Fields(lines[0].text, delimiter);
+  const bool header = std::any_of(first.begin(), first.end(), [](const TextField& f) {
+    return !f.text.empty() && !IsNumber(f.text);
+  });
   int index[3] = {1, 2, 3};
   if (header) {
     std::string available;
-    for (const FieldAt& f : first) available += (available.empty() ? "" : ", ") + f.text;
+    for (const TextField& f : first) {
+      if (!available.empty()) available += ", ";
+      available += f.text;
+    }
     for (int c = 0; c < 3; ++c) {
       index[c] = 0;
       for (size_t i = 0; i < first.size(); ++i) {
@@ -153,7 +133,7 @@ LiftRecord ParseLiftCsv(std::string_view text, const std::string& source) {
   auto where = [&](size_t row, int c) -> std::pair<long, long> {
     if (!located) return {0, 0};
     const TextLine& l = lines[data_begin + row];
-    const std::vector<FieldAt> f = Fields(l.text, delimiter);
+    const std::vector<TextField> f = Fields(l.text, delimiter);
     const size_t i = static_cast<size_t>(index[c] - 1);
     return {l.number, i < f.size() ? f[i].column : 1};
   };

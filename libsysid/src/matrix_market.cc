@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "internal/text_fields.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 
@@ -32,23 +33,11 @@ std::string Lower(std::string_view s) {
   return out;
 }
 
-struct Token {
-  std::string_view text;
-  long column = 0;  // 1-based
-};
+using Token = internal::TextField;
 
 // Splits a line into blank-separated tokens with their 1-based columns.
 std::vector<Token> Tokens(std::string_view line) {
-  std::vector<Token> out;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && IsBlank(line[i])) ++i;
-    if (i >= line.size()) break;
-    const size_t b = i;
-    while (i < line.size() && !IsBlank(line[i])) ++i;
-    out.push_back({line.substr(b, i - b), static_cast<long>(b + 1)});
-  }
-  return out;
+  return internal::BlankSeparatedFields(line, " \t\r");  // IsBlank's characters
 }
 
 class MtxParser {
