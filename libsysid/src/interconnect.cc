@@ -12,36 +12,35 @@ void CheckRates(const StateSpace& a, const StateSpace& b) {
                                 " Hz cannot be connected (resample one of them)");
   }
 }
+
+// `a` and `b` side by side: A = diag(A_a, A_b), B and C sized for both states, the rate checked
+// and kept; B, C and D are for the caller (the connection) to fill.
+StateSpace SideBySide(const StateSpace& a, const StateSpace& b) {
+  CheckRates(a, b);
+  const Eigen::Index n1 = a.order(), n2 = b.order();
+  StateSpace s;
+  s.sample_rate_hz = a.sample_rate_hz;
+  s.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
+  s.A.topLeftCorner(n1, n1) = a.A;
+  s.A.bottomRightCorner(n2, n2) = b.A;
+  s.B.resize(n1 + n2);
+  s.C.resize(n1 + n2);
+  return s;
+}
 }  // namespace
 
 StateSpace Series(const StateSpace& first, const StateSpace& second) {
-  CheckRates(first, second);
-  const Eigen::Index n1 = first.order(), n2 = second.order();
-  StateSpace s;
-  s.sample_rate_hz = first.sample_rate_hz;
-  s.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
-  s.A.topLeftCorner(n1, n1) = first.A;
-  s.A.bottomRightCorner(n2, n2) = second.A;
-  s.A.bottomLeftCorner(n2, n1) = second.B * first.C;
-  s.B.resize(n1 + n2);
+  StateSpace s = SideBySide(first, second);
+  s.A.bottomLeftCorner(second.order(), first.order()) = second.B * first.C;
   s.B << first.B, second.B * first.D;
-  s.C.resize(n1 + n2);
   s.C << second.D * first.C, second.C;
   s.D = second.D * first.D;
   return s;
 }
 
 StateSpace Parallel(const StateSpace& g1, const StateSpace& g2) {
-  CheckRates(g1, g2);
-  const Eigen::Index n1 = g1.order(), n2 = g2.order();
-  StateSpace s;
-  s.sample_rate_hz = g1.sample_rate_hz;
-  s.A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
-  s.A.topLeftCorner(n1, n1) = g1.A;
-  s.A.bottomRightCorner(n2, n2) = g2.A;
-  s.B.resize(n1 + n2);
+  StateSpace s = SideBySide(g1, g2);
   s.B << g1.B, g2.B;
-  s.C.resize(n1 + n2);
   s.C << g1.C, g2.C;
   s.D = g1.D + g2.D;
   return s;
