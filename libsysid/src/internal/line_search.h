@@ -30,13 +30,11 @@ double Zeroin(const F& f, double a, double b, double fa, double fb, double tol) 
       fc = fa;
       d = e = b - a;
     }
-    if (std::abs(fc) < std::abs(fb)) {
+    if (std::abs(fc) < std::abs(fb)) {  // b, the best point so far, is c: swap them; a = old b
       a = b;
-      b = c;
-      c = a;
       fa = fb;
-      fb = fc;
-      fc = fa;
+      std::swap(b, c);
+      std::swap(fb, fc);
     }
     const double tol1 = 2 * kEps * std::abs(b) + 0.5 * tol;
     const double xm = 0.5 * (c - b);
