@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sysid/state_space.h"
+
 namespace sysid {
 
 double MaxDynamicRange() { return 1.0 / std::sqrt(DBL_MIN); }
@@ -71,6 +73,20 @@ void CheckDynamicRange(const Eigen::VectorXd& x, const std::string& name) {
   if (const DynamicRangeViolation v = FindDynamicRangeViolation(x); v.found()) {
     throw std::invalid_argument(DescribeDynamicRangeViolation(v, name));
   }
+}
+
+Eigen::VectorXd ScaledSignal(const Eigen::VectorXd& x, double s, bool detrend) {
+  Eigen::VectorXd v = x / s;
+  if (detrend) v.array() -= v.mean();
+  return v;
+}
+
+StateSpace ScaledModel(const StateSpace& model, double su, double sy) {
+  StateSpace scaled = model;
+  scaled.B *= su;
+  scaled.C /= sy;
+  scaled.D = model.D * su / sy;
+  return scaled;
 }
 
 }  // namespace sysid

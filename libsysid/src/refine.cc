@@ -281,15 +281,9 @@ RefineResult RefineModel(const StateSpace& start, const Eigen::VectorXd& u_in,
   // On u / s_u and y / s_y, powers of two (data_scale.h): the state is the same as the model's
   // (B s_u, C / s_y, D s_u / s_y), and scaling back is exact.
   const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
-  Eigen::VectorXd u = u_in / su, y = y_in / sy;
-  if (options.detrend) {
-    u.array() -= u.mean();
-    y.array() -= y.mean();
-  }
-  StateSpace scaled = start;
-  scaled.B *= su;
-  scaled.C /= sy;
-  scaled.D = start.D * su / sy;
+  const Eigen::VectorXd u = ScaledSignal(u_in, su, options.detrend);
+  const Eigen::VectorXd y = ScaledSignal(y_in, sy, options.detrend);
+  const StateSpace scaled = ScaledModel(start, su, sy);
   const double ynorm2 = y.squaredNorm();
   auto fit = [&](double sse) {
     return ynorm2 > 0 ? 100.0 * (1.0 - std::sqrt(sse / ynorm2)) : -INFINITY;

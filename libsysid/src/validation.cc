@@ -369,15 +369,9 @@ ValidationReport ValidateFromInitialState(const StateSpace& model, const Eigen::
                                           const Eigen::VectorXd& y_in, bool detrend,
                                           int max_lag) {
   const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
-  Eigen::VectorXd u = u_in / su, y = y_in / sy;
-  if (detrend) {
-    u.array() -= u.mean();
-    y.array() -= y.mean();
-  }
-  StateSpace scaled = model;
-  scaled.B *= su;
-  scaled.C /= sy;
-  scaled.D = model.D * su / sy;
+  const Eigen::VectorXd u = ScaledSignal(u_in, su, detrend);
+  const Eigen::VectorXd y = ScaledSignal(y_in, sy, detrend);
+  const StateSpace scaled = ScaledModel(model, su, sy);
   const Eigen::VectorXd y_hat = Simulate(scaled, u);
   Eigen::VectorXd e = y - y_hat;
   ValidationReport r;
@@ -423,10 +417,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   const double su = PowerOfTwoScale(u_in), sy = PowerOfTwoScale(y_in);
   const internal::AffineSignal u = internal::AffineSignal::Scaled(u_in, su, detrend);
   const internal::AffineSignal y = internal::AffineSignal::Scaled(y_in, sy, detrend);
-  StateSpace scaled = model;
-  scaled.B *= su;
-  scaled.C /= sy;
-  scaled.D = model.D * su / sy;
+  const StateSpace scaled = ScaledModel(model, su, sy);
   const Eigen::Index n = model.order();
 
   // One pass over the record in chunks, nothing of its length stored (docs/identification.md,

@@ -49,6 +49,15 @@ std::string DescribeDynamicRangeViolation(const DynamicRangeViolation& v, const 
 /// Throws std::invalid_argument with DescribeDynamicRangeViolation when x has such a sample.
 void CheckDynamicRange(const Eigen::VectorXd& x, const std::string& name);
 
+/// The working copy of a signal: x / s (s = PowerOfTwoScale(x): exact), without its mean when
+/// `detrend`.
+Eigen::VectorXd ScaledSignal(const Eigen::VectorXd& x, double s, bool detrend);
+
+struct StateSpace;
+/// The model of the scaled record u / s_u -> y / s_y, with the same state: B s_u, C / s_y,
+/// D s_u / s_y (exact for powers of two).
+StateSpace ScaledModel(const StateSpace& model, double su, double sy);
+
 }  // namespace sysid
 
 #endif  // SYSID_DATA_SCALE_H_
