@@ -65,6 +65,25 @@ struct Reader {
       }
     }
   }
+
+  // Each entry of the array j at `path`: an object with only `keys`, the first two of them
+  // required; each(entry, its path "path[i]").
+  template <typename Each>
+  void ForEachEntry(const json& j, const std::string& path, std::initializer_list<const char*> keys,
+                    Each each) const {
+    const json& a = Array(j, path);
+    const char* first = keys.begin()[0];
+    const char* second = keys.begin()[1];
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string p = path + "[" + std::to_string(i) + "]";
+      Object(a[i], p);
+      OnlyKeys(a[i], p, keys);
+      if (!a[i].contains(first) || !a[i].contains(second)) {
+        Fail("\"" + p + "\" needs \"" + first + "\" and \"" + second + "\"");
+      }
+      each(a[i], p);
+    }
+  }
 };
 
 Scheme ParseScheme(const std::string& s, const Reader& rd) {
@@ -245,46 +264,33 @@ AfcConfig AfcConfigFromJson(const json& j, const std::string& source) {
     if (s.contains("amplitude")) sim.amplitude = rd.Number(s["amplitude"], "simulation.amplitude");
     if (s.contains("seconds")) sim.seconds = rd.Number(s["seconds"], "simulation.seconds");
     if (s.contains("amplitude_steps")) {
-      const json& a = rd.Array(s["amplitude_steps"], "simulation.amplitude_steps");
-      for (size_t i = 0; i < a.size(); ++i) {
-        const std::string p = "simulation.amplitude_steps[" + std::to_string(i) + "]";
-        rd.Object(a[i], p);
-        rd.OnlyKeys(a[i], p, {"t_s", "amplitude"});
-        if (!a[i].contains("t_s") || !a[i].contains("amplitude")) {
-          rd.Fail("\"" + p + "\" needs \"t_s\" and \"amplitude\"");
-        }
-        sim.amplitude_steps.push_back(
-            {rd.Number(a[i]["t_s"], p + ".t_s"), rd.Number(a[i]["amplitude"], p + ".amplitude")});
-      }
+      rd.ForEachEntry(
+          s["amplitude_steps"], "simulation.amplitude_steps", {"t_s", "amplitude"},
+          [&](const json& e, const std::string& p) {
+            sim.amplitude_steps.push_back(
+                {rd.Number(e["t_s"], p + ".t_s"), rd.Number(e["amplitude"], p + ".amplitude")});
+          });
     }
     if (s.contains("frequency_steps")) {
-      const json& a = rd.Array(s["frequency_steps"], "simulation.frequency_steps");
-      for (size_t i = 0; i < a.size(); ++i) {
-        const std::string p = "simulation.frequency_steps[" + std::to_string(i) + "]";
-        rd.Object(a[i], p);
-        rd.OnlyKeys(a[i], p, {"t_s", "reference_hz"});
-        if (!a[i].contains("t_s") || !a[i].contains("reference_hz")) {
-          rd.Fail("\"" + p + "\" needs \"t_s\" and \"reference_hz\"");
-        }
-        sim.frequency_steps.push_back({rd.Number(a[i]["t_s"], p + ".t_s"),
-                                       rd.Number(a[i]["reference_hz"], p + ".reference_hz")});
-      }
+      rd.ForEachEntry(
+          s["frequency_steps"], "simulation.frequency_steps", {"t_s", "reference_hz"},
+          [&](const json& e, const std::string& p) {
+            sim.frequency_steps.push_back({rd.Number(e["t_s"], p + ".t_s"),
+                                           rd.Number(e["reference_hz"], p + ".reference_hz")});
+          });
     }
     if (s.contains("disturbance")) {
-      const json& a = rd.Array(s["disturbance"], "simulation.disturbance");
-      for (size_t i = 0; i < a.size(); ++i) {
-        const std::string p = "simulation.disturbance[" + std::to_string(i) + "]";
-        rd.Object(a[i], p);
-        rd.OnlyKeys(a[i], p, {"index", "amplitude", "phase_rad"});
-        if (!a[i].contains("index") || !a[i].contains("amplitude")) {
-          rd.Fail("\"" + p + "\" needs \"index\" and \"amplitude\"");
-        }
-        DisturbanceHarmonic d;
-        d.index = rd.Integer(a[i]["index"], p + ".index");
-        d.amplitude = rd.Number(a[i]["amplitude"], p + ".amplitude");
-        if (a[i].contains("phase_rad")) d.phase_rad = rd.Number(a[i]["phase_rad"], p + ".phase_rad");
-        sim.disturbance.push_back(d);
-      }
+      rd.ForEachEntry(s["disturbance"], "simulation.disturbance",
+                      {"index", "amplitude", "phase_rad"},
+                      [&](const json& e, const std::string& p) {
+                        DisturbanceHarmonic d;
+                        d.index = rd.Integer(e["index"], p + ".index");
+                        d.amplitude = rd.Number(e["amplitude"], p + ".amplitude");
+                        if (e.contains("phase_rad")) {
+                          d.phase_rad = rd.Number(e["phase_rad"], p + ".phase_rad");
+                        }
+                        sim.disturbance.push_back(d);
+                      });
     }
     if (s.contains("noise_std")) sim.noise_std = rd.Number(s["noise_std"], "simulation.noise_std");
     if (s.contains("seed")) {
