@@ -603,28 +603,34 @@ void AnalyzeClosedLoop(const StateSpace& L, Margins* m) {
   }
 }
 
+// One certificate: the distance from e^{jw} of the closed-loop pole of c L nearest it, into
+// *residual; above the tolerance, a failure naming `margin` ("gain margin 6 dB at 10 Hz") and
+// the factor c ("k", "e^{j alpha}").
+void Certify(const StateSpace& L, Complex c, double w, const std::string& margin,
+             const char* factor, const MarginsOptions& options, std::optional<double>* residual,
+             Margins* m) {
+  const double r = CertificateResidual(L, c, w);
+  *residual = r;
+  if (!(r <= options.certificate_tol)) {
+    Fail(m, MarginsStatus::kCertificateFailed,
+         margin + ": the nearest closed-loop pole of " + factor + " L is " + Num(r) +
+             " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
+  }
+}
+
 // 6. Certificates: a closed-loop pole on the unit circle at each reported margin.
 void CertifyMargins(const StateSpace& L, const MarginsOptions& options, Margins* m) {
   if (m->gain_margin) {
-    const double r = CertificateResidual(L, Complex(*m->gain_margin, 0.0), *m->gain_margin_w);
-    m->gain_margin_certificate_residual = r;
-    if (!(r <= options.certificate_tol)) {
-      Fail(m, MarginsStatus::kCertificateFailed,
-           "gain margin " + Num(*m->gain_margin_db) + " dB at " + Num(*m->gain_margin_hz) +
-               " Hz: the nearest closed-loop pole of k L is " + Num(r) +
-               " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
-    }
+    Certify(L, Complex(*m->gain_margin, 0.0), *m->gain_margin_w,
+            "gain margin " + Num(*m->gain_margin_db) + " dB at " + Num(*m->gain_margin_hz) + " Hz",
+            "k", options, &m->gain_margin_certificate_residual, m);
   }
   if (m->phase_margin_deg) {
     const double alpha = *m->phase_margin_rotation_deg * kPi / 180.0;
-    const double r = CertificateResidual(L, std::polar(1.0, alpha), *m->phase_margin_w);
-    m->phase_margin_certificate_residual = r;
-    if (!(r <= options.certificate_tol)) {
-      Fail(m, MarginsStatus::kCertificateFailed,
-           "phase margin " + Num(*m->phase_margin_deg) + " deg at " + Num(*m->phase_margin_hz) +
-               " Hz: the nearest closed-loop pole of e^{j alpha} L is " + Num(r) +
-               " from e^{jw} (tolerance " + Num(options.certificate_tol) + ")");
-    }
+    Certify(
+        L, std::polar(1.0, alpha), *m->phase_margin_w,
+        "phase margin " + Num(*m->phase_margin_deg) + " deg at " + Num(*m->phase_margin_hz) + " Hz",
+        "e^{j alpha}", options, &m->phase_margin_certificate_residual, m);
   }
 }
 
