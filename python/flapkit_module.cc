@@ -37,6 +37,8 @@ namespace py = pybind11;
 namespace flapkit_python {
 namespace {
 
+using namespace pybind11::literals;  // NOLINT: "name"_a, the keys of the result dicts
+
 // JSON <-> Python objects through Python's json module (exact for doubles: both round-trip).
 py::object ToPython(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(sysid::DumpJson(j));
@@ -121,6 +123,15 @@ sysid::SubspaceWeighting Weighting(const std::string& method) {
   throw std::invalid_argument("method \"" + method + "\": give cva, n4sid, moesp or arx");
 }
 
+// The keywords both identifiers take (detrend, stabilize), set on either's Options.
+template <typename Options>
+Options RecordOptions(bool detrend, bool stabilize) {
+  Options o;
+  o.detrend = detrend;
+  o.stabilize = stabilize;
+  return o;
+}
+
 sysid::StateSpace Identify(const py::object& u_obj, const py::object& y_obj, double fs, int order,
                            const std::string& method, int horizon, int na, int nb, int nk,
                            bool detrend, bool estimate_d, bool stabilize) {
@@ -133,12 +144,10 @@ sysid::StateSpace Identify(const py::object& u_obj, const py::object& y_obj, dou
                          {"flapkit_version", flapkit::kVersion}, {"source", "python"}};
   sysid::StateSpace model;
   if (method == "arx") {
-    sysid::ArxOptions o;
+    auto o = RecordOptions<sysid::ArxOptions>(detrend, stabilize);
     o.na = na;
     o.nb = nb;
     o.nk = nk;
-    o.detrend = detrend;
-    o.stabilize = stabilize;
     sysid::ArxResult r;
     {
       py::gil_scoped_release release;
@@ -152,13 +161,11 @@ sysid::StateSpace Identify(const py::object& u_obj, const py::object& y_obj, dou
     prov["stabilized"] = r.stabilized;
     prov["seconds"] = r.seconds;
   } else {
-    sysid::SubspaceOptions o;
+    auto o = RecordOptions<sysid::SubspaceOptions>(detrend, stabilize);
     o.order = order;
     o.horizon = horizon;
     o.weighting = Weighting(method);
-    o.detrend = detrend;
     o.estimate_d = estimate_d;
-    o.stabilize = stabilize;
     if (const std::string err = o.Validate(); !err.empty()) throw std::invalid_argument(err);
     sysid::IdentifyResult r;
     {
@@ -249,19 +256,13 @@ py::dict MarginsDict(const sysid::Margins& m, const sysid::StateSpace& L) {
   d["closed_loop_poles"] = Eigen::VectorXcd(m.closed_loop_poles);
   py::list gains, phases;
   for (const sysid::GainCrossing& c : m.gain_crossings) {
-    py::dict g;
-    g["hz"] = c.hz;
-    g["phase_deg"] = c.phase_deg;
-    g["phase_margin_deg"] = c.phase_margin_deg;
-    g["delay_margin_samples"] = c.delay_margin_samples;
-    gains.append(g);
+    gains.append(py::dict("hz"_a = c.hz, "phase_deg"_a = c.phase_deg,
+                          "phase_margin_deg"_a = c.phase_margin_deg,
+                          "delay_margin_samples"_a = c.delay_margin_samples));
   }
   for (const sysid::PhaseCrossing& c : m.phase_crossings) {
-    py::dict p;
-    p["hz"] = c.hz;
-    p["loop_gain"] = c.loop_gain;
-    p["gain_margin_db"] = c.gain_margin_db;
-    phases.append(p);
+    phases.append(py::dict("hz"_a = c.hz, "loop_gain"_a = c.loop_gain,
+                           "gain_margin_db"_a = c.gain_margin_db));
   }
   d["gain_crossings"] = gains;
   d["phase_crossings"] = phases;
@@ -277,15 +278,9 @@ py::dict AnalysisDict(const afc::Analysis& a) {
   d["margins"] = MarginsDict(a.margins, a.loop);
   py::list hs;
   for (const afc::HarmonicAnalysis& h : a.harmonics) {
-    py::dict x;
-    x["index"] = h.index;
-    x["hz"] = h.hz;
-    x["plant"] = h.plant;
-    x["notch_depth_db"] = h.notch_depth_db;
-    x["notch_worst_hz"] = h.notch_worst_hz;
-    x["pole_radius"] = h.pole_radius;
-    x["time_constant_s"] = h.time_constant_s;
-    hs.append(x);
+    hs.append(py::dict("index"_a = h.index, "hz"_a = h.hz, "plant"_a = h.plant,
+                       "notch_depth_db"_a = h.notch_depth_db, "notch_worst_hz"_a = h.notch_worst_hz,
+                       "pole_radius"_a = h.pole_radius, "time_constant_s"_a = h.time_constant_s));
   }
   d["harmonics"] = hs;
   d["peak_sensitivity_db"] = a.peak_sensitivity_db;
@@ -411,17 +406,12 @@ PYBIND11_MODULE(_flapkit, m) {
             py::gil_scoped_release release;
             r = afc::Tune(plants, o);
           }
-          py::dict d;
-          d["config"] = ToPython(afc::ToJson(r.config));
-          d["feasible"] = r.feasible;
-          d["violations"] = r.violations;
-          d["worst_notch_db"] = r.worst_notch_db;
-          d["evaluations"] = r.evaluations;
-          d["warnings"] = r.warnings;
           py::list as;
           for (const afc::Analysis& a : r.analyses) as.append(AnalysisDict(a));
-          d["analyses"] = as;
-          return d;
+          return py::dict("config"_a = ToPython(afc::ToJson(r.config)), "feasible"_a = r.feasible,
+                          "violations"_a = r.violations, "worst_notch_db"_a = r.worst_notch_db,
+                          "evaluations"_a = r.evaluations, "warnings"_a = r.warnings,
+                          "analyses"_a = as);
         }, py::arg("plants"), py::arg("samples_per_cycle"), py::arg("harmonics"),
         py::arg("min_gm_db"), py::arg("min_pm_deg"), py::arg("min_modulus_margin"),
         py::arg("max_notch_db"), py::arg("band_hz"), py::arg("u_limit"), py::arg("scheme"));
@@ -435,20 +425,10 @@ PYBIND11_MODULE(_flapkit, m) {
             r = lti ? afc::SimulateLti(plant, c, s)
                     : afc::SimulateAdaptive(plant, c, s, model ? &*model : nullptr);
           }
-          py::dict d;
-          d["t"] = r.t;
-          d["y_d"] = r.y_d;
-          d["r"] = r.r;
-          d["u"] = r.u;
-          d["y"] = r.y;
-          d["e"] = r.e;
-          d["alpha"] = r.alpha;
-          d["beta"] = r.beta;
-          d["rms_error"] = r.rms_error;
-          d["rms_u"] = r.rms_u;
-          d["max_abs_u"] = r.max_abs_u;
-          d["u_saturated_samples"] = r.u_saturated_samples;
-          d["warnings"] = r.warnings;
-          return d;
+          return py::dict(
+              "t"_a = r.t, "y_d"_a = r.y_d, "r"_a = r.r, "u"_a = r.u, "y"_a = r.y, "e"_a = r.e,
+              "alpha"_a = r.alpha, "beta"_a = r.beta, "rms_error"_a = r.rms_error,
+              "rms_u"_a = r.rms_u, "max_abs_u"_a = r.max_abs_u,
+              "u_saturated_samples"_a = r.u_saturated_samples, "warnings"_a = r.warnings);
         }, py::arg("plant"), py::arg("config"), py::arg("model"), py::arg("lti"));
 }
