@@ -162,7 +162,7 @@ TEST_F(LibraryMessagesTest, TheProgramShowsTheFlags) {
 TEST_F(LibraryMessagesTest, TheProgramShowsTheArxOrderFlags) {
   const UnstableRecord r = Unstable();
   const std::string data = File("unstable.csv");
-  WriteIoCsv(data, r.u, r.y, 1.0);
+  WriteIoCsv(data, r.u, r.y, 1000.0);
   ExpectOneLineError(RunFlapkit("identify " + Quote(data) + " --method arx --order 1 --nb 0"), 2,
                      "--nb is 0, must be >= 1");
   // The warning on stderr and in --json's "warnings" (identify's and the stderr line agree).
