@@ -5,18 +5,15 @@
 #include <string>
 
 #include "flapkit/common.h"
+#include "util/test_util.h"
 
 namespace flapkit_test {
 
-/// The message of the flapkit::UsageError that `f()` throws ("" when it throws none).
+/// The message of the flapkit::UsageError that `f()` throws ("" when it throws none; another
+/// exception is a test failure).
 template <typename F>
 std::string UsageErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const flapkit::UsageError& e) {
-    return e.what();
-  }
-  return "";
+  return MessageOf<flapkit::UsageError>(f, "UsageError", /*must_throw=*/false);
 }
 
 }  // namespace flapkit_test

@@ -21,6 +21,10 @@ std::string SourcePath(const std::string& relative) {
   return std::string(FLAPKIT_SOURCE_DIR) + "/" + relative;
 }
 
+std::string AppendixPlantPath() {
+  return SourcePath("data/reference/appendix_plant_4th_order.json");
+}
+
 sysid::StateSpace AppendixPlant() {
   sysid::StateSpace p;
   p.A.resize(4, 4);
@@ -35,17 +39,6 @@ sysid::StateSpace AppendixPlant() {
   p.D = 0.0;
   p.sample_rate_hz = 10000.0;
   return p;
-}
-
-sysid::StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
-                                 const Eigen::RowVectorXd& C, double D, double fs) {
-  sysid::StateSpace s;
-  s.A = A;
-  s.B = B;
-  s.C = C;
-  s.D = D;
-  s.sample_rate_hz = fs;
-  return s;
 }
 
 sysid::StateSpace FirstOrder(double k, double b, double a, double fs) {
@@ -86,6 +79,13 @@ Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed) {
   return v;
 }
 
+IoSignals WhiteNoiseResponse(const sysid::StateSpace& plant, long n, uint64_t seed) {
+  IoSignals r;
+  r.u = WhiteNoise(n, 1.0, seed);
+  r.y = sysid::Simulate(plant, r.u);
+  return r;
+}
+
 double MaxRelativeResponseError(const sysid::StateSpace& G, const sysid::StateSpace& H,
                                 double lo_hz, double hi_hz, int points) {
   double worst = 0.0;
@@ -106,15 +106,7 @@ Eigen::VectorXd LowPassNoise(long n, double corner, int order, uint64_t seed) {
     const double alpha = std::sin(w0) / (2.0 * q), cw = std::cos(w0), a0 = 1.0 + alpha;
     const double b0 = (1.0 - cw) / 2.0 / a0, b1 = (1.0 - cw) / a0, b2 = b0;
     const double a1 = -2.0 * cw / a0, a2 = (1.0 - alpha) / a0;
-    double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
-    for (long t = 0; t < x.size(); ++t) {
-      const double y = b0 * x(t) + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-      x2 = x1;
-      x1 = x(t);
-      y2 = y1;
-      y1 = y;
-      x(t) = y;
-    }
+    BiquadInPlace(x, b0, b1, b2, a1, a2);
   }
   Eigen::VectorXd out = x.tail(n);
   return out / std::sqrt(out.squaredNorm() / static_cast<double>(n));
@@ -509,12 +501,15 @@ std::complex<double> DirectResponseAt(const sysid::StateSpace& s, std::complex<d
 
 TempDir* LabRecordsTest::dir_ = nullptr;
 
+void GenerateLabRecords(const std::string& out, const std::string& args) {
+  const CommandResult r = flapkit_test::Run(
+      "python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) + " --out " + Quote(out) + args);
+  ASSERT_EQ(r.exit_code, 0) << Show(r);
+}
+
 void LabRecordsTest::SetUpTestSuite() {
   dir_ = new TempDir();
-  const CommandResult r = flapkit_test::Run(
-      "python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) + " --out " +
-      Quote(dir_->path()));
-  ASSERT_EQ(r.exit_code, 0) << Show(r);
+  ASSERT_NO_FATAL_FAILURE(GenerateLabRecords(dir_->path()));
 }
 
 void LabRecordsTest::TearDownTestSuite() {

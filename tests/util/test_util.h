@@ -9,11 +9,13 @@
 #include <cstdint>
 #include <exception>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sysid/error.h"
 #include "sysid/state_space.h"
+#include "util/plants.h"
 
 namespace flapkit_test {
 
@@ -38,6 +40,8 @@ inline constexpr bool kSanitized = false;
 /// library tests never need the program (tests/CMakeLists.txt).
 std::string SourcePath(const std::string& relative);
 std::string FlapkitBinary();
+/// SourcePath("data/reference/appendix_plant_4th_order.json"): AppendixPlant() as a model file.
+std::string AppendixPlantPath();
 
 /// The seed paper's identified 4th-order plant (Appendix of [PerezArancibia2011], matrices as
 /// printed to 4 decimals; the same numbers as data/reference/appendix_plant_4th_order.json),
@@ -48,9 +52,8 @@ sysid::StateSpace AppendixPlant();
 /// phase -w (one sample of delay).
 sysid::StateSpace GainDelay(double K, double fs = 10000);
 
-/// The model x(k+1) = A x(k) + B u(k), y(k) = C x(k) + D u(k), sampled at `fs`.
-sysid::StateSpace MakeStateSpace(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
-                                 const Eigen::RowVectorXd& C, double D, double fs);
+// MakeStateSpace, SeriesOf, WithHiddenJordanBlock, RandomStableSystem and BiquadInPlace: in
+// util/plants.h (included above), which the benchmarks share.
 
 /// The static gain G(z) = D: no states (A 0 x 0, B and C empty), sampled at `fs`.
 sysid::StateSpace StaticGain(double D, double fs = 1.0);
@@ -62,6 +65,15 @@ sysid::StateSpace FirstOrder(double k, double b, double a, double fs);
 
 /// Gaussian white noise, standard deviation `std`, from a fixed-seed std::mt19937_64.
 Eigen::VectorXd WhiteNoise(long n, double std, uint64_t seed);
+
+/// An input and the output it produces (a record without its time column).
+struct IoSignals {
+  Eigen::VectorXd u, y;
+};
+
+/// `plant` driven by unit white noise from zero state: u = WhiteNoise(n, 1.0, seed) and
+/// y = sysid::Simulate(plant, u), noise-free.
+IoSignals WhiteNoiseResponse(const sysid::StateSpace& plant, long n, uint64_t seed);
 
 /// White Gaussian noise (seed) through a digital Butterworth low-pass of even `order` with its
 /// corner at `corner` times the Nyquist frequency (cascaded RBJ biquads: bilinear, prewarped),
@@ -91,6 +103,11 @@ class TempDir {
  private:
   std::string path_;
 };
+
+/// Runs `python3 scripts/gen_lab_records.py --out OUT` followed by `args` (" --seed 1",
+/// " --fs 50000"): the SYNTHETIC lab-like records below, written into the folder `out`. A fatal
+/// test failure (with Show) when the script fails.
+void GenerateLabRecords(const std::string& out, const std::string& args = "");
 
 /// A test suite over the SYNTHETIC lab-like records of scripts/gen_lab_records.py (a lightly
 /// damped 6-state plant, truth.json, and NAME_est.csv / NAME_val.csv for sweep, lowpass,
@@ -125,20 +142,35 @@ void ExpectErrorStdout(const CommandResult& r);
 /// that starts with "flapkit: error: " and contains `needle`.
 void ExpectOneLineError(const CommandResult& r, int code, const std::string& needle);
 
+/// The message of the exception of type E that `f()` throws. When it throws nothing: "", and a
+/// test failure when `must_throw`; when it throws another exception: its message and a test
+/// failure ("threw a non-" + `name`).
+template <typename E, typename F>
+std::string MessageOf(F&& f, const char* name, bool must_throw = true) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "threw a non-" << name << ": " << e.what();
+    return e.what();
+  }
+  if (must_throw) ADD_FAILURE() << "did not throw";
+  return "";
+}
+
 /// The message of the sysid::InputError that `f()` throws ("" and a test failure when it throws
 /// nothing or another exception).
 template <typename F>
 std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const sysid::InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "threw a non-InputError: " << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "did not throw";
-  return "";
+  return MessageOf<sysid::InputError>(f, "InputError");
+}
+
+/// The message of the std::invalid_argument that `f()` throws ("" and a test failure when it
+/// throws nothing or another exception).
+template <typename F>
+std::string InvalidArgumentOf(F&& f) {
+  return MessageOf<std::invalid_argument>(f, "invalid_argument");
 }
 
 /// Names of the files in a folder (sorted).
