@@ -283,11 +283,9 @@ TEST(SummarizeResponseTest, SharpAndLowFrequencyResonancesAreFound) {
 
 TEST(SummarizeResponseTest, LowPassPeakIsAtDcAndHighPassAtNyquist) {
   // G = (1 - a) / (z - a): |G| falls from 1 at DC.
-  sysid::StateSpace lp;
-  lp.A = Eigen::MatrixXd::Constant(1, 1, 0.9);
-  lp.B = Eigen::VectorXd::Constant(1, 1.0);
-  lp.C = Eigen::RowVectorXd::Constant(1, 0.1);
-  lp.sample_rate_hz = 1000.0;
+  const sysid::StateSpace lp = flapkit_test::MakeStateSpace(
+      Eigen::MatrixXd::Constant(1, 1, 0.9), Eigen::VectorXd::Constant(1, 1.0),
+      Eigen::RowVectorXd::Constant(1, 0.1), 0.0, 1000.0);
   const sysid::BodeSummary a = sysid::SummarizeResponse(lp);
   EXPECT_EQ(a.peak_hz, 0.0);
   EXPECT_TRUE(a.peak_at_band_edge);
@@ -326,12 +324,9 @@ TEST(SummarizeResponseTest, PoleAtOneMeansNoDcGain) {
 
 TEST(SummarizeResponseTest, ZeroAtOneMeansDcGainMinusInfinityDb) {
   // G = 1 - z^-1.
-  sysid::StateSpace s;
-  s.A = Eigen::MatrixXd::Zero(1, 1);
-  s.B = Eigen::VectorXd::Constant(1, 1.0);
-  s.C = Eigen::RowVectorXd::Constant(1, -1.0);
-  s.D = 1.0;
-  s.sample_rate_hz = 100.0;
+  const sysid::StateSpace s =
+      flapkit_test::MakeStateSpace(Eigen::MatrixXd::Zero(1, 1), Eigen::VectorXd::Constant(1, 1.0),
+                                   Eigen::RowVectorXd::Constant(1, -1.0), 1.0, 100.0);
   const sysid::BodeSummary sum = sysid::SummarizeResponse(s);
   EXPECT_FALSE(sum.dc_gain_defined);
   EXPECT_EQ(sum.dc_gain, 0.0);

@@ -28,56 +28,18 @@ using Complex = std::complex<double>;
 // these systems (the errors are eps times the condition of G(z), which stays below ~1e3 here).
 constexpr double kRelTol = 1e-12;
 
-// The same transfer function with a 2 x 2 Jordan block (eigenvalue 0.5) appended to A, neither
-// controllable nor observable: forces FrequencyEvaluator onto its Hessenberg path.
-sysid::StateSpace WithHiddenJordanBlock(const sysid::StateSpace& sys) {
-  const int n = sys.order();
-  sysid::StateSpace out = sys;
-  out.A = Eigen::MatrixXd::Zero(n + 2, n + 2);
-  out.A.topLeftCorner(n, n) = sys.A;
-  out.A.bottomRightCorner(2, 2) << 0.5, 1.0, 0.0, 0.5;
-  out.B = Eigen::VectorXd::Zero(n + 2);
-  out.B.head(n) = sys.B;
-  out.C = Eigen::RowVectorXd::Zero(n + 2);
-  out.C.head(n) = sys.C;
-  return out;
-}
+// WithHiddenJordanBlock (util/plants.h) forces FrequencyEvaluator onto its Hessenberg path.
 
 // A random orthogonal matrix (QR of a Gaussian matrix), fixed seed.
 Eigen::MatrixXd RandomOrthogonal(int n, std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd M(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) M(i, j) = g(rng);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(M);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(flapkit_test::GaussianMatrix(n, rng));
   return qr.householderQ();
 }
 
-// A stable random system of even order n in a random orthogonal basis: n/2 complex pole pairs
-// with radii in [0.6, 0.995] and angles in (0.01, 3.1) rad; B and C Gaussian.
+// A stable random system of even order n in a random orthogonal basis (util/plants.h): n/2
+// complex pole pairs with radii in [0.6, 0.995] and angles in (0.01, 3.1) rad; B and C Gaussian.
 sysid::StateSpace RandomStableSystem(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> radius(0.6, 0.995), angle(0.01, 3.1);
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
-  for (int k = 0; k + 1 < n; k += 2) {
-    const double r = radius(rng), t = angle(rng);
-    M(k, k) = M(k + 1, k + 1) = r * std::cos(t);
-    M(k, k + 1) = -r * std::sin(t);
-    M(k + 1, k) = r * std::sin(t);
-  }
-  const Eigen::MatrixXd Q = RandomOrthogonal(n, rng);
-  sysid::StateSpace s;
-  s.A = Q * M * Q.transpose();
-  s.B.resize(n);
-  s.C.resize(n);
-  for (int i = 0; i < n; ++i) {
-    s.B(i) = g(rng);
-    s.C(i) = g(rng);
-  }
-  s.D = 0.1;
-  s.sample_rate_hz = 10000.0;
-  return s;
+  return flapkit_test::RandomStableSystem(n, seed, 10000.0, RandomOrthogonal);
 }
 
 // A defective A: a 3 x 3 Jordan block at 0.6, a pole pair 0.95 e^{+-0.3j} and a real pole at
@@ -178,12 +140,9 @@ TEST(FrequencyEvaluatorTest, JordanBlockRejectsTheModalPath) {
 
 TEST(FrequencyEvaluatorTest, FirstOrderClosedForm) {
   // G(z) = D + c b / (z - a).
-  sysid::StateSpace s;
-  s.A = Eigen::MatrixXd::Constant(1, 1, 0.9);
-  s.B = Eigen::VectorXd::Constant(1, 2.0);
-  s.C = Eigen::RowVectorXd::Constant(1, 0.5);
-  s.D = 0.25;
-  s.sample_rate_hz = 1000.0;
+  const sysid::StateSpace s =
+      MakeStateSpace(Eigen::MatrixXd::Constant(1, 1, 0.9), Eigen::VectorXd::Constant(1, 2.0),
+                     Eigen::RowVectorXd::Constant(1, 0.5), 0.25, 1000.0);
   const sysid::FrequencyEvaluator ev(s);
   EXPECT_TRUE(ev.modal());
   for (double hz : {0.0, 1.0, 37.5, 250.0, 499.0, 500.0}) {

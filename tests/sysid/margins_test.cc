@@ -82,19 +82,7 @@ StateSpace Make(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen:
   return flapkit_test::MakeStateSpace(A, B, C, D, kFs);
 }
 
-// u -> first -> second -> y, i.e. second(z) first(z). States: first's, then second's.
-StateSpace SeriesOf(const StateSpace& first, const StateSpace& second) {
-  const int n1 = first.order(), n2 = second.order();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n1 + n2, n1 + n2);
-  A.topLeftCorner(n1, n1) = first.A;
-  A.bottomRightCorner(n2, n2) = second.A;
-  A.bottomLeftCorner(n2, n1) = second.B * first.C;
-  Eigen::VectorXd B(n1 + n2);
-  B << first.B, second.B * first.D;
-  Eigen::RowVectorXd C(n1 + n2);
-  C << second.D * first.C, second.C;
-  return Make(A, B, C, second.D * first.D);
-}
+// SeriesOf(first, second): u -> first -> second -> y (util/plants.h; every system here is at kFs).
 
 StateSpace ParallelOf(const StateSpace& g1, const StateSpace& g2) {
   const int n1 = g1.order(), n2 = g2.order();
@@ -733,6 +721,22 @@ TEST(MarginsTest, BiproperLoopWithFeedthrough) {
 // ---------------------------------------------------------------------------------------------
 // The seed paper's loops, against brute force.
 
+// The AFC loop L = -P Q of `afc` on the Appendix plant P and its margins, checked against the
+// brute-force reference (ExpectMatchesReference) and certified (ExpectCertified).
+struct CheckedLoop {
+  StateSpace L;
+  Margins m;
+};
+CheckedLoop CheckedAppendixLoop(const Afc& afc) {
+  const StateSpace P = AppendixPlant();
+  CheckedLoop c{AfcLoop(P, afc), Margins()};
+  c.m = ComputeMargins(c.L);
+  ExpectMatchesReference(c.m,
+                         BruteForce(AfcLoopResponse(DirectResponse(P), afc), ResonatorAngles(afc)));
+  ExpectCertified(c.L, c.m);
+  return c;
+}
+
 // Case 2 of [PerezArancibia2011]: L = -P Q, Q of eq. (22) with gamma = -0.001, phi = 0.4 rad,
 // N = 95.238, P the Appendix plant; one resonator pole exactly on the unit circle at 105 Hz.
 // Values found (docs/margins.md): GM 34.7022 dB at 60.318 Hz, PM 38.4652 deg at 103.7235 Hz,
@@ -742,13 +746,7 @@ TEST(MarginsTest, BiproperLoopWithFeedthrough) {
 // gain crossover (PM 180): it takes the last phase crossing and misses the two gain crossings
 // at +-1.3 Hz around the resonance; 1629.91 Hz is indeed a phase crossing, not the smallest.
 TEST(MarginsAfcTest, Case2MatchesBruteForce) {
-  const StateSpace P = AppendixPlant();
-  const StateSpace L = AfcLoop(P, kCase2);
-  const Margins m = ComputeMargins(L);
-  const Reference ref =
-      BruteForce(AfcLoopResponse(DirectResponse(P), kCase2), ResonatorAngles(kCase2));
-  ExpectMatchesReference(m, ref);
-  ExpectCertified(L, m);
+  const auto [L, m] = CheckedAppendixLoop(kCase2);
   // The values, to the digits written in docs/margins.md.
   ASSERT_TRUE(m.gain_margin_db && m.phase_margin_deg);
   EXPECT_NEAR(*m.gain_margin_db, 34.7022, 1e-4);
@@ -785,13 +783,7 @@ TEST(MarginsAfcTest, Case2MatchesBruteForce) {
 // has the opposite sign of case 2's -0.001; every harmonic alone, with the printed sign, gives
 // a closed-loop pole just outside the circle).
 TEST(MarginsAfcTest, Case3MatchesBruteForce) {
-  const StateSpace P = AppendixPlant();
-  const StateSpace L = AfcLoop(P, kCase3);
-  const Margins m = ComputeMargins(L);
-  const Reference ref =
-      BruteForce(AfcLoopResponse(DirectResponse(P), kCase3), ResonatorAngles(kCase3));
-  ExpectMatchesReference(m, ref);
-  ExpectCertified(L, m);
+  const auto [L, m] = CheckedAppendixLoop(kCase3);
   EXPECT_EQ(m.gain_crossings.size(), 8u);
   EXPECT_EQ(m.unit_circle_pole_w.size(), 4u);
   ASSERT_TRUE(m.phase_margin_deg && m.gain_margin_db);
@@ -857,14 +849,9 @@ TEST(MarginsAfcTest, AdaptiveLawAgreesWithClosedLoopStability) {
 
 // Case 3 with case 2's sign of gamma_1: still unstable (the 210 Hz harmonic), PM 1.83 deg.
 TEST(MarginsAfcTest, Case3WithCase2SignOfGamma1) {
-  const StateSpace P = AppendixPlant();
   Afc afc = kCase3;
   afc.gamma[0] = -0.001;
-  const StateSpace L = AfcLoop(P, afc);
-  const Margins m = ComputeMargins(L);
-  ExpectMatchesReference(m,
-                         BruteForce(AfcLoopResponse(DirectResponse(P), afc), ResonatorAngles(afc)));
-  ExpectCertified(L, m);
+  const Margins m = CheckedAppendixLoop(afc).m;
   EXPECT_FALSE(m.closed_loop_stable);
   EXPECT_NEAR(*m.phase_margin_deg, 1.8349, 1e-4);
 }
