@@ -25,15 +25,20 @@ Eigen::VectorXd SimulateArx(const Eigen::VectorXd& u) {
   return y;
 }
 
+// Orders na, nb and delay nk, no detrending (the records here have no offsets to remove).
+ArxOptions Orders(int na, int nb, int nk) {
+  ArxOptions opt;
+  opt.na = na;
+  opt.nb = nb;
+  opt.nk = nk;
+  opt.detrend = false;
+  return opt;
+}
+
 TEST(ArxTest, RecoversCoefficientsAndResponseFromNoiseFreeData) {
   const Eigen::VectorXd u = WhiteNoise(5000, 1.0, 11);
   const Eigen::VectorXd y = SimulateArx(u);
-  ArxOptions opt;
-  opt.na = 2;
-  opt.nb = 2;
-  opt.nk = 1;
-  opt.detrend = false;
-  const ArxResult r = IdentifyArx(u, y, 1000.0, opt);
+  const ArxResult r = IdentifyArx(u, y, 1000.0, Orders(2, 2, 1));
   ASSERT_TRUE(r.success) << r.message;
   EXPECT_NEAR(r.a(0), -1.5, kExactTol);
   EXPECT_NEAR(r.a(1), 0.7, kExactTol);
@@ -61,12 +66,7 @@ TEST(ArxTest, DirectFeedthroughWithZeroDelay) {
   Eigen::VectorXd y(u.size());
   y(0) = 2 * u(0);
   for (Eigen::Index k = 1; k < u.size(); ++k) y(k) = 0.5 * y(k - 1) + 2 * u(k) - 0.3 * u(k - 1);
-  ArxOptions opt;
-  opt.na = 1;
-  opt.nb = 2;
-  opt.nk = 0;
-  opt.detrend = false;
-  const ArxResult r = IdentifyArx(u, y, 1.0, opt);
+  const ArxResult r = IdentifyArx(u, y, 1.0, Orders(1, 2, 0));
   EXPECT_NEAR(r.model.D, 2.0, kExactTol);
   EXPECT_NEAR(r.model.DcGain(), (2.0 - 0.3) / (1.0 - 0.5), kExactTol);
 }
@@ -76,10 +76,7 @@ TEST(ArxTest, UnstableEstimateIsStabilisedUnlessAllowed) {
   const Eigen::VectorXd u = WhiteNoise(400, 1.0, 2);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(u.size());
   for (Eigen::Index k = 1; k < u.size(); ++k) y(k) = 1.02 * y(k - 1) + u(k - 1);
-  ArxOptions opt;
-  opt.na = 1;
-  opt.nb = 1;
-  opt.detrend = false;
+  ArxOptions opt = Orders(1, 1, 1);  // nk = 1, the default
   const ArxResult st = IdentifyArx(u, y, 1.0, opt);
   EXPECT_TRUE(st.stabilized);
   EXPECT_NEAR(st.max_pole_radius_before, 1.02, 1e-9);

@@ -29,14 +29,12 @@ using flapkit_test::WhiteNoise;
 // rounding amplified by the identification (measured ~1e-12).
 constexpr double kSameModelTol = 1e-9;
 
-struct Noisy {
-  Eigen::VectorXd u, y;
-};
+using Noisy = flapkit_test::IoSignals;
 
+// The Appendix plant's response to white noise, with white output noise (std 0.01).
 Noisy NoisyRecord() {
-  Noisy r;
-  r.u = WhiteNoise(4000, 1.0, 5);
-  r.y = Simulate(AppendixPlant(), r.u) + WhiteNoise(4000, 0.01, 6);
+  Noisy r = flapkit_test::WhiteNoiseResponse(AppendixPlant(), 4000, 5);
+  r.y += WhiteNoise(4000, 0.01, 6);
   return r;
 }
 

@@ -17,8 +17,7 @@ using flapkit_test::WhiteNoise;
 TEST(InputMatricesTest, RecoversBAndDExactlyFromNoiseFreeData) {
   StateSpace p = AppendixPlant();
   p.D = 0.3;
-  const Eigen::VectorXd u = WhiteNoise(5000, 1.0, 1);
-  const Eigen::VectorXd y = Simulate(p, u);
+  const auto [u, y] = flapkit_test::WhiteNoiseResponse(p, 5000, 1);
   InputMatricesOptions opt;
   opt.burn_in = 0;  // data start from rest
   const InputMatricesResult r = EstimateInputMatrices(p.A, p.C, u, y, opt);
@@ -33,8 +32,7 @@ TEST(InputMatricesTest, RecoversBAndDExactlyFromNoiseFreeData) {
 TEST(InputMatricesTest, ModalFitSpansTheSameModels) {
   // With the plant's own poles the modal fit reproduces the plant's response exactly.
   const StateSpace p = AppendixPlant();
-  const Eigen::VectorXd u = WhiteNoise(5000, 1.0, 2);
-  const Eigen::VectorXd y = Simulate(p, u);
+  const auto [u, y] = flapkit_test::WhiteNoiseResponse(p, 5000, 2);
   InputMatricesOptions opt;
   opt.burn_in = 0;
   ModalFitResult r = FitWithFixedPoles(p.Poles(), u, y, opt);

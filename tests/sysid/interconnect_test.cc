@@ -104,14 +104,9 @@ TEST(Series, DifferentSampleRatesAreRefusedWithTheFix) {
   for (const auto& call :
        {+[](const StateSpace&x, const StateSpace&y) { sysid::Series(x, y); },
         +[](const StateSpace&x, const StateSpace&y) { sysid::Parallel(x, y); }}) {
-    try {
-      call(a, b);
-      FAIL() << "no exception";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_STREQ(e.what(),
-                   "models sampled at 1000.000000 Hz and 2000.000000 Hz cannot be connected "
-                   "(resample one of them)");
-    }
+    EXPECT_EQ(InvalidArgumentOf([&] { call(a, b); }),
+              "models sampled at 1000.000000 Hz and 2000.000000 Hz cannot be connected "
+              "(resample one of them)");
   }
 }
 

@@ -71,39 +71,42 @@ TEST(SparseMatrixMarket, BadInputNamesFileLineAndFix) {
     flapkit_test::WriteText(f, text);
     return flapkit_test::InputErrorOf([&] { ReadMatrixMarket(f); });
   };
+  // The message for `text` contains `needle`.
+  auto expect_error = [&](const std::string& text, const std::string& needle) {
+    const std::string e = err(text);
+    EXPECT_NE(e.find(needle), std::string::npos) << e;
+  };
   EXPECT_NE(flapkit_test::InputErrorOf([&] {
               ReadMatrixMarket(dir.File("missing.mtx"));
             }).find("missing.mtx"),
             std::string::npos);
-  std::string e = err("%%MatrixMerket matrix coordinate real general\n1 1 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":1:1: not a Matrix Market file"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate complex general\n1 1 1\n1 1 1 0\n");
+  expect_error("%%MatrixMerket matrix coordinate real general\n1 1 1\n1 1 1\n",
+               f + ":1:1: not a Matrix Market file");
+  const std::string e = err("%%MatrixMarket matrix coordinate complex general\n1 1 1\n1 1 1 0\n");
   EXPECT_NE(e.find(f + ":1:"), std::string::npos) << e;
   EXPECT_NE(e.find("complex"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n% c\n2 x 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":3:3: bad size line"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2\n");
-  EXPECT_NE(e.find(f + ":2:1: bad size line"), std::string::npos) << e;
+  expect_error("%%MatrixMarket matrix coordinate real general\n% c\n2 x 1\n1 1 1\n",
+               f + ":3:3: bad size line");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2\n", f + ":2:1: bad size line");
   // Malformed entry: file, line and column.
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1.5\n2 2 1.5x\n");
-  EXPECT_NE(e.find(f + ":4:5: value '1.5x' is not a finite number"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nan\n");
-  EXPECT_NE(e.find(f + ":3:5: value 'nan' is not a finite number"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: malformed entry"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 3 1\n");
-  EXPECT_NE(e.find(f + ":3:3: column index 3 is out of range 1..2"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n0 1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: row index 0 is out of range"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n");
-  EXPECT_NE(e.find("too few entries: found 1"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1\n2 2 1\n");
-  EXPECT_NE(e.find(f + ":4:1: too many entries"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n");
-  EXPECT_NE(e.find("too few values: found 3"), std::string::npos) << e;
-  e = err("%%MatrixMarket matrix coordinate real skew-symmetric\n2 2 1\n1 1 1\n");
-  EXPECT_NE(e.find(f + ":3:1: a skew-symmetric matrix has a zero diagonal"), std::string::npos)
-      << e;
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1.5\n2 2 1.5x\n",
+               f + ":4:5: value '1.5x' is not a finite number");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 nan\n",
+               f + ":3:5: value 'nan' is not a finite number");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1\n",
+               f + ":3:1: malformed entry");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 3 1\n",
+               f + ":3:3: column index 3 is out of range 1..2");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n0 1 1\n",
+               f + ":3:1: row index 0 is out of range");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n",
+               "too few entries: found 1");
+  expect_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 1 1\n2 2 1\n",
+               f + ":4:1: too many entries");
+  expect_error("%%MatrixMarket matrix array real general\n2 2\n1\n2\n3\n",
+               "too few values: found 3");
+  expect_error("%%MatrixMarket matrix coordinate real skew-symmetric\n2 2 1\n1 1 1\n",
+               f + ":3:1: a skew-symmetric matrix has a zero diagonal");
 }
 
 }  // namespace

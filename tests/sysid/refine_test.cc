@@ -312,14 +312,9 @@ TEST(RefineTest, BadOptionsAndInputs) {
   const StateSpace p = FiveStatePlant();
   const Eigen::VectorXd u = WhiteNoise(100, 1.0, 81);
   EXPECT_THROW(RefineModel(p, u, u.head(99)), std::invalid_argument);
-  try {
-    RefineModel(p, u.head(16), u.head(16));
-    FAIL() << "no throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(),
-                 "the record has 16 samples, too few to refine 16 parameters (give a longer "
-                 "record or a lower order)");
-  }
+  EXPECT_EQ(flapkit_test::InvalidArgumentOf([&] { RefineModel(p, u.head(16), u.head(16)); }),
+            "the record has 16 samples, too few to refine 16 parameters (give a longer record or "
+            "a lower order)");
 }
 
 }  // namespace

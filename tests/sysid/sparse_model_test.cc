@@ -410,39 +410,31 @@ TEST(SparseReduce, InvalidOptionsThrow) {
   flapkit_test::TempDir dir;
   const SparseDescriptor s = ReadSparseDescriptor(GenBeam(dir, 2), kFs);  // 8 states
   SparseReduceOptions o;
+  // The message of the InputError that ReduceSparse(s, o) throws with the options as they are.
+  const auto error = [&] { return flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }); };
   o.order = 0;
   // The library names the option field, never the program's flag (issue 17, item 6).
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("'order' is 0"),
-            std::string::npos);
-  EXPECT_EQ(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("--order"),
-            std::string::npos);
+  EXPECT_NE(error().find("'order' is 0"), std::string::npos);
+  EXPECT_EQ(error().find("--order"), std::string::npos);
   o.order = 8;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] {
-              ReduceSparse(s, o);
-            }).find("must be below the model's 8 states"),
-            std::string::npos);
+  EXPECT_NE(error().find("must be below the model's 8 states"), std::string::npos);
   o.order = 2;
   o.tolerance = 0.0;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("tolerance"),
-            std::string::npos);
+  EXPECT_NE(error().find("tolerance"), std::string::npos);
   o.tolerance = 1e-10;
   o.max_iterations = 0;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("max_iterations"),
-            std::string::npos);
+  EXPECT_NE(error().find("max_iterations"), std::string::npos);
   o.max_iterations = 10;
   o.shifts = -1;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("shifts"),
-            std::string::npos);
+  EXPECT_NE(error().find("shifts"), std::string::npos);
   o.shifts = 0;
   for (double bad : {-0.1, 1.0}) {
     o.shift_reuse = bad;
-    EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("shift_reuse"),
-              std::string::npos);
+    EXPECT_NE(error().find("shift_reuse"), std::string::npos);
   }
   o.shift_reuse = 0.3;
   o.factorization_memory = -1.0;
-  EXPECT_NE(flapkit_test::InputErrorOf([&] { ReduceSparse(s, o); }).find("factorization_memory"),
-            std::string::npos);
+  EXPECT_NE(error().find("factorization_memory"), std::string::npos);
 }
 
 }  // namespace

@@ -22,13 +22,9 @@ using flapkit_test::WhiteNoise;
 constexpr double kSameModel = 1e-12;
 
 // The Appendix plant (4 states) under white noise with white output noise (about 20 dB).
-struct Record {
-  Eigen::VectorXd u, y;
-};
+using Record = flapkit_test::IoSignals;
 Record NoisyAppendixRecord(long n) {
-  Record r;
-  r.u = WhiteNoise(n, 1.0, 11);
-  r.y = Simulate(AppendixPlant(), r.u);
+  Record r = flapkit_test::WhiteNoiseResponse(AppendixPlant(), n, 11);
   const double noise = std::sqrt(r.y.squaredNorm() / static_cast<double>(n) / 100.0);
   r.y += WhiteNoise(n, noise, 12);
   return r;

@@ -26,8 +26,7 @@ class SubspaceExactTest : public ::testing::TestWithParam<SubspaceWeighting> {};
 
 TEST_P(SubspaceExactTest, RecoversAppendixPlantFromNoiseFreeData) {
   const StateSpace truth = AppendixPlant();
-  const Eigen::VectorXd u = WhiteNoise(20000, 1.0, 42);
-  const Eigen::VectorXd y = Simulate(truth, u);
+  const auto [u, y] = flapkit_test::WhiteNoiseResponse(truth, 20000, 42);
   SubspaceOptions opt;
   opt.order = 4;
   opt.weighting = GetParam();
@@ -49,8 +48,7 @@ INSTANTIATE_TEST_SUITE_P(AllWeightings, SubspaceExactTest,
 
 TEST(SubspaceTest, AutoOrderFindsTheTrueOrderOfNoiseFreeData) {
   const StateSpace truth = AppendixPlant();
-  const Eigen::VectorXd u = WhiteNoise(20000, 1.0, 7);
-  const Eigen::VectorXd y = Simulate(truth, u);
+  const auto [u, y] = flapkit_test::WhiteNoiseResponse(truth, 20000, 7);
   SubspaceOptions opt;  // order 0: auto
   // No mean removal: the sample means of a finite record from rest are not exactly related by
   // the DC gain, so subtracting them adds a constant (a fifth, integrating "state").
