@@ -9,6 +9,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "sysid/error.h"
 #include "sysid/file_io.h"
@@ -77,6 +78,20 @@ void ExpectError(const json& j, const std::string& needle) {
   EXPECT_NE(msg.find(needle), std::string::npos) << "message: " << msg << "\nexpected: " << needle;
   // The source is named first, in the contract's FILE: form.
   EXPECT_EQ(msg.rfind("c.json: ", 0), 0u) << msg;
+}
+
+// Minimal() with `key` set to each case's value in turn: ExpectError(j, the case's needle).
+struct ValueCase {
+  json value;
+  std::string needle;
+};
+void ExpectErrorsWith(const std::string& key, const std::vector<ValueCase>& cases) {
+  for (const ValueCase& c : cases) {
+    SCOPED_TRACE(key + " = " + c.value.dump());
+    json j = Minimal();
+    j[key] = c.value;
+    ExpectError(j, c.needle);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -230,11 +245,11 @@ TEST(AfcConfigErrorTest, NotAnObject) {
 }
 
 TEST(AfcConfigErrorTest, WrongOrMissingFormat) {
+  ExpectErrorsWith("format",
+                   {{"flapkit.statespace/1",
+                     "\"format\" is \"flapkit.statespace/1\", expected \"flapkit.afc/1\""},
+                    {1, "expected \"flapkit.afc/1\""}});
   json j = Minimal();
-  j["format"] = "flapkit.statespace/1";
-  ExpectError(j, "\"format\" is \"flapkit.statespace/1\", expected \"flapkit.afc/1\"");
-  j["format"] = 1;
-  ExpectError(j, "expected \"flapkit.afc/1\"");
   j.erase("format");
   ExpectError(j, "\"format\" is missing");
 }
@@ -248,11 +263,9 @@ TEST(AfcConfigErrorTest, MissingSampleRate) {
 }
 
 TEST(AfcConfigErrorTest, NonPositiveSampleRate) {
-  json j = Minimal();
-  j["sample_rate_hz"] = 0;
-  ExpectError(j, "\"sample_rate_hz\" is 0, it must be positive");
-  j["sample_rate_hz"] = -10000;
-  ExpectError(j, "\"sample_rate_hz\" is -10000, it must be positive");
+  ExpectErrorsWith("sample_rate_hz",
+                   {{0, "\"sample_rate_hz\" is 0, it must be positive"},
+                    {-10000, "\"sample_rate_hz\" is -10000, it must be positive"}});
 }
 
 TEST(AfcConfigErrorTest, NeitherReferenceNorSamplesPerCycle) {
@@ -292,13 +305,10 @@ TEST(AfcConfigErrorTest, IndexZeroNegativeOrNotWhole) {
 }
 
 TEST(AfcConfigErrorTest, SamplesPerCycleAtMostTwo) {
-  json j = Minimal();
-  j["samples_per_cycle"] = 2.0;  // f_r = f_s / 2: the reference at Nyquist
-  ExpectError(j, "it must be above 2");
-  j["samples_per_cycle"] = 1.5;
-  ExpectError(j, "\"samples_per_cycle\" is 1.5, it must be above 2");
-  j["samples_per_cycle"] = -95.238;
-  ExpectError(j, "it must be above 2");
+  // 2: f_r = f_s / 2, the reference at Nyquist.
+  ExpectErrorsWith("samples_per_cycle", {{2.0, "it must be above 2"},
+                                         {1.5, "\"samples_per_cycle\" is 1.5, it must be above 2"},
+                                         {-95.238, "it must be above 2"}});
 }
 
 TEST(AfcConfigErrorTest, HarmonicAtOrAboveNyquist) {
@@ -344,11 +354,9 @@ TEST(AfcConfigErrorTest, AfcSchemeWithTwoHarmonics) {
 }
 
 TEST(AfcConfigErrorTest, UnknownScheme) {
-  json j = Minimal();
-  j["scheme"] = "lms";
-  ExpectError(j, "\"scheme\" is \"lms\", expected \"afc\", \"hrs\" or \"model-based\"");
-  j["scheme"] = 2;
-  ExpectError(j, "\"scheme\" must be a string");
+  ExpectErrorsWith("scheme",
+                   {{"lms", "\"scheme\" is \"lms\", expected \"afc\", \"hrs\" or \"model-based\""},
+                    {2, "\"scheme\" must be a string"}});
 }
 
 TEST(AfcConfigErrorTest, UnknownKey) {
@@ -365,39 +373,34 @@ TEST(AfcConfigErrorTest, UnknownKey) {
 }
 
 TEST(AfcConfigErrorTest, NegativeSimulationSeconds) {
-  json j = Minimal();
-  j["simulation"] = {{"seconds", -1.0}};
-  ExpectError(j, "the duration is -1 s, it must be positive");
-  j["simulation"] = {{"seconds", 0.0}};
-  ExpectError(j, "the duration is 0 s, it must be positive");
+  ExpectErrorsWith("simulation",
+                   {{json{{"seconds", -1.0}}, "the duration is -1 s, it must be positive"},
+                    {json{{"seconds", 0.0}}, "the duration is 0 s, it must be positive"}});
 }
 
 TEST(AfcConfigErrorTest, NegativeAmplitude) {
-  json j = Minimal();
-  j["simulation"] = {{"amplitude", -0.5}};
-  ExpectError(j, "the reference amplitude is -0.5, it must be >= 0");
-  j["simulation"] = json::parse(R"({"amplitude_steps": [{"t_s": 0.3, "amplitude": -1}]})");
-  ExpectError(j, "an amplitude step sets A_r = -1, it must be >= 0");
-  j["simulation"] = json::parse(R"({"disturbance": [{"index": 2, "amplitude": -0.1}]})");
-  ExpectError(j, "disturbance harmonic 2: amplitude must be >= 0");
-  j["simulation"] = json::parse(R"({"amplitude_steps": [{"t_s": 0.3}]})");
-  ExpectError(j, "needs \"t_s\" and \"amplitude\"");
+  ExpectErrorsWith(
+      "simulation",
+      {{json{{"amplitude", -0.5}}, "the reference amplitude is -0.5, it must be >= 0"},
+       {json::parse(R"({"amplitude_steps": [{"t_s": 0.3, "amplitude": -1}]})"),
+        "an amplitude step sets A_r = -1, it must be >= 0"},
+       {json::parse(R"({"disturbance": [{"index": 2, "amplitude": -0.1}]})"),
+        "disturbance harmonic 2: amplitude must be >= 0"},
+       {json::parse(R"({"amplitude_steps": [{"t_s": 0.3}]})"), "needs \"t_s\" and \"amplitude\""}});
 }
 
 TEST(AfcConfigErrorTest, NegativeStepTime) {
-  json j = Minimal();
-  j["simulation"] = json::parse(R"({"amplitude_steps": [{"t_s": -1, "amplitude": 1}]})");
-  ExpectError(j, "an amplitude step is at t = -1 s, it must be >= 0");
-  j["simulation"] = json::parse(R"({"frequency_steps": [{"t_s": -0.25, "reference_hz": 120}]})");
-  ExpectError(j, "a frequency step is at t = -0.25 s, it must be >= 0");
+  ExpectErrorsWith("simulation",
+                   {{json::parse(R"({"amplitude_steps": [{"t_s": -1, "amplitude": 1}]})"),
+                     "an amplitude step is at t = -1 s, it must be >= 0"},
+                    {json::parse(R"({"frequency_steps": [{"t_s": -0.25, "reference_hz": 120}]})"),
+                     "a frequency step is at t = -0.25 s, it must be >= 0"}});
 }
 
 TEST(AfcConfigErrorTest, NonPositiveULimit) {
+  ExpectErrorsWith("u_limit", {{0, "\"u_limit\" is 0, it must be positive"},
+                               {-1, "\"u_limit\" is -1, it must be positive"}});
   json j = Minimal();
-  j["u_limit"] = 0;
-  ExpectError(j, "\"u_limit\" is 0, it must be positive");
-  j["u_limit"] = -1;
-  ExpectError(j, "\"u_limit\" is -1, it must be positive");
   j["u_limit"] = nullptr;  // null: no limit
   EXPECT_FALSE(AfcConfigFromJson(j).u_limit.has_value());
 }

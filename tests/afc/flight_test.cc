@@ -8,6 +8,7 @@
 
 #include "afc/analyze.h"
 #include "afc/tune.h"
+#include "util/flight_options.h"
 #include "util/test_util.h"
 
 namespace flight_test {  // one per file: tests/CMakeLists.txt compiles unity batches
@@ -18,30 +19,26 @@ namespace {
 afc::FlightOptions Options150(double u_limit) {
   const afc::LiftRecord rec =
       afc::ReadLiftCsv(flapkit_test::SourcePath("data/lift/lift_lookup.csv"));
-  const afc::LiftLines lines = afc::FitLiftLines(rec.points);
-  const sysid::StateSpace plant = flapkit_test::AppendixPlant();
-  const afc::LiftPlan plan = afc::PlanLift(lines, plant, 28.0, u_limit);
-  afc::AfcConfig c;
-  c.sample_rate_hz = 10000;
-  c.samples_per_cycle = 10000 / 150.0;
-  c.harmonics = {afc::StartingHarmonic(plant, c.samples_per_cycle, 1, 1e-4 / 0.02)};
-  const afc::Analysis an = afc::Analyze(plant, c);
-  afc::FlightOptions o;
-  o.line = lines.lines[3];
+  afc::FlightOptions o =
+      flapkit_test::FlightOptionsAt150(rec, flapkit_test::AppendixPlant(), u_limit);
   EXPECT_EQ(o.line.frequency_hz, 150);
-  o.max_amplitude = plan.feasibility[3].max_amplitude;
-  o.amplitude_time_constant_s = an.harmonics[0].time_constant_s;
   EXPECT_NEAR(o.amplitude_time_constant_s, 0.02, 0.004);
+  return o;
+}
+
+// Options150(u_limit) flying `mass_mg` in `mode` for `seconds`.
+afc::FlightOptions Flight150(double u_limit, double mass_mg, afc::FlightMode mode, double seconds) {
+  afc::FlightOptions o = Options150(u_limit);
+  o.mass_mg = mass_mg;
+  o.mode = mode;
+  o.seconds = seconds;
   return o;
 }
 
 // The paper's demonstration: 56 mg, 2.5 cm, sensor noise 0.1 mm and 1 ms delay (defaults).
 TEST(FlightTest, HoversFiftySixMgAtTwoAndAHalfCm) {
-  afc::FlightOptions o = Options150(1.0);
-  o.mass_mg = 56;
-  o.mode = afc::FlightMode::kHover;
+  afc::FlightOptions o = Flight150(1.0, 56, afc::FlightMode::kHover, 4);
   o.hover_m = 0.025;
-  o.seconds = 4;
   ASSERT_GT(o.sensor_noise_m, 0);
   const afc::FlightResult r = afc::SimulateFlight(o);
   // The common summary (sysid/summary.h; issue 17, item 6).
@@ -62,12 +59,9 @@ TEST(FlightTest, HoversFiftySixMgAtTwoAndAHalfCm) {
 
 // Eq. (1) on every airborne step: (v(k+1) - v(k)) / T = g (n F_L(k) / m - 1) - kappa v(k) / m.
 TEST(FlightTest, SatisfiesEquationOneSampleBySample) {
-  afc::FlightOptions o = Options150(1.4);
-  o.mass_mg = 70;
+  afc::FlightOptions o = Flight150(1.4, 70, afc::FlightMode::kAmplitudeProfile, 1.0);
   o.drag_kg_per_s = 2e-6;
-  o.mode = afc::FlightMode::kAmplitudeProfile;
   o.amplitude_profile = {{0.0, 1.7}, {0.347, 1.4}};
-  o.seconds = 1.0;
   const afc::FlightResult r = afc::SimulateFlight(o);
   const double dt = 1e-4, m = 70e-6;
   long checked = 0;
@@ -85,11 +79,9 @@ TEST(FlightTest, SatisfiesEquationOneSampleBySample) {
 }
 
 TEST(FlightTest, StaysOnTheGroundWithoutEnoughLift) {
-  afc::FlightOptions o = Options150(1.0);
-  o.mass_mg = 80;  // 40 mg per wing > F_max ~ 31.8 mg
-  o.mode = afc::FlightMode::kAmplitudeProfile;
+  // 80 mg: 40 mg per wing > F_max ~ 31.8 mg.
+  afc::FlightOptions o = Flight150(1.0, 80, afc::FlightMode::kAmplitudeProfile, 0.5);
   o.amplitude_profile = {{0.0, 5.0}};  // beyond A_max: the amplitude saturates
-  o.seconds = 0.5;
   const afc::FlightResult r = afc::SimulateFlight(o);
   EXPECT_EQ(r.max_altitude_m, 0.0);
   EXPECT_LE(r.amplitude.maxCoeff(), o.max_amplitude + 1e-12);
@@ -98,12 +90,9 @@ TEST(FlightTest, StaysOnTheGroundWithoutEnoughLift) {
 
 // Fig. 21: a 70 mg fly planned 0 -> 0.3 m -> 0 in 3 s (|u| <= 1.4 so that 150 Hz carries it).
 TEST(FlightTest, PlannedPathIsTrackedWithinTheLag) {
-  afc::FlightOptions o = Options150(1.4);
-  o.mass_mg = 70;
-  o.mode = afc::FlightMode::kPlannedPath;
+  afc::FlightOptions o = Flight150(1.4, 70, afc::FlightMode::kPlannedPath, 3.0);
   o.path_height_m = 0.3;
   o.path_seconds = 3.0;
-  o.seconds = 3.0;
   const afc::FlightResult r = afc::SimulateFlight(o);
   // Open loop: the 20 ms lag delays lift-off and the error integrates twice (the reason for the
   // feedback of Fig. 18), so the a-posteriori path is only roughly the plan.
@@ -126,10 +115,7 @@ TEST(FlightTest, RejectsBadOptions) {
 // popped; a delay longer than the run was accepted. Both are bad input now, found by Validate
 // before any sample.
 TEST(FlightTest, SensorDelayMustBeShorterThanTheFlight) {
-  afc::FlightOptions o = Options150(1.0);
-  o.mass_mg = 56;
-  o.mode = afc::FlightMode::kHover;
-  o.seconds = 1.0;
+  afc::FlightOptions o = Flight150(1.0, 56, afc::FlightMode::kHover, 1.0);
   EXPECT_EQ(o.Validate(), "");
   for (double delay : {1.0, 2.0, 1e15, 1e300}) {
     o.sensor_delay_s = delay;
