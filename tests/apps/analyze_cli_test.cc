@@ -25,8 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string PlantPath() { return SourcePath("data/reference/appendix_plant_4th_order.json"); }
-
 // Case 2 of the paper: AFC, gamma = -0.001, phi = 0.4 rad, N = 95.238 (f_r = 105 Hz).
 json Case2() {
   return json::parse(R"({"format": "flapkit.afc/1", "sample_rate_hz": 10000,
@@ -59,12 +57,16 @@ class AnalyzeCliTest : public TempDirTest {
 
   // `flapkit analyze --plant PLANT --afc CONFIG ARGS`.
   CommandResult Analyze(const std::string& config, const std::string& args = "",
-                        const std::string& plant = PlantPath()) const {
+                        const std::string& plant = AppendixPlantPath()) const {
     return RunFlapkit("analyze --plant " + Quote(plant) + " --afc " + Quote(config) + " " + args);
   }
 
   json AnalyzeJson(const std::string& config, const std::string& args = "") const {
     return QuietJsonOutput(Analyze(config, "--json " + args));
+  }
+  // AnalyzeJson of case 2 (written to case2.json) with `flag` naming the output file `path`.
+  json AnalyzeCase2Writing(const std::string& flag, const std::string& path) const {
+    return AnalyzeJson(WriteConfig("case2.json", Case2()), flag + " " + Quote(path));
   }
 
   // `flapkit analyze ARGS` on bad input with every output flag given, three ways: (a) -o,
@@ -90,8 +92,8 @@ class AnalyzeCliTest : public TempDirTest {
   // ExpectRejected for `--plant PLANT --afc CONFIG ARGS`.
   void ExpectConfigRejected(const std::string& config, const std::string& args,
                             const std::string& prefix, const std::vector<std::string>& words) {
-    ExpectRejected("--plant " + Quote(PlantPath()) + " --afc " + Quote(config) + " " + args, prefix,
-                   words);
+    ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(config) + " " + args,
+                   prefix, words);
   }
 };
 
@@ -195,9 +197,8 @@ TEST_F(AnalyzeCliTest, Case3IsUnstable) {
 }
 
 TEST_F(AnalyzeCliTest, OutputConfigCarriesThePredictionOfTheJson) {
-  const std::string config = WriteConfig("case2.json", Case2());
   const std::string out = File("designed.json");
-  const json j = AnalyzeJson(config, "-o " + Quote(out));
+  const json j = AnalyzeCase2Writing("-o", out);
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j.at("outputs"), json::array({out}));
 
@@ -226,9 +227,8 @@ TEST_F(AnalyzeCliTest, OutputConfigCarriesThePredictionOfTheJson) {
 }
 
 TEST_F(AnalyzeCliTest, LoopOutReadsBackIntoMarginsWithTheSameMargins) {
-  const std::string config = WriteConfig("case2.json", Case2());
   const std::string loop = File("loop.json");
-  const json a = AnalyzeJson(config, "--loop-out " + Quote(loop));
+  const json a = AnalyzeCase2Writing("--loop-out", loop);
   ASSERT_TRUE(a.is_object());
   EXPECT_EQ(a.at("outputs"), json::array({loop}));
 
@@ -285,7 +285,7 @@ TEST_F(AnalyzeCliTest, CsvPrefixWritesQSeAndL) {
   EXPECT_EQ(se.Column("hz"), q.Column("hz"));
   EXPECT_EQ(l.Column("hz"), q.Column("hz"));
 
-  const sysid::StateSpace P = sysid::ReadStateSpace(PlantPath());
+  const sysid::StateSpace P = sysid::ReadStateSpace(AppendixPlantPath());
   const std::vector<double>& hz = q.Column("hz");
   double worst_se = 0, worst_l = 0, worst_db = 0, band_max_db = -1e9;
   for (size_t k = 0; k < hz.size(); ++k) {
@@ -354,7 +354,7 @@ TEST_F(AnalyzeCliTest, ConfigOfAnotherFormat) {
   ExpectConfigRejected(WriteConfig("c.json", c), "", File("c.json") + ": ",
                        {"format", "flapkit.afc/1"});
   // A model file given as the controller.
-  ExpectConfigRejected(PlantPath(), "", PlantPath() + ": ", {"flapkit.afc/1"});
+  ExpectConfigRejected(AppendixPlantPath(), "", AppendixPlantPath() + ": ", {"flapkit.afc/1"});
   ExpectConfigRejected(Write("arr.json", "[1, 2]\n"), "", File("arr.json") + ": ",
                        {"flapkit.afc/1"});
 }
@@ -414,7 +414,7 @@ TEST_F(AnalyzeCliTest, ReferenceAndSamplesPerCycleDisagree) {
 }
 
 TEST_F(AnalyzeCliTest, PlantAtAnotherSampleRate) {
-  json p = json::parse(ReadBytes(PlantPath()));
+  json p = json::parse(ReadBytes(AppendixPlantPath()));
   p["sample_rate_hz"] = 5000;
   const std::string plant = Write("plant5k.json", p.dump(2));
   const std::string cfg = WriteConfig("c.json", Case2());
@@ -425,7 +425,7 @@ TEST_F(AnalyzeCliTest, PlantAtAnotherSampleRate) {
   mb["scheme"] = "model-based";
   const std::string mbc = WriteConfig("mb.json", mb);
   ExpectRejected(
-      "--plant " + Quote(PlantPath()) + " --afc " + Quote(mbc) + " --model " + Quote(plant),
+      "--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(mbc) + " --model " + Quote(plant),
       plant + ": ", {"5000 Hz"});
 }
 
@@ -453,7 +453,7 @@ TEST_F(AnalyzeCliTest, BandHzMustBePositive) {
 TEST_F(AnalyzeCliTest, MissingPlantOrConfig) {
   const std::string cfg = WriteConfig("c.json", Case2());
   ExpectRejected("--afc " + Quote(cfg), "", {"--plant", "required"});
-  ExpectRejected("--plant " + Quote(PlantPath()), "", {"--afc", "required"});
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()), "", {"--afc", "required"});
 }
 
 TEST_F(AnalyzeCliTest, PlantOrConfigFileNotFound) {
@@ -468,14 +468,16 @@ TEST_F(AnalyzeCliTest, PlantOrConfigFileNotFound) {
 
 TEST_F(AnalyzeCliTest, ModelWithANonModelBasedScheme) {
   const std::string cfg = WriteConfig("c.json", Case2());
-  ExpectConfigRejected(cfg, "--model " + Quote(PlantPath()), "--model", {"model-based", "afc"});
+  ExpectConfigRejected(cfg, "--model " + Quote(AppendixPlantPath()), "--model",
+                       {"model-based", "afc"});
   const std::string hrs = WriteConfig("h.json", Case3());
-  ExpectConfigRejected(hrs, "--model " + Quote(PlantPath()), "--model", {"model-based", "hrs"});
+  ExpectConfigRejected(hrs, "--model " + Quote(AppendixPlantPath()), "--model",
+                       {"model-based", "hrs"});
 }
 
 TEST_F(AnalyzeCliTest, OutputFolderDoesNotExist) {
   const std::string cfg = WriteConfig("c.json", Case2());
-  const std::string base = "--plant " + Quote(PlantPath()) + " --afc " + Quote(cfg);
+  const std::string base = "--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(cfg);
   const std::string gone = File("missing_folder");
   const std::vector<std::string> before = ListFolder(dir_.path());
   const std::vector<std::string> flags = {"-o", "--loop-out", "--csv-prefix"};

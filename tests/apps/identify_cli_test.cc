@@ -76,10 +76,28 @@ std::vector<std::string> Rows(const Record& r) {
   return rows;
 }
 
+// The lines of the CSV file of `r`: the header "t,u,y", then Rows(r).
+std::vector<std::string> CsvLines(const Record& r) {
+  std::vector<std::string> lines = {"t,u,y"};
+  const std::vector<std::string> rows = Rows(r);
+  lines.insert(lines.end(), rows.begin(), rows.end());
+  return lines;
+}
+
 std::string Join(const std::vector<std::string>& lines) {
   std::string s;
   for (const std::string& l : lines) s += l + "\n";
   return s;
+}
+
+// The CSV text of WhiteRecord(n) (CsvLines) with its line `line` (1-based: the header is line
+// 1) replaced by edit(that line).
+template <typename Edit>
+std::string CsvWithLine(long n, long line, Edit&& edit) {
+  std::vector<std::string> lines = CsvLines(WhiteRecord(n));
+  std::string& text = lines[line - 1];
+  text = edit(text);
+  return Join(lines);
 }
 
 std::string Csv(const Record& r) {
@@ -136,9 +154,7 @@ TEST_F(IdentifyCliTest, HeaderOnly) {
 }
 
 TEST_F(IdentifyCliTest, NonNumericCellGivesExactLineAndColumn) {
-  std::vector<std::string> lines = {"t,u,y"};
-  const std::vector<std::string> rows = Rows(WhiteRecord(2000));
-  lines.insert(lines.end(), rows.begin(), rows.end());
+  std::vector<std::string> lines = CsvLines(WhiteRecord(2000));
   // Line 1234 of the file: replace its y cell by "abc".
   const long line = 1234;
   std::string& text = lines[line - 1];
@@ -157,14 +173,13 @@ TEST_F(IdentifyCliTest, NonNumericCellInHeaderlessSpaceDelimitedFile) {
 }
 
 TEST_F(IdentifyCliTest, NanCell) {
-  std::vector<std::string> lines = {"t,u,y"};
-  const std::vector<std::string> rows = Rows(WhiteRecord(600));
-  lines.insert(lines.end(), rows.begin(), rows.end());
   const long line = 300;
-  std::string& text = lines[line - 1];
-  const size_t u_at = text.find(',') + 1;
-  text = text.substr(0, u_at) + "NaN" + text.substr(text.find(',', u_at));
-  const std::string data = Write("data.csv", Join(lines));
+  size_t u_at = 0;
+  const std::string data =
+      Write("data.csv", CsvWithLine(600, line, [&](const std::string& text) {
+              u_at = text.find(',') + 1;
+              return text.substr(0, u_at) + "NaN" + text.substr(text.find(',', u_at));
+            }));
   ExpectBadInput(Quote(data) + " --order 4",
                  data + ":" + std::to_string(line) + ":" + std::to_string(u_at + 1) + ": ",
                  {"'NaN'", "not a finite number"});
@@ -193,14 +208,12 @@ TEST_F(IdentifyCliTest, UnknownColumnName) {
 }
 
 TEST_F(IdentifyCliTest, NonUniformTimeNamesTheBadLine) {
-  std::vector<std::string> lines = {"t,u,y"};
-  const std::vector<std::string> rows = Rows(WhiteRecord(2000));
-  lines.insert(lines.end(), rows.begin(), rows.end());
   // Line 777 (sample 775) is 20 us late: the first step off the mean ends on that line.
   const long line = 777;
-  std::string& text = lines[line - 1];
-  text = G17((line - 2) / 10000.0 + 2e-5) + text.substr(text.find(','));
-  const std::string data = Write("data.csv", Join(lines));
+  const std::string data =
+      Write("data.csv", CsvWithLine(2000, line, [&](const std::string& text) {
+              return G17((line - 2) / 10000.0 + 2e-5) + text.substr(text.find(','));
+            }));
   ExpectBadInput(Quote(data) + " --order 4", data + ":" + std::to_string(line) + ":1: ",
                  {"uniform", "--fs"});
 }
@@ -215,18 +228,14 @@ TEST_F(IdentifyCliTest, TimeNotIncreasing) {
 // contract asks for "the first bad line". Disabled until the CSV reader (libsysid/src/csv.cc,
 // not part of this change) locates the bad step against a robust reference step (e.g. the median).
 TEST_F(IdentifyCliTest, DroppedSampleNamesTheGapLine) {
-  std::vector<std::string> lines = {"t,u,y"};
-  const std::vector<std::string> rows = Rows(WhiteRecord(2000));
-  lines.insert(lines.end(), rows.begin(), rows.end());
+  std::vector<std::string> lines = CsvLines(WhiteRecord(2000));
   lines.erase(lines.begin() + 1000);  // the row of sample 999 (file line 1001)
   const std::string data = Write("data.csv", Join(lines));
   ExpectBadInput(Quote(data) + " --order 4", data + ":1001:1: ", {"uniform"});
 }
 
 TEST_F(IdentifyCliTest, FewerSamplesThanOrderAndHorizonNeed) {
-  std::vector<std::string> lines = {"t,u,y"};
-  const std::vector<std::string> rows = Rows(WhiteRecord(50));
-  lines.insert(lines.end(), rows.begin(), rows.end());
+  std::vector<std::string> lines = CsvLines(WhiteRecord(50));
   const std::string data = Write("data.csv", Join(lines));
   ExpectBadInput(Quote(data) + " --order 48", data + ": ", {"50 samples", "needs at least"});
   // ARX: the same kind of message.

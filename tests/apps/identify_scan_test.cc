@@ -29,11 +29,8 @@ class IdentifyScanTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir();
     for (int seed : {0, 1}) {
-      const std::string out = dir_->File("seed" + std::to_string(seed));
-      const CommandResult r =
-          flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) +
-                            " --out " + Quote(out) + " --seed " + std::to_string(seed));
-      ASSERT_EQ(r.exit_code, 0) << Show(r);
+      ASSERT_NO_FATAL_FAILURE(GenerateLabRecords(dir_->File("seed" + std::to_string(seed)),
+                                                 " --seed " + std::to_string(seed)));
     }
   }
   static void TearDownTestSuite() {
@@ -214,10 +211,7 @@ class IdentifyRatesTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir();
     for (const char* fs : {"1000", "50000"}) {
-      const CommandResult r =
-          flapkit_test::Run("python3 " + Quote(SourcePath("scripts/gen_lab_records.py")) +
-                            " --out " + Quote(dir_->File(fs)) + " --fs " + fs);
-      ASSERT_EQ(r.exit_code, 0) << Show(r);
+      ASSERT_NO_FATAL_FAILURE(GenerateLabRecords(dir_->File(fs), std::string(" --fs ") + fs));
     }
   }
   static void TearDownTestSuite() {

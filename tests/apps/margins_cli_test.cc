@@ -78,6 +78,14 @@ class MarginsCliTest : public ::testing::Test {
     }
     return text + "\n}\n";
   }
+  // `margins` on ModelWith(key, replacement): the contract's one-line error, its location the
+  // file's name followed by `at`, with every one of `words`.
+  void ExpectRejectsModelWith(const std::string& key, const std::string& replacement,
+                              const std::string& at, const std::vector<std::string>& words) {
+    SCOPED_TRACE(key + " = " + replacement);
+    const std::string f = Write("loop.json", ModelWith(key, replacement));
+    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + at, words);
+  }
 
   TempDir dir_;
 };
@@ -217,43 +225,18 @@ TEST_F(MarginsCliTest, MissingKeys) {
 }
 
 TEST_F(MarginsCliTest, WrongDimensions) {
-  {
-    const std::string f = Write("loop.json", ModelWith("B", "[[1.0], [0.5], [2.0]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"\"B\" is 3 x 1", "2 x 1"});
-  }
-  {
-    const std::string f = Write("loop.json", ModelWith("C", "[[0.2, 0.4], [1, 2]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"\"C\" is 2 x 2", "1 x 2"});
-  }
-  {
-    const std::string f = Write("loop.json", ModelWith("A", "[[0.5, 0.1, 0], [0.0, 0.3, 0]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"\"A\"", "square"});
-  }
-  {
-    const std::string f = Write("loop.json", ModelWith("A", "[[0.5, 0.1], [0.0]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"\"A\" row 1"});
-  }
-  {
-    const std::string f = Write("loop.json", ModelWith("D", "[[0.0, 1.0]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"\"D\"", "1 x 1"});
-  }
+  ExpectRejectsModelWith("B", "[[1.0], [0.5], [2.0]]", ": ", {"\"B\" is 3 x 1", "2 x 1"});
+  ExpectRejectsModelWith("C", "[[0.2, 0.4], [1, 2]]", ": ", {"\"C\" is 2 x 2", "1 x 2"});
+  ExpectRejectsModelWith("A", "[[0.5, 0.1, 0], [0.0, 0.3, 0]]", ": ", {"\"A\"", "square"});
+  ExpectRejectsModelWith("A", "[[0.5, 0.1], [0.0]]", ": ", {"\"A\" row 1"});
+  ExpectRejectsModelWith("D", "[[0.0, 1.0]]", ": ", {"\"D\"", "1 x 1"});
 }
 
 TEST_F(MarginsCliTest, NonFiniteEntries) {
-  {
-    const std::string f = Write("loop.json", ModelWith("A", "[[1e999, 0.1], [0.0, 0.3]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ", {"invalid JSON", "finite"});
-  }
-  {
-    // NaN is not JSON: a syntax error at its line (C is on line 6).
-    const std::string f = Write("loop.json", ModelWith("C", "[[NaN, 0.4]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ":6:", {"invalid JSON"});
-  }
-  {
-    const std::string f = Write("loop.json", ModelWith("B", "[[\"x\"], [0.5]]"));
-    ExpectOneLineError(RunFlapkit("margins " + Quote(f)), f + ": ",
-                       {"\"B\"[0][0]", "not a number"});
-  }
+  ExpectRejectsModelWith("A", "[[1e999, 0.1], [0.0, 0.3]]", ": ", {"invalid JSON", "finite"});
+  // NaN is not JSON: a syntax error at its line (C is on line 6).
+  ExpectRejectsModelWith("C", "[[NaN, 0.4]]", ":6:", {"invalid JSON"});
+  ExpectRejectsModelWith("B", "[[\"x\"], [0.5]]", ": ", {"\"B\"[0][0]", "not a number"});
 }
 
 TEST_F(MarginsCliTest, NonPositiveSampleRate) {

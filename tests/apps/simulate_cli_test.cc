@@ -29,8 +29,6 @@ using nlohmann::json;
 constexpr double kFs = 10000.0;
 constexpr double kN = 95.238;
 
-std::string PlantPath() { return SourcePath("data/reference/appendix_plant_4th_order.json"); }
-
 json Case2() {
   return json::parse(R"({"format": "flapkit.afc/1", "sample_rate_hz": 10000,
       "reference_hz": 105.0, "samples_per_cycle": 95.238, "scheme": "afc",
@@ -52,12 +50,40 @@ class SimulateCliTest : public TempDirTest {
   }
 
   CommandResult Simulate(const std::string& args, const std::string& config = "") const {
-    return RunFlapkit("simulate --plant " + Quote(PlantPath()) + " --afc " +
+    return RunFlapkit("simulate --plant " + Quote(AppendixPlantPath()) + " --afc " +
                       Quote(config.empty() ? case2_ : config) + " " + args);
   }
   // A successful `--json` run without warnings.
   json SimulateJson(const std::string& args, const std::string& config = "") const {
     return QuietJsonOutput(Simulate("--json " + args, config));
+  }
+  // SimulateJson(ARGS FLAG PATH) into *j, which must be a JSON object, and the CSV file it
+  // wrote at `path` into *t, which must be readable (fatal failures: call it in
+  // ASSERT_NO_FATAL_FAILURE).
+  void SimulateWriting(const std::string& args, const std::string& flag, const std::string& path,
+                       json* j, CsvTable* t) const {
+    *j = SimulateJson(args + " " + flag + " " + Quote(path));
+    ASSERT_TRUE(j->is_object());
+    *t = ReadCsv(path);
+    ASSERT_TRUE(t->ok);
+  }
+  // SimulateWriting, and the file's first line is `header` joined by commas, the header that
+  // ReadCsv reads.
+  void SimulateWritingHeader(const std::string& args, const std::string& flag,
+                             const std::string& path, const std::vector<std::string>& header,
+                             json* j, CsvTable* t) const {
+    ASSERT_NO_FATAL_FAILURE(SimulateWriting(args, flag, path, j, t));
+    std::string line;
+    for (const std::string& name : header) line += (line.empty() ? "" : ",") + name;
+    EXPECT_EQ(SplitLines(ReadBytes(path)).at(0), line);
+    EXPECT_EQ(t->header, header);
+  }
+  // The y_d column of SimulateWriting(ARGS, --csv, ts.csv), which must have `rows` rows.
+  void SimulateYd(const std::string& args, size_t rows, json* j, std::vector<double>* yd) const {
+    CsvTable t;
+    ASSERT_NO_FATAL_FAILURE(SimulateWriting(args, "--csv", File("ts.csv"), j, &t));
+    ASSERT_EQ(t.rows(), rows);
+    *yd = t.Column("y_d");
   }
 
   // `flapkit simulate ARGS` on bad input with --csv, --psd and --params-csv into an empty
@@ -72,8 +98,8 @@ class SimulateCliTest : public TempDirTest {
   }
   void ExpectCase2Rejected(const std::string& args, const std::string& prefix,
                            const std::vector<std::string>& words) {
-    ExpectRejected("--plant " + Quote(PlantPath()) + " --afc " + Quote(case2_) + " " + args, prefix,
-                   words);
+    ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(case2_) + " " + args,
+                   prefix, words);
   }
 
   std::string case2_;
@@ -104,7 +130,7 @@ TEST_F(SimulateCliTest, Case2ConvergesWithoutSaturation) {
 
   // At steady state the law's amplitude sqrt(alpha^2 + beta^2) is the input amplitude that
   // makes the plant's output the reference: 1 / |P(e^{j 2 pi / N})|.
-  const sysid::StateSpace P = sysid::ReadStateSpace(PlantPath());
+  const sysid::StateSpace P = sysid::ReadStateSpace(AppendixPlantPath());
   const double want = 1.0 / std::abs(P.Evaluate(kFs / kN));
   ASSERT_EQ(j.at("harmonics").size(), 1u);
   EXPECT_NEAR(j.at("harmonics")[0].at("amplitude_final").get<double>(), want, 1e-2 * want);
@@ -157,13 +183,10 @@ TEST_F(SimulateCliTest, LtiEquivalentGivesTheSameRmsError) {
 }
 
 TEST_F(SimulateCliTest, PsdPeaksAtTheReference) {
-  const std::string psd = File("psd.csv");
-  const json j = SimulateJson("--seconds 2 --psd " + Quote(psd));
-  ASSERT_TRUE(j.is_object());
-  EXPECT_EQ(SplitLines(ReadBytes(psd)).at(0), "hz,density");
-  const CsvTable t = ReadCsv(psd);
-  ASSERT_TRUE(t.ok);
-  EXPECT_EQ(t.header, (std::vector<std::string>{"hz", "density"}));
+  json j;
+  CsvTable t;
+  ASSERT_NO_FATAL_FAILURE(
+      SimulateWritingHeader("--seconds 2", "--psd", File("psd.csv"), {"hz", "density"}, &j, &t));
   const std::vector<double>& hz = t.Column("hz");
   const std::vector<double>& d = t.Column("density");
   ASSERT_EQ(hz.size(), 8192u / 2 + 1);  // one-sided, default segment 8192
@@ -184,12 +207,10 @@ TEST_F(SimulateCliTest, PsdPeaksAtTheReference) {
 
 TEST_F(SimulateCliTest, ParamsCsv) {
   const std::string p = File("p.csv");
-  const json j = SimulateJson("--seconds 2 --params-csv " + Quote(p));
-  ASSERT_TRUE(j.is_object());
-  EXPECT_EQ(SplitLines(ReadBytes(p)).at(0), "t,alpha_1,beta_1");
-  const CsvTable t = ReadCsv(p);
-  ASSERT_TRUE(t.ok);
-  EXPECT_EQ(t.header, (std::vector<std::string>{"t", "alpha_1", "beta_1"}));
+  json j;
+  CsvTable t;
+  ASSERT_NO_FATAL_FAILURE(
+      SimulateWritingHeader("--seconds 2", "--params-csv", p, {"t", "alpha_1", "beta_1"}, &j, &t));
   ASSERT_EQ(t.rows(), 2000u);  // every 10th of 20000 samples (default stride)
   for (size_t i = 0; i < t.rows(); ++i) {
     EXPECT_NEAR(t.Column("t")[i], 10.0 * i / kFs, 1e-12) << "row " << i + 2;
@@ -230,13 +251,9 @@ TEST_F(SimulateCliTest, ULimitClipsAndWarns) {
 }
 
 TEST_F(SimulateCliTest, AmplitudeStep) {
-  const std::string csv = File("ts.csv");
-  const json j = SimulateJson("--seconds 1 --amplitude-step 0.5:0.5 --csv " + Quote(csv));
-  ASSERT_TRUE(j.is_object());
-  const CsvTable t = ReadCsv(csv);
-  ASSERT_TRUE(t.ok);
-  ASSERT_EQ(t.rows(), 10000u);
-  const std::vector<double>& yd = t.Column("y_d");
+  json j;
+  std::vector<double> yd;
+  ASSERT_NO_FATAL_FAILURE(SimulateYd("--seconds 1 --amplitude-step 0.5:0.5", 10000u, &j, &yd));
   double worst = 0;
   for (size_t k = 0; k < yd.size(); ++k) {
     const double a = k < 5000 ? 1.0 : 0.5;  // "from T seconds on": t = 0.5 s is sample 5000
@@ -249,13 +266,9 @@ TEST_F(SimulateCliTest, AmplitudeStep) {
 }
 
 TEST_F(SimulateCliTest, FrequencyStepIsPhaseContinuous) {
-  const std::string csv = File("ts.csv");
-  const json j = SimulateJson("--seconds 2 --frequency-step 1:135 --csv " + Quote(csv));
-  ASSERT_TRUE(j.is_object());
-  const CsvTable t = ReadCsv(csv);
-  ASSERT_TRUE(t.ok);
-  ASSERT_EQ(t.rows(), 20000u);
-  const std::vector<double>& yd = t.Column("y_d");
+  json j;
+  std::vector<double> yd;
+  ASSERT_NO_FATAL_FAILURE(SimulateYd("--seconds 2 --frequency-step 1:135", 20000u, &j, &yd));
   // A sinusoid of frequency w satisfies x(k+1) + x(k-1) = 2 cos(w) x(k).
   auto residual = [&](size_t k, double hz) {
     return std::abs(yd[k + 1] + yd[k - 1] - 2 * std::cos(2 * M_PI * hz / kFs) * yd[k]);
@@ -287,11 +300,11 @@ TEST_F(SimulateCliTest, ModelBasedSchemeNeedsAModelAndMatchesAfcWithAnExactModel
   json mb = Case2();
   mb["scheme"] = "model-based";
   const std::string cfg = WriteConfig("mb.json", mb);
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --afc " + Quote(cfg) + " --seconds 2",
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(cfg) + " --seconds 2",
                  cfg + " has \"scheme\": \"model-based\"", {"--model"});
 
   const json afc = SimulateJson("--seconds 2");
-  const json m = SimulateJson("--seconds 2 --model " + Quote(PlantPath()), cfg);
+  const json m = SimulateJson("--seconds 2 --model " + Quote(AppendixPlantPath()), cfg);
   ASSERT_TRUE(afc.is_object() && m.is_object());
   EXPECT_EQ(m.at("scheme"), "model-based");
   const double ra = afc.at("rms_error").get<double>();
@@ -299,10 +312,10 @@ TEST_F(SimulateCliTest, ModelBasedSchemeNeedsAModelAndMatchesAfcWithAnExactModel
   EXPECT_NEAR(m.at("rms_u").get<double>(), afc.at("rms_u").get<double>(),
               1e-9 * afc.at("rms_u").get<double>());
   // And --model with a scheme that is not model-based is refused.
-  ExpectCase2Rejected("--model " + Quote(PlantPath()), "--model", {"model-based", "afc"});
+  ExpectCase2Rejected("--model " + Quote(AppendixPlantPath()), "--model", {"model-based", "afc"});
   // --lti is not defined for the model-based scheme.
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --afc " + Quote(cfg) + " --model " +
-                     Quote(PlantPath()) + " --lti",
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --afc " + Quote(cfg) + " --model " +
+                     Quote(AppendixPlantPath()) + " --lti",
                  "--lti", {"model-based"});
 }
 
@@ -381,7 +394,7 @@ TEST_F(SimulateCliTest, MissingPlantAndBadFiles) {
   const std::string missing = File("none.json");
   ExpectRejected("--plant " + Quote(missing) + " --afc " + Quote(case2_), missing + ": ",
                  {"cannot read"});
-  json p = json::parse(ReadBytes(PlantPath()));
+  json p = json::parse(ReadBytes(AppendixPlantPath()));
   p["sample_rate_hz"] = 5000;
   const std::string plant = Write("plant5k.json", p.dump(2));
   ExpectRejected("--plant " + Quote(plant) + " --afc " + Quote(case2_), plant + ": ", {"5000 Hz"});

@@ -171,10 +171,8 @@ class SparseCliTest : public ::testing::Test {
 
 TEST_F(SparseCliTest, BodeMatchesTheHandDerivedTransferFunction) {
   const std::string csv = File("two.csv");
-  const CommandResult r = RunFlapkit("bode --mtx " + Prefix("two") +
-                                     " --fs 100 --points 50 --json --csv " + Quote(csv));
-  EXPECT_EQ(r.err, "") << Show(r);
-  const json j = JsonOutput(r);
+  const json j = QuietJsonOutput(RunFlapkit("bode --mtx " + Prefix("two") +
+                                            " --fs 100 --points 50 --json --csv " + Quote(csv)));
   EXPECT_EQ(j.at("order"), 2);
   EXPECT_EQ(j.at("kind"), "sparse");
   EXPECT_EQ(j.at("identity_E"), false);
@@ -259,10 +257,8 @@ TEST_F(SparseCliTest, CompareWithTheDenseTwinAgrees) {
 
 TEST_F(SparseCliTest, ReduceSmallModelMatchesTheDenseReduction) {
   const std::string out = File("r.json");
-  const CommandResult r = RunFlapkit("reduce --mtx " + Prefix("three") +
-                                     " --fs 1000 --order 1 --json -o " + Quote(out));
-  EXPECT_EQ(r.err, "") << Show(r);
-  const json j = JsonOutput(r);
+  const json j = QuietJsonOutput(RunFlapkit("reduce --mtx " + Prefix("three") +
+                                            " --fs 1000 --order 1 --json -o " + Quote(out)));
   for (const char* key :
        {"hankel_singular_values", "error_bound", "order", "iterations", "residuals", "ranks",
         "shifts", "factorizations", "seconds", "output", "source", "states", "converged"}) {

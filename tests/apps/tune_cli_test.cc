@@ -23,13 +23,12 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string PlantPath() { return SourcePath("data/reference/appendix_plant_4th_order.json"); }
 std::string TruthPath() { return SourcePath("data/truth_plant.json"); }
 std::string Case3Path() { return SourcePath("data/afc/case3_hrs.json"); }
 
 // `--plant APPENDIX --samples-per-cycle 95.238 --harmonics 4`: the issue's acceptance run.
 std::string AcceptanceArgs() {
-  return "--plant " + Quote(PlantPath()) + " --samples-per-cycle 95.238 --harmonics 4";
+  return "--plant " + Quote(AppendixPlantPath()) + " --samples-per-cycle 95.238 --harmonics 4";
 }
 
 // A margin in the JSON is met: a number at least `min`, or null (no crossing: infinite margin)
@@ -49,8 +48,14 @@ class TuneCliTest : public TempDirTest {
 
   // A successful `tune ARGS --json` run without warnings.
   json TuneJson(const std::string& args) const { return QuietJsonOutput(Tune(args + " --json")); }
+  // TuneJson("--plant APPENDIX ARGS -o CONFIG"): a design for the Appendix plant written to the
+  // file `config`.
+  json TuneAppendixInto(const std::string& args, const std::string& config) const {
+    return TuneJson("--plant " + Quote(AppendixPlantPath()) + " " + args + " -o " + Quote(config));
+  }
 
-  json AnalyzeJson(const std::string& config, const std::string& plant = PlantPath()) const {
+  json AnalyzeJson(const std::string& config,
+                   const std::string& plant = AppendixPlantPath()) const {
     return QuietJsonOutput(
         RunFlapkit("analyze --plant " + Quote(plant) + " --afc " + Quote(config) + " --json"));
   }
@@ -126,7 +131,7 @@ TEST_F(TuneCliTest, AppendixFourHarmonicsMeetsTheIssuesTargets) {
     EXPECT_EQ(e.at("notch_depth_db"), j.at("notch_depth_db")[h]);
   }
   ASSERT_EQ(design.at("plants").size(), 1u);
-  EXPECT_EQ(design.at("plants")[0].at("plant"), PlantPath());
+  EXPECT_EQ(design.at("plants")[0].at("plant"), AppendixPlantPath());
   EXPECT_EQ(design.at("plants")[0].at("phase_margin_deg"), j.at("phase_margin_deg"));
   EXPECT_EQ(design.at("plants")[0].at("gain_margin_db"), j.at("gain_margin_db"));
 
@@ -222,8 +227,7 @@ TEST_F(TuneCliTest, CompareShowsThePapersCase3BesideTheTunedDesign) {
 
 TEST_F(TuneCliTest, ReferenceHzGivesNAsFsOverFr) {
   const std::string config = File("c.json");
-  const json j = TuneJson("--plant " + Quote(PlantPath()) +
-                          " --reference-hz 105 --harmonics 1 -o " + Quote(config));
+  const json j = TuneAppendixInto("--reference-hz 105 --harmonics 1", config);
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j.at("closed_loop_stable"), true);
   const json c = json::parse(ReadBytes(config));
@@ -237,12 +241,13 @@ TEST_F(TuneCliTest, ReferenceHzGivesNAsFsOverFr) {
 
 TEST_F(TuneCliTest, RobustTuningMeetsTheMarginsOnEveryPlant) {
   const std::string config = File("robust.json");
-  const json j = TuneJson("--plant " + Quote(PlantPath()) + " --plant " + Quote(TruthPath()) +
-                          " --samples-per-cycle 95.238 --harmonics 2 -o " + Quote(config));
+  const json j =
+      TuneJson("--plant " + Quote(AppendixPlantPath()) + " --plant " + Quote(TruthPath()) +
+               " --samples-per-cycle 95.238 --harmonics 2 -o " + Quote(config));
   ASSERT_TRUE(j.is_object());
   const json& plants = j.at("design").at("plants");
   ASSERT_EQ(plants.size(), 2u) << j.dump(2);
-  EXPECT_EQ(plants[0].at("plant"), PlantPath());
+  EXPECT_EQ(plants[0].at("plant"), AppendixPlantPath());
   EXPECT_EQ(plants[1].at("plant"), TruthPath());
   for (size_t l = 0; l < plants.size(); ++l) {
     const std::string where = "plant " + std::to_string(l + 1);
@@ -253,7 +258,7 @@ TEST_F(TuneCliTest, RobustTuningMeetsTheMarginsOnEveryPlant) {
     EXPECT_EQ(plants[l].at("notch_depth_db").size(), 2u) << where;
   }
   // The analyzer on the written file agrees, plant by plant.
-  const std::vector<std::string> paths = {PlantPath(), TruthPath()};
+  const std::vector<std::string> paths = {AppendixPlantPath(), TruthPath()};
   for (size_t l = 0; l < paths.size(); ++l) {
     SCOPED_TRACE(paths[l]);
     const json a = AnalyzeJson(config, paths[l]);
@@ -264,13 +269,13 @@ TEST_F(TuneCliTest, RobustTuningMeetsTheMarginsOnEveryPlant) {
   }
   const json c = json::parse(ReadBytes(config));
   EXPECT_EQ(c.at("harmonics").size(), 2u);
-  EXPECT_EQ(c.at("predicted").at("tuned").at("plants"), json::array({PlantPath(), TruthPath()}));
+  EXPECT_EQ(c.at("predicted").at("tuned").at("plants"),
+            json::array({AppendixPlantPath(), TruthPath()}));
 }
 
 TEST_F(TuneCliTest, IndicesTuneOnlyTheHarmonicsGiven) {
   const std::string config = File("c.json");
-  const json j = TuneJson("--plant " + Quote(PlantPath()) +
-                          " --samples-per-cycle 95.238 --indices 1,3 -o " + Quote(config));
+  const json j = TuneAppendixInto("--samples-per-cycle 95.238 --indices 1,3", config);
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j.at("closed_loop_stable"), true);
   ExpectMarginAtLeast(j, "gain_margin_db", 6.0, true, "tune");
@@ -294,7 +299,7 @@ TEST_F(TuneCliTest, IndicesTuneOnlyTheHarmonicsGiven) {
 // the default depth requirement rejects; the run below also asks for -20 dB.
 
 TEST_F(TuneCliTest, InfeasibleConstraintsExitOneAndWriteNothing) {
-  const std::string args = "--plant " + Quote(PlantPath()) +
+  const std::string args = "--plant " + Quote(AppendixPlantPath()) +
                            " --samples-per-cycle 95.238 --harmonics 8 --min-pm-deg 89"
                            " --max-notch-db -20 --max-evaluations 50";
   const std::string out = File("out");
@@ -343,7 +348,7 @@ TEST_F(TuneCliTest, InfeasibleConstraintsExitOneAndWriteNothing) {
 // Bad input: exit 2, one line, nothing written.
 
 TEST_F(TuneCliTest, HarmonicCountMustBePositive) {
-  const std::string base = "--plant " + Quote(PlantPath()) + " --samples-per-cycle 95.238";
+  const std::string base = "--plant " + Quote(AppendixPlantPath()) + " --samples-per-cycle 95.238";
   ExpectRejected(base + " --harmonics 0", {"--harmonics"});
   ExpectRejected(base + " --harmonics -1", {"harmonics"});
 }
@@ -354,27 +359,28 @@ TEST_F(TuneCliTest, BandMustBePositive) {
 }
 
 TEST_F(TuneCliTest, HarmonicsAboveNyquist) {
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --samples-per-cycle 5 --harmonics 3",
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --samples-per-cycle 5 --harmonics 3",
                  {"harmonic 3", "Nyquist"});
 }
 
 TEST_F(TuneCliTest, ExactlyOneOfReferenceHzAndSamplesPerCycle) {
-  ExpectRejected("--plant " + Quote(PlantPath()) +
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) +
                      " --reference-hz 105 --samples-per-cycle 95.238 --harmonics 4",
                  {"--reference-hz", "--samples-per-cycle"});
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --harmonics 4",
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --harmonics 4",
                  {"--reference-hz", "--samples-per-cycle"});
 }
 
 TEST_F(TuneCliTest, ExactlyOneOfHarmonicsAndIndices) {
-  const std::string base = "--plant " + Quote(PlantPath()) + " --samples-per-cycle 95.238";
+  const std::string base = "--plant " + Quote(AppendixPlantPath()) + " --samples-per-cycle 95.238";
   ExpectRejected(base + " --harmonics 2 --indices 1,2", {"--harmonics", "--indices"});
   ExpectRejected(base, {"--harmonics", "--indices"});
 }
 
 TEST_F(TuneCliTest, IndicesMustBeNumbers) {
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --samples-per-cycle 95.238 --indices 1,x",
-                 {"--indices", "\"x\"", "not a number"});
+  ExpectRejected(
+      "--plant " + Quote(AppendixPlantPath()) + " --samples-per-cycle 95.238 --indices 1,x",
+      {"--indices", "\"x\"", "not a number"});
 }
 
 TEST_F(TuneCliTest, OneWeightPerHarmonic) {
@@ -398,10 +404,10 @@ TEST_F(TuneCliTest, PlantRequiredAndMustExist) {
 }
 
 TEST_F(TuneCliTest, PlantsMustShareTheSampleRate) {
-  json p = json::parse(ReadBytes(PlantPath()));
+  json p = json::parse(ReadBytes(AppendixPlantPath()));
   p["sample_rate_hz"] = 20000;
   const std::string other = Write("plant_20k.json", p.dump(2) + "\n");
-  ExpectRejected("--plant " + Quote(PlantPath()) + " --plant " + Quote(other) +
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) + " --plant " + Quote(other) +
                      " --samples-per-cycle 95.238 --harmonics 2",
                  {other, "sample"});
 }
@@ -423,14 +429,14 @@ TEST_F(TuneCliTest, OutputAndHeaderMustDiffer) {
 }
 
 TEST_F(TuneCliTest, HeaderPrefixMustBeACIdentifier) {
-  ExpectRejected("--plant " + Quote(PlantPath()) +
+  ExpectRejected("--plant " + Quote(AppendixPlantPath()) +
                      " --samples-per-cycle 95.238 --harmonics 1 --header-prefix 9bad",
                  {"--header-prefix"});
 }
 
 TEST_F(TuneCliTest, CompareNeedsAnAfcConfig) {
-  ExpectRejected(AcceptanceArgs() + " --compare " + Quote(PlantPath()),
-                 {PlantPath(), "flapkit.afc/1"});
+  ExpectRejected(AcceptanceArgs() + " --compare " + Quote(AppendixPlantPath()),
+                 {AppendixPlantPath(), "flapkit.afc/1"});
 }
 
 TEST_F(TuneCliTest, OutputFolderMustExist) {
@@ -446,7 +452,7 @@ TEST_F(TuneCliTest, OutputFolderMustExist) {
 // notch requirement (-3 dB): exit 1 naming it. With --max-notch-db none the margins-only design
 // is accepted, with a warning that it barely rejects anything.
 TEST_F(TuneCliTest, PhaseMarginEightyNineWithEightHarmonics) {
-  const std::string args = "--plant " + Quote(PlantPath()) +
+  const std::string args = "--plant " + Quote(AppendixPlantPath()) +
                            " --samples-per-cycle 95.238 --harmonics 8 --min-pm-deg 89"
                            " --max-evaluations 60";
   const CommandResult r = Tune(args);
