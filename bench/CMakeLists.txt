@@ -3,6 +3,9 @@
 # commands stay the same in every checkout, so a compiler cache can share them (docs/build.md).
 add_library(flapkit_bench_util STATIC bench_paths.cc bench_plants.cc)
 target_link_libraries(flapkit_bench_util PUBLIC sysid PRIVATE flapkit_warnings)
+# tests/util/plants.h and tests/util/flight_options.h: the reference systems and fixtures that a
+# benchmark shares with the tests, header only (no GoogleTest, no tests/util library).
+target_include_directories(flapkit_bench_util PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(flapkit_bench_util PRIVATE FLAPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 flapkit_pch_reuse(flapkit_bench_util sysid_objects)
 flapkit_pic(flapkit_bench_util)

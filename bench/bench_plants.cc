@@ -60,17 +60,4 @@ const sysid::StateSpace& AppendixPlant4() {
   return P;
 }
 
-sysid::StateSpace WithHiddenJordanBlock(const sysid::StateSpace& sys) {
-  const int n = sys.order();
-  sysid::StateSpace out = sys;
-  out.A = Eigen::MatrixXd::Zero(n + 2, n + 2);
-  out.A.topLeftCorner(n, n) = sys.A;
-  out.A.bottomRightCorner(2, 2) << 0.5, 1.0, 0.0, 0.5;
-  out.B = Eigen::VectorXd::Zero(n + 2);
-  out.B.head(n) = sys.B;
-  out.C = Eigen::RowVectorXd::Zero(n + 2);
-  out.C.head(n) = sys.C;
-  return out;
-}
-
 }  // namespace flapkit_bench

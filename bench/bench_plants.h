@@ -18,11 +18,6 @@ const sysid::StateSpace& SyntheticPlant48();
 /// appendix_plant_4th_order.json; the matrices as printed, to 4 decimals).
 const sysid::StateSpace& AppendixPlant4();
 
-/// `sys` with a 2 x 2 Jordan block (eigenvalue 0.5) appended to A, neither controllable nor
-/// observable: the same transfer function, but FrequencyEvaluator refuses the modal form
-/// (singular eigenvector matrix) and uses its Hessenberg path.
-sysid::StateSpace WithHiddenJordanBlock(const sysid::StateSpace& sys);
-
 /// The orthogonal factor Q of the Householder QR of `m` (bench_plants.cc: compiled once, not in
 /// every benchmark file, for build time: Eigen's Householder sequence is heavy to instantiate).
 Eigen::MatrixXd OrthogonalFactor(const Eigen::MatrixXd& m);

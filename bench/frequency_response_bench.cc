@@ -19,6 +19,7 @@
 #include "sysid/bode.h"
 #include "sysid/frequency_response.h"
 #include "sysid/state_space.h"
+#include "util/plants.h"
 
 namespace {
 
@@ -26,31 +27,9 @@ constexpr int kPoints = 10000;
 constexpr double kFsHz = 10000.0;
 
 sysid::StateSpace RandomModalSystem(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> radius(0.6, 0.995), angle(0.01, 3.1);
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
-  for (int k = 0; k + 1 < n; k += 2) {
-    const double r = radius(rng), t = angle(rng);
-    M(k, k) = M(k + 1, k + 1) = r * std::cos(t);
-    M(k, k + 1) = -r * std::sin(t);
-    M(k + 1, k) = r * std::sin(t);
-  }
-  Eigen::MatrixXd R(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) R(i, j) = g(rng);
-  const Eigen::MatrixXd Q = flapkit_bench::OrthogonalFactor(R);
-  sysid::StateSpace s;
-  s.A = Q * M * Q.transpose();
-  s.B.resize(n);
-  s.C.resize(n);
-  for (int i = 0; i < n; ++i) {
-    s.B(i) = g(rng);
-    s.C(i) = g(rng);
-  }
-  s.D = 0.1;
-  s.sample_rate_hz = kFsHz;
-  return s;
+  return flapkit_test::RandomStableSystem(n, seed, kFsHz, [](int m, std::mt19937_64& rng) {
+    return flapkit_bench::OrthogonalFactor(flapkit_test::GaussianMatrix(m, rng));
+  });
 }
 
 const sysid::StateSpace& Model48() {
@@ -88,7 +67,7 @@ void BM_Modal48(benchmark::State& state) { EvaluatePoints(state, Model48(), true
 BENCHMARK(BM_Modal48)->Unit(benchmark::kMillisecond);
 
 void BM_Hessenberg48(benchmark::State& state) {
-  static const sysid::StateSpace s = flapkit_bench::WithHiddenJordanBlock(Model48());
+  static const sysid::StateSpace s = flapkit_test::WithHiddenJordanBlock(Model48());
   EvaluatePoints(state, s, false);
 }
 BENCHMARK(BM_Hessenberg48)->Unit(benchmark::kMillisecond);

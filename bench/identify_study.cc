@@ -18,6 +18,7 @@
 #include "sysid/csv.h"
 #include "sysid/state_space.h"
 #include "sysid/subspace.h"
+#include "util/plants.h"
 
 using namespace sysid;
 
@@ -29,16 +30,8 @@ Eigen::VectorXd LowPass(const Eigen::VectorXd& x, double fc, double fs) {
   const double norm = 1.0 / (1.0 + q * k + k * k);
   const double b0 = k * k * norm, b1 = 2 * b0, b2 = b0;
   const double a1 = 2 * (k * k - 1) * norm, a2 = (1 - q * k + k * k) * norm;
-  Eigen::VectorXd y(x.size());
-  double x1 = 0, x2 = 0, y1 = 0, y2 = 0;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double v = b0 * x(i) + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-    x2 = x1;
-    x1 = x(i);
-    y2 = y1;
-    y1 = v;
-    y(i) = v;
-  }
+  Eigen::VectorXd y = x;
+  flapkit_test::BiquadInPlace(y, b0, b1, b2, a1, a2);
   return y;
 }
 

@@ -18,6 +18,7 @@
 #include "sysid/margins.h"
 #include "sysid/state_space.h"
 #include "sysid/subspace.h"
+#include "util/plants.h"
 
 namespace {
 
@@ -27,13 +28,7 @@ constexpr double kFs = 10000.0;
 
 StateSpace Make(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& C,
                 double D) {
-  StateSpace s;
-  s.A = A;
-  s.B = B;
-  s.C = C;
-  s.D = D;
-  s.sample_rate_hz = kFs;
-  return s;
+  return flapkit_test::MakeStateSpace(A, B, C, D, kFs);
 }
 
 // Eq. (25): Q = -sum_i gamma_i (z cos phi_i - cos(w_i + phi_i)) / (z^2 - 2 z cos w_i + 1).
@@ -54,18 +49,12 @@ StateSpace HrsQ(const std::vector<double>& gamma, const std::vector<double>& phi
   return Make(A, B, C, 0.0);
 }
 
-// Eq. (24): L = -P Q (Q first).
+// Eq. (24): L = -P Q (Q first): the series connection Q then P (util/plants.h), negated.
 StateSpace Loop(const StateSpace& P, const StateSpace& Q) {
-  const int nq = Q.order(), np = P.order();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nq + np, nq + np);
-  A.topLeftCorner(nq, nq) = Q.A;
-  A.bottomRightCorner(np, np) = P.A;
-  A.bottomLeftCorner(np, nq) = P.B * Q.C;
-  Eigen::VectorXd B(nq + np);
-  B << Q.B, P.B * Q.D;
-  Eigen::RowVectorXd C(nq + np);
-  C << -P.D * Q.C, -P.C;
-  return Make(A, B, C, -P.D * Q.D);
+  StateSpace L = flapkit_test::SeriesOf(Q, P);
+  L.C = -L.C;
+  L.D = -L.D;
+  return L;
 }
 
 StateSpace CaseThreeQ() {

@@ -21,13 +21,18 @@ const StateSpace& Model48() {
   return m;
 }
 
-void BM_Reduce48To12(benchmark::State& state) {
-  ReduceOptions opt;
-  opt.order = 12;
+// ReduceModel(Model48(), opt), timed.
+void TimeReduce(benchmark::State& state, const ReduceOptions& opt) {
   for (auto _ : state) {
     ReduceResult r = ReduceModel(Model48(), opt);
     benchmark::DoNotOptimize(r.model.A.data());
   }
+}
+
+void BM_Reduce48To12(benchmark::State& state) {
+  ReduceOptions opt;
+  opt.order = 12;
+  TimeReduce(state, opt);
 }
 BENCHMARK(BM_Reduce48To12)->Unit(benchmark::kMillisecond);
 
@@ -35,10 +40,7 @@ void BM_Reduce48To4MatchDc(benchmark::State& state) {
   ReduceOptions opt;
   opt.order = 4;
   opt.method = ReductionMethod::kMatchDc;
-  for (auto _ : state) {
-    ReduceResult r = ReduceModel(Model48(), opt);
-    benchmark::DoNotOptimize(r.model.A.data());
-  }
+  TimeReduce(state, opt);
 }
 BENCHMARK(BM_Reduce48To4MatchDc)->Unit(benchmark::kMillisecond);
 
@@ -47,10 +49,7 @@ void BM_Reduce48To4Band(benchmark::State& state) {
   opt.order = 4;
   opt.band_lo_hz = 50;
   opt.band_hi_hz = 500;
-  for (auto _ : state) {
-    ReduceResult r = ReduceModel(Model48(), opt);
-    benchmark::DoNotOptimize(r.model.A.data());
-  }
+  TimeReduce(state, opt);
 }
 BENCHMARK(BM_Reduce48To4Band)->Unit(benchmark::kMillisecond);
 

@@ -23,6 +23,7 @@
 #include "afc/simulate.h"
 #include "bench_plants.h"
 #include "sysid/state_space.h"
+#include "util/plants.h"
 
 namespace {
 
@@ -33,7 +34,7 @@ constexpr double kFs = 10000.0;
 const StateSpace& SyntheticPlant() { return flapkit_bench::SyntheticPlant48(); }
 
 const StateSpace& HessenbergPlant() {
-  static const StateSpace P = flapkit_bench::WithHiddenJordanBlock(SyntheticPlant());
+  static const StateSpace P = flapkit_test::WithHiddenJordanBlock(SyntheticPlant());
   return P;
 }
 

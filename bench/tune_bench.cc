@@ -68,14 +68,24 @@ void Run(benchmark::State& state, const StateSpace& P) {
   state.counters["tune_seconds"] = r.seconds;
 }
 
-void BM_TuneSynthetic48(benchmark::State& state) { Run(state, SyntheticPlant()); }
-BENCHMARK(BM_TuneSynthetic48)->Unit(benchmark::kSecond)->Iterations(3);
-
-void BM_TuneIdentified48(benchmark::State& state) { Run(state, IdentifiedPlant()); }
-BENCHMARK(BM_TuneIdentified48)->Unit(benchmark::kSecond)->Iterations(2);
-
-void BM_TuneAppendix(benchmark::State& state) { Run(state, AppendixPlant()); }
-BENCHMARK(BM_TuneAppendix)->Unit(benchmark::kSecond)->Iterations(3);
+// The three plants, registered under the names BENCHMARK(BM_...) would give them (docs/install.md
+// quotes BM_TuneAppendix), each with its fixed number of iterations (a tuning takes seconds).
+struct Case {
+  const char* name;
+  const StateSpace& (*plant)();
+  int iterations;
+};
+[[maybe_unused]] const bool kRegistered = [] {
+  for (const Case& c : {Case{"BM_TuneSynthetic48", SyntheticPlant, 3},
+                        Case{"BM_TuneIdentified48", IdentifiedPlant, 2},
+                        Case{"BM_TuneAppendix", AppendixPlant, 3}}) {
+    const auto plant = c.plant;
+    benchmark::RegisterBenchmark(c.name, [plant](benchmark::State& state) { Run(state, plant()); })
+        ->Unit(benchmark::kSecond)
+        ->Iterations(c.iterations);
+  }
+  return true;
+}();
 
 }  // namespace
 
