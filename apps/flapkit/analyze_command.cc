@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "flapkit/analyze.h"
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/margins_report.h"
 
@@ -20,19 +21,8 @@ namespace flapkit {
 namespace analyze_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-std::string TauText(double tau) {
-  if (!std::isfinite(tau)) return "infinite";
-  if (tau < 0) return "grows, e-fold " + Fmt(-tau, 4) + " s";
-  return Fmt(tau, 4) + " s";
-}
-
-Command AddAnalyzeCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<AnalyzeOptions>>();
+void Flags(CLI::App* sub, CommandFlags<AnalyzeOptions>* flags) {
   AnalyzeOptions& o = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "analyze",
-      "LTI-equivalent analysis of an AFC/HRS design on a plant: Q(z), S_e(z), L(z) "
-      "(eqs. 22-25), margins, notch depths and time constants");
   sub->add_option("--plant", o.plant, "Plant P (flapkit.statespace/1 JSON)")->required();
   sub->add_option("--afc", o.afc, "Controller (flapkit.afc/1 JSON)")->required();
   sub->add_option("--model", o.model,
@@ -40,10 +30,9 @@ Command AddAnalyzeCommand(CLI::App& root) {
   sub->add_option("--max-harmonics", o.max_harmonics,
                   "Refuse controllers with more harmonics (default 100; the analysis is cubic "
                   "in their number)");
-  sub->add_option("--notch-half-width-hz", o.band_hz,
-                  "Half-width B of the notch band |f - i f_r| <= B, Hz (default: the config's "
-                  "tuned band, predicted.tuned.band_hz, else f_r / 210, 0.5 Hz at 105 Hz)");
-  sub->add_option("--band-hz", o.band_hz, "Alias of --notch-half-width-hz");
+  AddNotchBandFlags(sub, &o.band_hz,
+                    "Half-width B of the notch band |f - i f_r| <= B, Hz (default: the config's "
+                    "tuned band, predicted.tuned.band_hz, else f_r / 210, 0.5 Hz at 105 Hz)");
   sub->add_option("--csv-prefix", o.csv_prefix,
                   "Write PREFIXq.csv, PREFIXse.csv, PREFIXl.csv: Q, S_e, L on a grid "
                   "(columns hz,magnitude_db,phase_deg,re,im)");
@@ -58,11 +47,19 @@ Command AddAnalyzeCommand(CLI::App& root) {
                   "Draw PREFIXsensitivity.svg (|S_e| and |Q|, Figs. 12 and 14) and PREFIXloop.svg "
                   "(L with the margins marked, Figs. 13 and 15)");
   sub->add_option("--plot-format", o.plot_format, "svg (default) or png");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return Rendered(sub, flags, &RunAnalyze, &AnalyzeJson, &AnalyzeText);
+  AddJsonFlag(sub, flags);
 }
 
-static const bool kRegistered = RegisterCommand(50, "analyze", &AddAnalyzeCommand);
+const bool kRegistered = RegisterRendered<&Flags, &RunAnalyze, &AnalyzeJson, &AnalyzeText>(
+    50, "analyze",
+    "LTI-equivalent analysis of an AFC/HRS design on a plant: Q(z), S_e(z), L(z) (eqs. 22-25), "
+    "margins, notch depths and time constants");
+
+std::string TauText(double tau) {
+  if (!std::isfinite(tau)) return "infinite";
+  if (tau < 0) return "grows, e-fold " + Fmt(-tau, 4) + " s";
+  return Fmt(tau, 4) + " s";
+}
 
 }  // namespace
 }  // namespace analyze_command

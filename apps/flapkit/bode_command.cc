@@ -13,12 +13,41 @@
 #include <string>
 
 #include "flapkit/bode.h"
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/run_support.h"
 
 namespace flapkit {
 namespace bode_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<BodeOptions>* flags) {
+  BodeOptions& f = flags->options;
+  sub->add_option("model", f.model, "Model (flapkit.statespace/1 JSON); or give --mtx PREFIX");
+  AddGridFlags(sub, &f.from, &f.to, &f.points, "--csv ");
+  AddCsvFlags(sub, &f.csv,
+              "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
+  sub->add_option("--plot", f.plot, "Draw magnitude and phase here (.svg or .png, by the extension)");
+  sub->add_option("--overlay", f.overlay,
+                  "More models drawn in the --plot figure (repeat the flag: 12th and 4th order "
+                  "over the 48th, as in Fig. 4)");
+  sub->add_flag("--normalize-dc", f.normalize_dc,
+                "Scale the model to 0 dB DC gain first (as the paper does)");
+  sub->add_option("--damping-threshold", f.damping_threshold,
+                  "Pole pairs with damping ratio below this are lightly damped (default 0.3)")
+      ->each([flags](const std::string&) { flags->options.damping_given = true; });
+  AddJsonFlag(sub, flags);
+  sub->add_flag("--quiet", f.quiet, "No progress lines on stderr (shown only on a terminal, for --mtx)");
+  sub->add_option("--mtx", f.mtx,
+                  "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
+                  "PREFIX_{E,A,B,C,D}.mtx (E, D optional), evaluated by sparse LU solves");
+  sub->add_option("--fs", f.fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
+  sub->add_option("--peak-points", f.peak_points,
+                  "--mtx: log grid points of the peak search (default 2000)");
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunBode, &BodeJson, &BodeText>(
+    30, "bode", "Frequency response: DC gain, peak, natural frequencies; the response as CSV");
 
 nlohmann::json DenseJson(const BodeOutcome& o) {
   const sysid::BodeSummary& s = o.summary;
@@ -202,42 +231,4 @@ std::string BodeText(const BodeOutcome& o) {
   return o.sparse ? bode_command::SparseText(o) : bode_command::DenseText(o);
 }
 
-namespace bode_command {
-namespace {
-
-Command AddBodeCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<BodeOptions>>();
-  BodeOptions& f = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "bode", "Frequency response: DC gain, peak, natural frequencies; the response as CSV");
-  sub->add_option("model", f.model, "Model (flapkit.statespace/1 JSON); or give --mtx PREFIX");
-  sub->add_option("--from", f.from, "Lowest frequency of the --csv grid, Hz (default fs/10000)");
-  sub->add_option("--to", f.to, "Highest frequency of the --csv grid, Hz (default fs/2)");
-  sub->add_option("--points", f.points, "Points of the --csv log grid (default 1000)");
-  AddCsvFlags(sub, &f.csv,
-              "Write the response here: hz,magnitude_db,phase_deg,re,im (phase unwrapped)");
-  sub->add_option("--plot", f.plot, "Draw magnitude and phase here (.svg or .png, by the extension)");
-  sub->add_option("--overlay", f.overlay,
-                  "More models drawn in the --plot figure (repeat the flag: 12th and 4th order "
-                  "over the 48th, as in Fig. 4)");
-  sub->add_flag("--normalize-dc", f.normalize_dc,
-                "Scale the model to 0 dB DC gain first (as the paper does)");
-  sub->add_option("--damping-threshold", f.damping_threshold,
-                  "Pole pairs with damping ratio below this are lightly damped (default 0.3)")
-      ->each([flags](const std::string&) { flags->options.damping_given = true; });
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  sub->add_flag("--quiet", f.quiet, "No progress lines on stderr (shown only on a terminal, for --mtx)");
-  sub->add_option("--mtx", f.mtx,
-                  "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
-                  "PREFIX_{E,A,B,C,D}.mtx (E, D optional), evaluated by sparse LU solves");
-  sub->add_option("--fs", f.fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
-  sub->add_option("--peak-points", f.peak_points,
-                  "--mtx: log grid points of the peak search (default 2000)");
-  return Rendered(sub, flags, &RunBode, &BodeJson, &BodeText);
-}
-
-const bool kRegistered = RegisterCommand(30, "bode", &AddBodeCommand);
-
-}  // namespace
-}  // namespace bode_command
 }  // namespace flapkit

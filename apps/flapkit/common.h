@@ -60,7 +60,8 @@ struct Command {
 using CommandFactory = Command (*)(CLI::App& root);
 
 /// Each subcommand file registers its factory with a file-scope
-///   static const bool kRegistered = RegisterCommand(order, "foo", &AddFooCommand);
+///   const bool kRegistered = RegisterCommand(order, "foo", &AddFooCommand);
+/// (a rendered command through RegisterRendered, command_flags.h).
 /// `order` sorts the commands in `flapkit help` (the pipeline order: identify 10, reduce 20,
 /// bode 30, margins 40, ...); `name` is the subcommand's name, as its factory declares it, so
 /// that a command line naming one command builds only that one (SoleCommand; the full set is
@@ -172,33 +173,6 @@ std::vector<double> SplitNumbers(const std::string& s, size_t min, size_t max,
 /// the reason and the fix) becomes UsageError.
 void WriteOutputs(const std::vector<std::pair<std::string, std::string>>& files,
                   std::vector<std::string>* written);
-
-/// What a command's flags are bound into: the typed run's Options (docs/architecture.md, "A command
-/// in three parts") and --json.
-template <class Options>
-struct CommandFlags {
-  Options options;
-  bool json = false;
-};
-
-/// The subcommand `sub` whose run is the typed `run` of the flags' Options: the Outcome's
-/// warnings printed with Warn(), then the Outcome rendered on stdout, as `json` with --json and
-/// as `text` otherwise; exit 0 (errors leave as the run's exceptions).
-template <class Options, class Outcome>
-Command Rendered(CLI::App* sub, std::shared_ptr<CommandFlags<Options>> flags,
-                 Outcome (*run)(const Options&), nlohmann::json (*json)(const Outcome&),
-                 std::string (*text)(const Outcome&)) {
-  return {sub, [flags, run, json, text]() {
-            const Outcome out = run(flags->options);
-            for (const std::string& w : out.warnings) Warn(w);
-            if (flags->json) {
-              PrintJson(json(out));
-            } else {
-              std::cout << text(out);
-            }
-            return 0;
-          }};
-}
 
 /// --csv FILE and its alias -o,--out (the result table), both bound to `*path`.
 void AddCsvFlags(CLI::App* sub, std::string* path, const std::string& help);

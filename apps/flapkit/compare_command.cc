@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/compare.h"
 #include "flapkit/run_support.h"
@@ -23,6 +24,29 @@
 namespace flapkit {
 namespace compare_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<CompareOptions>* flags) {
+  CompareOptions& f = flags->options;
+  sub->add_option("model_a", f.model_a,
+                  "Model A (flapkit.statespace/1 JSON, or mtx:PREFIX for PREFIX_{E,A,B,C,D}.mtx)")
+      ->required();
+  sub->add_option("model_b", f.model_b,
+                  "Model B, the reference: errors are relative to |G_B| (same forms as A)")
+      ->required();
+  sub->add_option("--band", f.band,
+                  "LO:HI in Hz: also report the largest errors on a grid over this band");
+  AddGridFlags(sub, &f.from, &f.to, &f.points, "");
+  sub->add_option("--fs", f.fs, "Sample rate of the mtx:PREFIX models, Hz");
+  AddCsvFlags(sub, &f.csv,
+              "Write hz,magnitude_db_a,phase_deg_a,magnitude_db_b,phase_deg_b,relative_error");
+  AddJsonFlag(sub, flags);
+  sub->add_flag("--quiet", f.quiet,
+                "No progress lines on stderr (shown only on a terminal, for mtx: models)");
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunCompare, &CompareJson, &CompareText>(
+    35, "compare",
+    "Two models' frequency responses side by side: relative error, worst band error");
 
 // Rows of the side-by-side table in the text output (the CSV has every point).
 constexpr int kTextRows = 9;
@@ -103,36 +127,4 @@ std::string CompareText(const CompareOutcome& o) {
   return t.str();
 }
 
-namespace compare_command {
-namespace {
-
-Command AddCompareCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<CompareOptions>>();
-  CompareOptions& f = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "compare", "Two models' frequency responses side by side: relative error, worst band error");
-  sub->add_option("model_a", f.model_a,
-                  "Model A (flapkit.statespace/1 JSON, or mtx:PREFIX for PREFIX_{E,A,B,C,D}.mtx)")
-      ->required();
-  sub->add_option("model_b", f.model_b,
-                  "Model B, the reference: errors are relative to |G_B| (same forms as A)")
-      ->required();
-  sub->add_option("--band", f.band,
-                  "LO:HI in Hz: also report the largest errors on a grid over this band");
-  sub->add_option("--from", f.from, "Lowest frequency of the grid, Hz (default fs/10000)");
-  sub->add_option("--to", f.to, "Highest frequency of the grid, Hz (default fs/2)");
-  sub->add_option("--points", f.points, "Points of the log grid (default 1000)");
-  sub->add_option("--fs", f.fs, "Sample rate of the mtx:PREFIX models, Hz");
-  AddCsvFlags(sub, &f.csv,
-              "Write hz,magnitude_db_a,phase_deg_a,magnitude_db_b,phase_deg_b,relative_error");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  sub->add_flag("--quiet", f.quiet,
-                "No progress lines on stderr (shown only on a terminal, for mtx: models)");
-  return Rendered(sub, flags, &RunCompare, &CompareJson, &CompareText);
-}
-
-const bool kRegistered = RegisterCommand(35, "compare", &AddCompareCommand);
-
-}  // namespace
-}  // namespace compare_command
 }  // namespace flapkit

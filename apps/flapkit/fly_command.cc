@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/figures.h"
 #include "flapkit/fly.h"
@@ -16,17 +17,8 @@ namespace flapkit {
 namespace fly_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-nlohmann::json Opt(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json();
-}
-
-Command AddFlyCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<FlyOptions>>();
+void Flags(CLI::App* sub, CommandFlags<FlyOptions>* flags) {
   FlyOptions* f = &flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "fly",
-      "Vertical flight (eq. 1) with the lift lookup and the AFC loop: open-loop amplitude "
-      "profile, planned path, or PID hover (Fig. 18)");
   sub->add_option("--lift", f->lift, "Lift record LIFT.csv (frequency_hz,amplitude,lift_mg)")
       ->required();
   sub->add_option("--plant", f->plant, "Plant P (flapkit.statespace/1)")->required();
@@ -60,11 +52,17 @@ Command AddFlyCommand(CLI::App& root) {
   sub->add_option("--plot", f->plot,
                   "Draw FILE.svg or FILE.png: altitude (mm) with the planned path or setpoint, "
                   "drive amplitude and lift against time (Figs. 21-22)");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return Rendered(sub, flags, &RunFly, &FlyJson, &FlyText);
+  AddJsonFlag(sub, flags);
 }
 
-static const bool kRegistered = RegisterCommand(90, "fly", &AddFlyCommand);
+const bool kRegistered = RegisterRendered<&Flags, &RunFly, &FlyJson, &FlyText>(
+    90, "fly",
+    "Vertical flight (eq. 1) with the lift lookup and the AFC loop: open-loop amplitude profile, "
+    "planned path, or PID hover (Fig. 18)");
+
+nlohmann::json Opt(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json();
+}
 
 }  // namespace
 }  // namespace fly_command

@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/identify.h"
 #include "flapkit/refine_report.h"
@@ -14,6 +15,53 @@
 namespace flapkit {
 namespace identify_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<IdentifyOptions>* flags) {
+  IdentifyOptions& f = flags->options;
+  sub->add_option("data", f.data, "Identification record (CSV, or a MAT file: .mat)")->required();
+  sub->add_option("--order", f.order,
+                  "Model order N, a scan MIN:MAX (one table, the best order written), or 'auto' "
+                  "(largest singular-value gap)");
+  sub->add_option("--method", f.method, "n4sid, moesp, cva (default) or arx");
+  sub->add_option("--projection", f.projection,
+                  "auto (default: lq for short records), gram or lq (docs/identification.md)");
+  sub->add_option("--horizon", f.horizon,
+                  "Block rows i of past and future (default max(N+1, 1.25 N, 30), shorter for short records)");
+  sub->add_option("--na", f.na, "ARX: number of poles");
+  sub->add_option("--nb", f.nb, "ARX: number of numerator coefficients");
+  sub->add_option("--nk", f.nk, "ARX: input delay in samples (default 1)");
+  sub->add_option("--validate", f.validate, "Validation record: fit percent and residual tests");
+  sub->add_option("-o,--out", f.out,
+                  "Write the model here (flapkit.statespace/1 JSON, a MAT file if it ends in .mat)");
+  sub->add_option("--input-column", f.csv.input_column,
+                  "Input column: name or 1-based index (default u)");
+  sub->add_option("--input", f.csv.input_column, "Alias of --input-column");
+  sub->add_option("--output-column", f.csv.output_column,
+                  "Output column: name or 1-based index (default y)");
+  sub->add_option("--output", f.csv.output_column,
+                  "Alias of --output-column (the output *column*; the model file is -o/--out)");
+  sub->add_option("--time", f.csv.time_column, "Time column: name or 1-based index (default t/time)");
+  sub->add_option("--fs", f.fs, "Sample rate in Hz (instead of a time column)");
+  sub->add_option("--input-var", f.mat.input_var, "MAT file: the input vector (default u)");
+  sub->add_option("--output-var", f.mat.output_var, "MAT file: the output vector (default y)");
+  sub->add_option("--time-var", f.mat.time_var, "MAT file: a time vector (default t/time)");
+  sub->add_flag("--no-detrend", f.no_detrend, "Keep the means of u and y");
+  sub->add_flag("--allow-unstable", f.allow_unstable,
+                "Keep poles on or outside the unit circle (the fit is then from the estimated "
+                "initial state)");
+  sub->add_flag("--normalize-dc", f.normalize_dc,
+                "Scale the model to 0 dB DC gain (C and D divided by G(1)), as the paper does");
+  sub->add_flag("--refine", f.refine,
+                "Refine by the simulation error over A, B, C, D and x0 (Levenberg-Marquardt)");
+  sub->add_flag("--noise-model", f.noise_model,
+                "With --refine: then estimate a Kalman gain K by one-step prediction errors");
+  sub->add_option("--refine-iterations", f.refine_iterations,
+                  "With --refine: iterations per stage, 1 to 10000 (default 20)");
+  AddJsonFlag(sub, flags);
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunIdentify, &IdentifyJson, &IdentifyText>(
+    10, "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
 
 nlohmann::json ScanJson(const std::vector<IdentifyScanRow>& rows) {
   nlohmann::json a = nlohmann::json::array();
@@ -192,59 +240,4 @@ std::string IdentifyText(const IdentifyOutcome& r) {
   return o.str();
 }
 
-namespace identify_command {
-namespace {
-
-Command AddIdentifyCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<IdentifyOptions>>();
-  IdentifyOptions& f = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "identify", "Fit a discrete SISO state-space model to an input/output record (CSV)");
-  sub->add_option("data", f.data, "Identification record (CSV, or a MAT file: .mat)")->required();
-  sub->add_option("--order", f.order,
-                  "Model order N, a scan MIN:MAX (one table, the best order written), or 'auto' "
-                  "(largest singular-value gap)");
-  sub->add_option("--method", f.method, "n4sid, moesp, cva (default) or arx");
-  sub->add_option("--projection", f.projection,
-                  "auto (default: lq for short records), gram or lq (docs/identification.md)");
-  sub->add_option("--horizon", f.horizon,
-                  "Block rows i of past and future (default max(N+1, 1.25 N, 30), shorter for short records)");
-  sub->add_option("--na", f.na, "ARX: number of poles");
-  sub->add_option("--nb", f.nb, "ARX: number of numerator coefficients");
-  sub->add_option("--nk", f.nk, "ARX: input delay in samples (default 1)");
-  sub->add_option("--validate", f.validate, "Validation record: fit percent and residual tests");
-  sub->add_option("-o,--out", f.out,
-                  "Write the model here (flapkit.statespace/1 JSON, a MAT file if it ends in .mat)");
-  sub->add_option("--input-column", f.csv.input_column,
-                  "Input column: name or 1-based index (default u)");
-  sub->add_option("--input", f.csv.input_column, "Alias of --input-column");
-  sub->add_option("--output-column", f.csv.output_column,
-                  "Output column: name or 1-based index (default y)");
-  sub->add_option("--output", f.csv.output_column,
-                  "Alias of --output-column (the output *column*; the model file is -o/--out)");
-  sub->add_option("--time", f.csv.time_column, "Time column: name or 1-based index (default t/time)");
-  sub->add_option("--fs", f.fs, "Sample rate in Hz (instead of a time column)");
-  sub->add_option("--input-var", f.mat.input_var, "MAT file: the input vector (default u)");
-  sub->add_option("--output-var", f.mat.output_var, "MAT file: the output vector (default y)");
-  sub->add_option("--time-var", f.mat.time_var, "MAT file: a time vector (default t/time)");
-  sub->add_flag("--no-detrend", f.no_detrend, "Keep the means of u and y");
-  sub->add_flag("--allow-unstable", f.allow_unstable,
-                "Keep poles on or outside the unit circle (the fit is then from the estimated "
-                "initial state)");
-  sub->add_flag("--normalize-dc", f.normalize_dc,
-                "Scale the model to 0 dB DC gain (C and D divided by G(1)), as the paper does");
-  sub->add_flag("--refine", f.refine,
-                "Refine by the simulation error over A, B, C, D and x0 (Levenberg-Marquardt)");
-  sub->add_flag("--noise-model", f.noise_model,
-                "With --refine: then estimate a Kalman gain K by one-step prediction errors");
-  sub->add_option("--refine-iterations", f.refine_iterations,
-                  "With --refine: iterations per stage, 1 to 10000 (default 20)");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return Rendered(sub, flags, &RunIdentify, &IdentifyJson, &IdentifyText);
-}
-
-const bool kRegistered = RegisterCommand(10, "identify", &AddIdentifyCommand);
-
-}  // namespace
-}  // namespace identify_command
 }  // namespace flapkit

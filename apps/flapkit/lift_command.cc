@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/lift.h"
 #include "flapkit/run_support.h"
@@ -13,6 +14,28 @@
 namespace flapkit {
 namespace lift_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<LiftOptions>* flags) {
+  LiftOptions& o = flags->options;
+  sub->add_option("LIFT.csv", o.lift, "Rows frequency_hz,amplitude,lift_mg (lift per wing)");
+  sub->add_option("--plant", o.plant, "Plant P (flapkit.statespace/1) for |P(f)|");
+  sub->add_option("--target-mg", o.target_mg, "Target average lift per wing, mg");
+  sub->add_option("--u-limit", o.u_limit, "Input limit |u| <= U (default 1; none: no limit)");
+  sub->add_option("--wings", o.wings, "Wings (for the mass that can be carried; default 2)");
+  sub->add_option("--force", o.force,
+                  "Raw force record (columns t,force_mg: force in column 2): eq. (2)");
+  sub->add_option("--nl", o.nl, "N_L of eq. (2), samples (default 1000)");
+  AddCsvFlags(sub, &o.csv, "With --force: write k,force_mg,average_mg");
+  sub->add_option("--plot", o.plot,
+                  "Draw FILE.svg or FILE.png: the points and fitted lines per frequency with the "
+                  "target (Fig. 17); with --force the record and its moving average");
+  AddJsonFlag(sub, flags);
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunLift, &LiftJson, &LiftText>(
+    80, "lift",
+    "Lift lookup lines per frequency (Fig. 17), feasibility and RMS of u for a target lift "
+    "(Table II), or eq. (2) on a raw force record");
 
 nlohmann::json ForceJson(const LiftOutcome& r) {
   const Eigen::VectorXd& full = r.full_average;
@@ -37,31 +60,6 @@ std::string ForceText(const LiftOutcome& r) {
   for (const std::string& p : r.plots) o << "wrote " << p << "\n";
   return o.str();
 }
-
-Command AddLiftCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<LiftOptions>>();
-  LiftOptions& o = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "lift",
-      "Lift lookup lines per frequency (Fig. 17), feasibility and RMS of u for a target lift "
-      "(Table II), or eq. (2) on a raw force record");
-  sub->add_option("LIFT.csv", o.lift, "Rows frequency_hz,amplitude,lift_mg (lift per wing)");
-  sub->add_option("--plant", o.plant, "Plant P (flapkit.statespace/1) for |P(f)|");
-  sub->add_option("--target-mg", o.target_mg, "Target average lift per wing, mg");
-  sub->add_option("--u-limit", o.u_limit, "Input limit |u| <= U (default 1; none: no limit)");
-  sub->add_option("--wings", o.wings, "Wings (for the mass that can be carried; default 2)");
-  sub->add_option("--force", o.force,
-                  "Raw force record (columns t,force_mg: force in column 2): eq. (2)");
-  sub->add_option("--nl", o.nl, "N_L of eq. (2), samples (default 1000)");
-  AddCsvFlags(sub, &o.csv, "With --force: write k,force_mg,average_mg");
-  sub->add_option("--plot", o.plot,
-                  "Draw FILE.svg or FILE.png: the points and fitted lines per frequency with the "
-                  "target (Fig. 17); with --force the record and its moving average");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return Rendered(sub, flags, &RunLift, &LiftJson, &LiftText);
-}
-
-static const bool kRegistered = RegisterCommand(80, "lift", &AddLiftCommand);
 
 }  // namespace
 }  // namespace lift_command

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/margins.h"
 #include "flapkit/margins_report.h"
@@ -48,19 +49,20 @@ std::string MarginsText(const MarginsOutcome& outcome) {
 namespace margins_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-Command AddMarginsCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<MarginsOptions>>();
-  CLI::App* sub = root.add_subcommand(
-      "margins",
-      "Gain, phase, modulus and delay margins of a loop gain L (flapkit.statespace/1) in "
-      "negative feedback, 1/(1 + L), with closed-loop stability");
+void Flags(CLI::App* sub, CommandFlags<MarginsOptions>* flags) {
   sub->add_option("loop", flags->options.loop, "Loop gain L (flapkit.statespace/1 JSON)")
       ->required();
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  return Rendered(sub, flags, &RunMargins, &MarginsJson, &MarginsText);
+  AddJsonFlag(sub, flags);
 }
 
-static const bool kRegistered = RegisterCommand(40, "margins", &AddMarginsCommand);
+// The renderings of the Outcome, of the overloads (margins_report.h renders the Margins).
+constexpr nlohmann::json (*kJson)(const MarginsOutcome&) = &MarginsJson;
+constexpr std::string (*kText)(const MarginsOutcome&) = &MarginsText;
+
+const bool kRegistered = RegisterRendered<&Flags, &RunMargins, kJson, kText>(
+    40, "margins",
+    "Gain, phase, modulus and delay margins of a loop gain L (flapkit.statespace/1) in negative "
+    "feedback, 1/(1 + L), with closed-loop stability");
 
 }  // namespace
 }  // namespace margins_command

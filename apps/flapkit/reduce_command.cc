@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/reduce.h"
 #include "flapkit/run_support.h"
@@ -16,6 +17,39 @@
 namespace flapkit {
 namespace reduce_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<ReduceOptions>* flags) {
+  ReduceOptions& f = flags->options;
+  sub->add_option("model", f.model,
+                  "Model to reduce (flapkit.statespace/1 JSON); or give --mtx PREFIX");
+  sub->add_option("--order", f.order, "States to keep")
+      ->each([flags](const std::string&) { flags->options.order_given = true; });
+  sub->add_option("--method", f.method,
+                  "balanced (square-root balanced truncation, default) or matchdc (singular "
+                  "perturbation: keeps the DC gain)");
+  sub->add_option("--band", f.band,
+                  "LO:HI in Hz: keep this band accurate (frequency-weighted balanced truncation)");
+  sub->add_option("-o,--out", f.out, "Write the reduced model here (a MAT file if it ends in .mat)");
+  sub->add_option("--plot", f.plot,
+                  "Draw the Hankel singular values with the cut here (.svg or .png)");
+  sub->add_flag("--normalize-dc", f.normalize_dc,
+                "Scale the reduced model to 0 dB DC gain (as the paper does)");
+  AddJsonFlag(sub, flags);
+  sub->add_flag("--quiet", f.quiet,
+                "No progress lines on stderr (shown only on a terminal, for --mtx)");
+  sub->add_option("--mtx", f.mtx,
+                  "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
+                  "PREFIX_{E,A,B,C,D}.mtx (E, D optional): low-rank balanced truncation (LR-ADI)");
+  sub->add_option("--fs", f.fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
+  sub->add_option("--tolerance", f.tolerance,
+                  "--mtx: stop the ADI iteration at this relative residual (default 1e-10)");
+  sub->add_option("--max-iterations", f.max_iterations,
+                  "--mtx: ADI steps per Gramian before giving up (default 300)");
+  sub->add_option("--shifts", f.shifts, "--mtx: number of ADI shifts (default 0: automatic)");
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunReduce, &ReduceJson, &ReduceText>(
+    20, "reduce", "Balanced truncation of a model (Hankel singular values, error bound)");
 
 constexpr const char* kSparseMethod = "low-rank square-root balanced truncation (LR-ADI)";
 
@@ -139,45 +173,4 @@ std::string ReduceText(const ReduceOutcome& o) {
   return t;
 }
 
-namespace reduce_command {
-namespace {
-
-Command AddReduceCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<ReduceOptions>>();
-  ReduceOptions& f = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "reduce", "Balanced truncation of a model (Hankel singular values, error bound)");
-  sub->add_option("model", f.model,
-                  "Model to reduce (flapkit.statespace/1 JSON); or give --mtx PREFIX");
-  sub->add_option("--order", f.order, "States to keep")
-      ->each([flags](const std::string&) { flags->options.order_given = true; });
-  sub->add_option("--method", f.method,
-                  "balanced (square-root balanced truncation, default) or matchdc (singular "
-                  "perturbation: keeps the DC gain)");
-  sub->add_option("--band", f.band,
-                  "LO:HI in Hz: keep this band accurate (frequency-weighted balanced truncation)");
-  sub->add_option("-o,--out", f.out, "Write the reduced model here (a MAT file if it ends in .mat)");
-  sub->add_option("--plot", f.plot,
-                  "Draw the Hankel singular values with the cut here (.svg or .png)");
-  sub->add_flag("--normalize-dc", f.normalize_dc,
-                "Scale the reduced model to 0 dB DC gain (as the paper does)");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  sub->add_flag("--quiet", f.quiet,
-                "No progress lines on stderr (shown only on a terminal, for --mtx)");
-  sub->add_option("--mtx", f.mtx,
-                  "Sparse descriptor model E x(k+1) = A x(k) + B u(k), y = C x(k) + D u(k) from "
-                  "PREFIX_{E,A,B,C,D}.mtx (E, D optional): low-rank balanced truncation (LR-ADI)");
-  sub->add_option("--fs", f.fs, "Sample rate of the --mtx model, Hz (required with --mtx)");
-  sub->add_option("--tolerance", f.tolerance,
-                  "--mtx: stop the ADI iteration at this relative residual (default 1e-10)");
-  sub->add_option("--max-iterations", f.max_iterations,
-                  "--mtx: ADI steps per Gramian before giving up (default 300)");
-  sub->add_option("--shifts", f.shifts, "--mtx: number of ADI shifts (default 0: automatic)");
-  return Rendered(sub, flags, &RunReduce, &ReduceJson, &ReduceText);
-}
-
-const bool kRegistered = RegisterCommand(20, "reduce", &AddReduceCommand);
-
-}  // namespace
-}  // namespace reduce_command
 }  // namespace flapkit

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/margins_report.h"
 #include "flapkit/report.h"
@@ -42,18 +43,8 @@ std::string ReportText(const ReportOutcome& o) {
 namespace report_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-struct ReportFlags {
-  ReportOptions options;
-  bool json = false;
-};
-
-Command AddReportCommand(CLI::App& root) {
-  auto flags = std::make_shared<ReportFlags>();
+void Flags(CLI::App* sub, CommandFlags<ReportOptions>* flags) {
   ReportOptions* f = &flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "report",
-      "The whole pipeline (identify, reduce, bode, tune, analyze, simulate) and one HTML report "
-      "with the tables and plots");
   sub->add_option("--data", f->data, "Identification record (CSV)");
   sub->add_option("--validate", f->validate, "Validation record (CSV): fit percent");
   sub->add_option("--order", f->order, "Order of the identified model (default 48)");
@@ -65,9 +56,8 @@ Command AddReportCommand(CLI::App& root) {
   sub->add_option("--min-pm-deg", f->min_pm_deg, "Passed to tune (default 45)");
   sub->add_option("--min-modulus-margin", f->min_modulus_margin, "Passed to tune (default none)");
   sub->add_option("--max-notch-db", f->max_notch_db, "Passed to tune (default -3; none)");
-  sub->add_option("--notch-half-width-hz", f->notch_half_width_hz,
-                  "Passed to tune: notch half-width, Hz (default f_r / 210)");
-  sub->add_option("--band-hz", f->notch_half_width_hz, "Alias of --notch-half-width-hz");
+  AddNotchBandFlags(sub, &f->notch_half_width_hz,
+                    "Passed to tune: notch half-width, Hz (default f_r / 210)");
   sub->add_option("--max-pole-radius", f->max_pole_radius, "Passed to tune (default 1 - 1e-6)");
   sub->add_option("--seconds", f->seconds, "Simulated time, s (default 2)");
   sub->add_option("--lift", f->lift,
@@ -80,19 +70,13 @@ Command AddReportCommand(CLI::App& root) {
   sub->add_option("--out", f->out, "Report folder (created; DIR/index.html)");
   sub->add_flag("--force", f->force, "Replace an existing non-empty --out folder");
   sub->add_flag("--quiet", f->quiet, "No progress lines on stderr");
-  sub->add_flag("--json", flags->json, "Print a summary as one JSON object");
-  return {sub, [flags]() {
-            const ReportOutcome outcome = RunReport(flags->options);
-            if (flags->json) {
-              PrintJson(ReportJson(outcome));
-            } else {
-              std::cout << ReportText(outcome);
-            }
-            return 0;
-          }};
+  AddJsonFlag(sub, flags, "Print a summary as one JSON object");
 }
 
-const bool kRegistered = RegisterCommand(100, "report", &AddReportCommand);
+const bool kRegistered = RegisterRendered<&Flags, &RunReport, &ReportJson, &ReportText>(
+    100, "report",
+    "The whole pipeline (identify, reduce, bode, tune, analyze, simulate) and one HTML report "
+    "with the tables and plots");
 
 }  // namespace
 }  // namespace report_command

@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/run_support.h"
 #include "flapkit/simulate.h"
@@ -18,13 +19,8 @@ namespace flapkit {
 namespace simulate_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
-Command AddSimulateCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<SimulateOptions>>();
+void Flags(CLI::App* sub, CommandFlags<SimulateOptions>* flags) {
   SimulateOptions& o = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "simulate",
-      "Time-domain simulation of the AFC loop (Fig. 5), HRS (eqs. 16-18) or the model-based "
-      "scheme (Fig. 6): RMS of e_y, RMS of u, time series, PSD");
   sub->add_option("--plant", o.plant, "Plant P the loop runs on (flapkit.statespace/1)")
       ->required();
   sub->add_option("--afc", o.afc, "Controller (flapkit.afc/1)")->required();
@@ -67,13 +63,15 @@ Command AddSimulateCommand(CLI::App& root) {
                   "Refuse runs longer than this many samples (default 2e7, ~2.2 GB; at most 1e9)");
   sub->add_flag("--lti", o.lti,
                 "Simulate the LTI equivalent loop with Q(z) instead of the adaptive law");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
+  AddJsonFlag(sub, flags);
   sub->add_flag("--quiet", o.quiet,
                 "No progress lines on stderr (shown only on a terminal, for long runs)");
-  return Rendered(sub, flags, &RunSimulate, &SimulateJson, &SimulateText);
 }
 
-static const bool kRegistered = RegisterCommand(60, "simulate", &AddSimulateCommand);
+const bool kRegistered = RegisterRendered<&Flags, &RunSimulate, &SimulateJson, &SimulateText>(
+    60, "simulate",
+    "Time-domain simulation of the AFC loop (Fig. 5), HRS (eqs. 16-18) or the model-based scheme "
+    "(Fig. 6): RMS of e_y, RMS of u, time series, PSD");
 
 }  // namespace
 }  // namespace simulate_command

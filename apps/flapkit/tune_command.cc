@@ -14,12 +14,55 @@
 #include <memory>
 #include <sstream>
 
+#include "flapkit/command_flags.h"
 #include "flapkit/common.h"
 #include "flapkit/tune.h"
 
 namespace flapkit {
 namespace tune_command {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
+
+void Flags(CLI::App* sub, CommandFlags<TuneOptions>* flags) {
+  TuneOptions& f = flags->options;
+  sub->add_option("--plant", f.plants, "Plant model (flapkit.statespace/1); repeat for robust tuning")
+      ->required();
+  sub->add_option("--reference-hz", f.reference_hz, "Reference frequency f_r, Hz");
+  sub->add_option("--samples-per-cycle", f.samples_per_cycle, "N = f_s / f_r (real)");
+  sub->add_option("--harmonics", f.harmonics, "Tune harmonics 1..n");
+  sub->add_option("--indices", f.indices, "Tune these harmonics, e.g. 1,2,3,5");
+  sub->add_option("--min-gm-db", f.search.min_gm_db, "Smallest gain margin, dB (default 6)");
+  sub->add_option("--min-pm-deg", f.search.min_pm_deg, "Smallest phase margin, deg (default 45)");
+  sub->add_option("--min-modulus-margin", f.search.min_modulus_margin,
+                  "Smallest modulus margin min |1 + L| (optional)");
+  sub->add_option("--max-notch-db", f.max_notch_db,
+                  "Require every notch depth at or below this, dB (default -3; none: no "
+                  "requirement, margins only)");
+  AddNotchBandFlags(sub, &f.band_hz,
+                    "Half-width B of each notch band |f - i f_r| <= B, Hz (default f_r / 210: "
+                    "0.5 Hz at 105 Hz)");
+  sub->add_option("--weights", f.weights, "Per-harmonic weights of the notch depths, w1,w2,...");
+  sub->add_option("--max-pole-radius", f.max_pole_radius,
+                  "Closed-loop poles must lie within this radius (default 1 - 1e-6)");
+  sub->add_option("--gamma-min", f.gamma_min, "Lower bound of gamma_i (default 1e-7)");
+  sub->add_option("--gamma-max", f.gamma_max, "Upper bound of gamma_i (default 1)");
+  sub->add_option("--scheme", f.search.scheme, "afc (one harmonic) or hrs (default by count)");
+  sub->add_option("--u-limit", f.u_limit, "u_limit written to the config (default 1; none)");
+  sub->add_option("--max-evaluations", f.search.max_evaluations,
+                  "Evaluations per start of the local search (default 400)");
+  sub->add_option("-o,--out", f.output, "Write the controller (flapkit.afc/1)");
+  sub->add_option("--header", f.header,
+                  "Write a C99 header with the parameters for libafc/rt/afc_rt.h");
+  sub->add_option("--header-prefix", f.header_prefix,
+                  "Symbol prefix in the header (default flapkit_afc)");
+  sub->add_option("--compare", f.compare, "Show a given design (flapkit.afc/1) beside the tuned one");
+  AddJsonFlag(sub, flags);
+  sub->add_flag("--quiet", f.quiet, "No progress lines on stderr (shown only on a terminal)");
+}
+
+const bool kRegistered = RegisterRendered<&Flags, &RunTune, &TuneJson, &TuneText>(
+    70, "tune",
+    "Choose the AFC/HRS gains gamma_i and phases phi_i for deep notches under gain- and "
+    "phase-margin constraints; write the controller (and a C99 header)");
 
 std::string Table(const std::string& title, const afc::AfcConfig& c,
                   const std::vector<afc::Analysis>& as, const std::vector<std::string>& names) {
@@ -124,55 +167,4 @@ std::string TuneText(const TuneOutcome& t) {
   return out.str();
 }
 
-namespace tune_command {
-namespace {
-
-Command AddTuneCommand(CLI::App& root) {
-  auto flags = std::make_shared<CommandFlags<TuneOptions>>();
-  TuneOptions& f = flags->options;
-  CLI::App* sub = root.add_subcommand(
-      "tune",
-      "Choose the AFC/HRS gains gamma_i and phases phi_i for deep notches under gain- and "
-      "phase-margin constraints; write the controller (and a C99 header)");
-  sub->add_option("--plant", f.plants, "Plant model (flapkit.statespace/1); repeat for robust tuning")
-      ->required();
-  sub->add_option("--reference-hz", f.reference_hz, "Reference frequency f_r, Hz");
-  sub->add_option("--samples-per-cycle", f.samples_per_cycle, "N = f_s / f_r (real)");
-  sub->add_option("--harmonics", f.harmonics, "Tune harmonics 1..n");
-  sub->add_option("--indices", f.indices, "Tune these harmonics, e.g. 1,2,3,5");
-  sub->add_option("--min-gm-db", f.search.min_gm_db, "Smallest gain margin, dB (default 6)");
-  sub->add_option("--min-pm-deg", f.search.min_pm_deg, "Smallest phase margin, deg (default 45)");
-  sub->add_option("--min-modulus-margin", f.search.min_modulus_margin,
-                  "Smallest modulus margin min |1 + L| (optional)");
-  sub->add_option("--max-notch-db", f.max_notch_db,
-                  "Require every notch depth at or below this, dB (default -3; none: no "
-                  "requirement, margins only)");
-  sub->add_option("--notch-half-width-hz", f.band_hz,
-                  "Half-width B of each notch band |f - i f_r| <= B, Hz (default f_r / 210: "
-                  "0.5 Hz at 105 Hz)");
-  sub->add_option("--band-hz", f.band_hz, "Alias of --notch-half-width-hz");
-  sub->add_option("--weights", f.weights, "Per-harmonic weights of the notch depths, w1,w2,...");
-  sub->add_option("--max-pole-radius", f.max_pole_radius,
-                  "Closed-loop poles must lie within this radius (default 1 - 1e-6)");
-  sub->add_option("--gamma-min", f.gamma_min, "Lower bound of gamma_i (default 1e-7)");
-  sub->add_option("--gamma-max", f.gamma_max, "Upper bound of gamma_i (default 1)");
-  sub->add_option("--scheme", f.search.scheme, "afc (one harmonic) or hrs (default by count)");
-  sub->add_option("--u-limit", f.u_limit, "u_limit written to the config (default 1; none)");
-  sub->add_option("--max-evaluations", f.search.max_evaluations,
-                  "Evaluations per start of the local search (default 400)");
-  sub->add_option("-o,--out", f.output, "Write the controller (flapkit.afc/1)");
-  sub->add_option("--header", f.header,
-                  "Write a C99 header with the parameters for libafc/rt/afc_rt.h");
-  sub->add_option("--header-prefix", f.header_prefix,
-                  "Symbol prefix in the header (default flapkit_afc)");
-  sub->add_option("--compare", f.compare, "Show a given design (flapkit.afc/1) beside the tuned one");
-  sub->add_flag("--json", flags->json, "Print the results as one JSON object");
-  sub->add_flag("--quiet", f.quiet, "No progress lines on stderr (shown only on a terminal)");
-  return Rendered(sub, flags, &RunTune, &TuneJson, &TuneText);
-}
-
-const bool kRegistered = RegisterCommand(70, "tune", &AddTuneCommand);
-
-}  // namespace
-}  // namespace tune_command
 }  // namespace flapkit
