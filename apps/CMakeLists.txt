@@ -26,7 +26,7 @@ target_compile_options(flapkit_app PRIVATE $<$<CONFIG:Release>:-O2>)
 # and fontconfig (issue 15, item 8). Built beside the program, installed in lib/<arch>/flapkit/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-add_library(flapkit_plot MODULE flapkit/modules/plot_module.cc)
+add_library(flapkit_plot MODULE flapkit/modules/plot_module.cc flapkit/modules/plot_panel.cc)
 target_include_directories(flapkit_plot PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flapkit_plot PRIVATE PkgConfig::PLPLOT flapkit_warnings)
 target_compile_options(flapkit_plot PRIVATE $<$<CONFIG:Release>:-O2>)

@@ -12,39 +12,44 @@
 #include <string>
 #include <vector>
 
+#include "flapkit/modules/plot_panel.h"
 #include "flapkit/plot.h"
 
-namespace flapkit::plot {
-namespace {
-
-// cmap0 slots: 0 background (white), 1 axes (black), 2..11 the palette (plot_module.h), 12 the
-// band tint.
-constexpr int kBackground = 0;
-constexpr int kAxes = 1;
-constexpr int kBandSlot = 12;
-
-int Slot(int palette_index) { return 2 + std::clamp(palette_index, 0, 9); }
-
-// PLplot reports a failure through plexit, which calls exit() unless a handler returns 0; the
-// handler records the message so that Render can throw instead.
-std::string g_plplot_error;
-int OnPlplotExit(PLCHAR_VECTOR message) {
-  g_plplot_error = message ? message : "unknown PLplot error";
-  return 0;
-}
-void OnPlplotAbort(PLCHAR_VECTOR message) {
-  if (g_plplot_error.empty()) g_plplot_error = message ? message : "unknown PLplot error";
-}
-
-// Text height factor of the current figure (see Render: the svg driver needs its own).
-double g_char_scale = 1.0;
-void CharHeight(double scale) { plschr(0.0, scale * g_char_scale); }
-double g_legend_scale = 0.8;
+namespace flapkit::plot::drawing {
 
 double Transform(double v, Scale s) {
   if (s == Scale::kLinear) return v;
   return v > 0.0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN();
 }
+
+std::size_t VisibleLength(const std::string& label) {
+  size_t n = 0;
+  for (size_t k = 0; k < label.size(); ++k) {
+    if (label[k] == '#' && k + 1 < label.size()) {
+      const char c = label[k + 1];
+      if (c == 'g' && k + 2 < label.size()) {
+        ++n;
+        k += 2;
+      } else if (c == '#') {
+        ++n;
+        ++k;
+      } else {
+        ++k;
+      }
+      continue;
+    }
+    ++n;
+  }
+  return n;
+}
+
+double LegendWidth(std::size_t chars, bool symbols) {
+  return 0.078 + (symbols ? 0.035 : 0.0) +
+         0.0063 * std::sqrt(g_char_scale / 0.9) * static_cast<double>(chars);
+}
+
+namespace plot_module {  // the file's own helpers
+namespace {
 
 struct Range {
   double lo = std::numeric_limits<double>::infinity();
@@ -56,32 +61,6 @@ struct Range {
   }
   bool Empty() const { return !(lo <= hi); }
 };
-
-// Limits in plotting coordinates (log10 for log axes), padded so lines do not touch the frame.
-void Limits(const Panel& p, bool x_axis, double* lo, double* hi) {
-  const Scale s = x_axis ? p.x_scale : p.y_scale;
-  const double given_lo = x_axis ? p.x_min : p.y_min, given_hi = x_axis ? p.x_max : p.y_max;
-  if (given_lo != given_hi) {
-    *lo = Transform(given_lo, s);
-    *hi = Transform(given_hi, s);
-    if (std::isfinite(*lo) && std::isfinite(*hi) && *lo < *hi) return;
-  }
-  Range r;
-  for (const Series& ser : p.series) {
-    for (double v : x_axis ? ser.x : ser.y) r.Add(Transform(v, s));
-  }
-  for (const Marker& m : p.markers) r.Add(Transform(x_axis ? m.x : m.y, s));
-  for (const RefLine& l : x_axis ? p.vlines : p.hlines) r.Add(Transform(l.value, s));
-  if (r.Empty()) {
-    r.lo = 0.0;
-    r.hi = 1.0;
-  }
-  double span = r.hi - r.lo;
-  if (!(span > 0.0)) span = std::max(1.0, std::abs(r.lo));
-  const double pad = x_axis && !p.series.empty() && given_lo == given_hi ? 0.0 : 0.05 * span;
-  *lo = r.lo - pad - (r.hi == r.lo ? 0.5 * span : 0.0);
-  *hi = r.hi + pad + (r.hi == r.lo ? 0.5 * span : 0.0);
-}
 
 // Keeps, of each run of points that fall into one of `columns` equal slices of [x0, x1], the
 // first, the smallest, the largest and the last (in their order), so a line of 10^5 points
@@ -114,12 +93,41 @@ void Decimate(std::vector<PLFLT>* px, std::vector<PLFLT>* py, double x0, double 
   py->swap(oy);
 }
 
+}  // namespace
+}  // namespace plot_module
+
+// Limits in plotting coordinates (log10 for log axes), padded so lines do not touch the frame.
+void Limits(const Panel& p, bool x_axis, double* lo, double* hi) {
+  const Scale s = x_axis ? p.x_scale : p.y_scale;
+  const double given_lo = x_axis ? p.x_min : p.y_min, given_hi = x_axis ? p.x_max : p.y_max;
+  if (given_lo != given_hi) {
+    *lo = Transform(given_lo, s);
+    *hi = Transform(given_hi, s);
+    if (std::isfinite(*lo) && std::isfinite(*hi) && *lo < *hi) return;
+  }
+  plot_module::Range r;
+  for (const Series& ser : p.series) {
+    for (double v : x_axis ? ser.x : ser.y) r.Add(Transform(v, s));
+  }
+  for (const Marker& m : p.markers) r.Add(Transform(x_axis ? m.x : m.y, s));
+  for (const RefLine& l : x_axis ? p.vlines : p.hlines) r.Add(Transform(l.value, s));
+  if (r.Empty()) {
+    r.lo = 0.0;
+    r.hi = 1.0;
+  }
+  double span = r.hi - r.lo;
+  if (!(span > 0.0)) span = std::max(1.0, std::abs(r.lo));
+  const double pad = x_axis && !p.series.empty() && given_lo == given_hi ? 0.0 : 0.05 * span;
+  *lo = r.lo - pad - (r.hi == r.lo ? 0.5 * span : 0.0);
+  *hi = r.hi + pad + (r.hi == r.lo ? 0.5 * span : 0.0);
+}
+
 // Draws the finite runs of a polyline (NaN or a non-positive value on a log axis breaks it).
 void DrawLine(const std::vector<double>& x, const std::vector<double>& y, double x0, double x1,
               int columns) {
   std::vector<PLFLT> px, py;
   auto flush = [&]() {
-    Decimate(&px, &py, x0, x1, columns);
+    plot_module::Decimate(&px, &py, x0, x1, columns);
     if (px.size() >= 2) plline(static_cast<PLINT>(px.size()), px.data(), py.data());
     if (px.size() == 1) plstring(1, px.data(), py.data(), "#(850)");
     px.clear();
@@ -136,252 +144,18 @@ void DrawLine(const std::vector<double>& x, const std::vector<double>& y, double
   flush();
 }
 
-// Characters a label shows: PLplot's escapes (#d, #u, #g + a letter, ##) take none or one.
-size_t VisibleLength(const std::string& label) {
-  size_t n = 0;
-  for (size_t k = 0; k < label.size(); ++k) {
-    if (label[k] == '#' && k + 1 < label.size()) {
-      const char c = label[k + 1];
-      if (c == 'g' && k + 2 < label.size()) {
-        ++n;
-        k += 2;
-      } else if (c == '#') {
-        ++n;
-        ++k;
-      } else {
-        ++k;
-      }
-      continue;
-    }
-    ++n;
-  }
-  return n;
+namespace plot_module {
+namespace {
+
+// PLplot reports a failure through plexit, which calls exit() unless a handler returns 0; the
+// handler records the message so that Render can throw instead.
+std::string g_plplot_error;
+int OnPlplotExit(PLCHAR_VECTOR message) {
+  g_plplot_error = message ? message : "unknown PLplot error";
+  return 0;
 }
-
-// Width of a legend, as a fraction of the page, for entries of `chars` characters: the line
-// sample (0.053), the gap before the text and the padding (0.025; 0.035 more for a symbol
-// sample), and per character 0.0063 at the text height of a 2-panel figure, 0.0073 of a
-// 1-panel one (measured on the svg driver's output in Chromium).
-double LegendWidth(size_t chars, bool symbols) {
-  return 0.078 + (symbols ? 0.035 : 0.0) +
-         0.0063 * std::sqrt(g_char_scale / 0.9) * static_cast<double>(chars);
-}
-
-void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
-  double x0, x1, y0, y1;
-  Limits(p, true, &x0, &x1);
-  Limits(p, false, &y0, &y1);
-  plvpor(0.09, vp_right, vp_bottom, vp_top);
-  plwind(x0, x1, y0, y1);
-  // Labels as plain numbers: never a "(x10^3)" scaled axis.
-  plsxax(10, 0);
-  plsyax(10, 0);
-
-  // Shaded bands under everything else.
-  for (const Band& b : p.vbands) {
-    const double lo = std::max(x0, Transform(b.lo, p.x_scale));
-    const double hi = std::min(x1, Transform(b.hi, p.x_scale));
-    if (!(lo < hi)) continue;
-    plcol0(kBandSlot);
-    PLFLT bx[4] = {lo, hi, hi, lo}, by[4] = {y0, y0, y1, y1};
-    plfill(4, bx, by);
-    if (!b.label.empty()) {
-      plcol0(kAxes);
-      CharHeight(0.65);
-      plptex(0.5 * (lo + hi), y0 + 0.04 * (y1 - y0), 1.0, 0.0, 0.5, b.label.c_str());
-      CharHeight(0.85);
-    }
-  }
-
-  // Grid first, in light grey, then the frame and labels in black.
-  plcol0(Slot(9));
-  plwidth(0.5);
-  // Log axes: a grid line per decade, and per minor tick as well when the axis spans few
-  // decades; a label every decade up to 8 decades, every 2 or more beyond (no crowding).
-  // A y axis gets at most 6 decade labels (its labels are one text line high each and must
-  // not touch: a panel is about 10 lines high).
-  auto log_opts = [](double span, double max_labels, double* step) {
-    *step = span > max_labels ? std::ceil(span / max_labels) : 0.0;
-    return std::string(span <= 4.0 ? "lh" : "l");
-  };
-  double xstep = 0.0, ystep = 0.0;
-  const std::string xl = p.x_scale == Scale::kLog ? log_opts(x1 - x0, 8.0, &xstep) : "";
-  const std::string yl = p.y_scale == Scale::kLog ? log_opts(y1 - y0, 6.0, &ystep) : "";
-  if (p.y_scale == Scale::kLinear && p.y_tick > 0.0) ystep = p.y_tick;
-  const std::string xg = "g" + xl, yg = "g" + yl;
-  plbox(xg.c_str(), xstep, 0, yg.c_str(), ystep, 0);
-  plcol0(kAxes);
-  plwidth(1.0);
-  const std::string xo = std::string("bcnst") + (p.x_scale == Scale::kLog ? "l" : "");
-  // PLplot labels every decade of a log axis whatever the tick interval: beyond 6 decades the
-  // labels are written here, every ystep-th decade, so that they do not run into each other.
-  const bool own_decades = p.y_scale == Scale::kLog && ystep > 1.0;
-  const std::string yo =
-      std::string(own_decades ? "bcstv" : "bcnstv") + (p.y_scale == Scale::kLog ? "l" : "");
-  plbox(xo.c_str(), xstep, 0, yo.c_str(), ystep, 0);
-  if (own_decades) {
-    for (double d = std::ceil(y0); d <= std::floor(y1); d += 1.0) {
-      if (std::fmod(std::abs(d), ystep) != 0.0) continue;
-      const std::string label = "10#u" + std::to_string(static_cast<int>(d)) + "#d";
-      plmtex("lv", 0.6, (d - y0) / (y1 - y0), 1.0, label.c_str());
-    }
-  }
-  plmtex("b", 2.6, 0.5, 0.5, p.x_label.c_str());
-  // Decade labels (10 with a superscript, up to 4 characters wide) need more room than plain
-  // numbers: the axis title moves out so that they do not collide.
-  double title_offset = 5.4;
-  if (p.y_scale == Scale::kLinear) {
-    // Plain numbers: as many characters as the longest end of the axis (a sign and up to 5
-    // digits), about 0.8 character heights each, and a gap.
-    char buf[32];
-    const double big = std::max(std::abs(y0), std::abs(y1));
-    const int chars = std::snprintf(buf, sizeof buf, "%.0f", big) + (std::min(y0, y1) < 0 ? 1 : 0);
-    title_offset = std::max(4.2, 1.2 + 0.8 * chars);
-  }
-  plmtex("l", title_offset, 0.5, 0.5, p.y_label.c_str());
-  plmtex("t", 0.8, 0.5, 0.5, p.title.c_str());
-
-  // Reference lines: dashed, grey, labelled at the top (vertical) or the right (horizontal).
-  pllsty(2);
-  for (const RefLine& l : p.vlines) {
-    const double v = Transform(l.value, p.x_scale);
-    if (!std::isfinite(v) || v < x0 || v > x1) continue;
-    plcol0(Slot(l.color));
-    PLFLT lx[2] = {v, v}, ly[2] = {y0, y1};
-    plline(2, lx, ly);
-    if (!l.label.empty()) {
-      CharHeight(0.65);
-      plptex(v + 0.006 * (x1 - x0), y1 - 0.07 * (y1 - y0), 1.0, 0.0, 0.0, l.label.c_str());
-      CharHeight(0.85);
-    }
-  }
-  for (const RefLine& l : p.hlines) {
-    const double v = Transform(l.value, p.y_scale);
-    if (!std::isfinite(v) || v < y0 || v > y1) continue;
-    plcol0(Slot(l.color));
-    PLFLT lx[2] = {x0, x1}, ly[2] = {v, v};
-    plline(2, lx, ly);
-    if (!l.label.empty()) {
-      CharHeight(0.65);
-      plptex(x1 - 0.01 * (x1 - x0), v + 0.015 * (y1 - y0), 1.0, 0.0, 1.0, l.label.c_str());
-      CharHeight(0.85);
-    }
-  }
-  pllsty(1);
-
-  // Series, clipped to the window.
-  std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
-  std::vector<PLFLT> line_widths, symbol_scales;
-  std::vector<std::string> texts;
-  std::vector<const char*> text_ptrs, symbols;
-  int next_color = 1;
-  for (const Series& s : p.series) {
-    const int color = s.color >= 0 ? s.color : next_color++ % 9;
-    std::vector<double> x(s.x.size()), y(s.y.size());
-    for (size_t k = 0; k < x.size(); ++k) x[k] = Transform(s.x[k], p.x_scale);
-    for (size_t k = 0; k < y.size(); ++k) y[k] = Transform(s.y[k], p.y_scale);
-    plcol0(Slot(color));
-    const bool line = s.style != Style::kPoints;
-    const bool points = s.style == Style::kPoints || s.style == Style::kLinePoints;
-    if (line) {
-      plwidth(1.6);
-      pllsty(s.style == Style::kDashed ? 2 : 1);
-      DrawLine(x, y, x0, x1, width_px);
-      pllsty(1);
-    }
-    if (points) {
-      std::vector<PLFLT> px, py;
-      for (size_t k = 0; k < x.size() && k < y.size(); ++k) {
-        if (std::isfinite(x[k]) && std::isfinite(y[k])) {
-          px.push_back(x[k]);
-          py.push_back(y[k]);
-        }
-      }
-      CharHeight(0.9);
-      if (!px.empty()) plstring(static_cast<PLINT>(px.size()), px.data(), py.data(), "#(840)");
-      CharHeight(0.85);
-    }
-    if (s.label.empty()) continue;
-    opt.push_back((line ? PL_LEGEND_LINE : 0) | (points ? PL_LEGEND_SYMBOL : 0));
-    text_colors.push_back(kAxes);
-    line_colors.push_back(Slot(color));
-    line_styles.push_back(s.style == Style::kDashed ? 2 : 1);
-    line_widths.push_back(1.6);
-    symbol_colors.push_back(Slot(color));
-    symbol_scales.push_back(0.9);
-    symbol_numbers.push_back(1);
-    symbols.push_back("#(840)");
-    texts.push_back(s.label);
-  }
-  plwidth(1.0);
-
-  // Marker labels: above and to the right of the point, to its left near the right edge, and
-  // moved down a line while they would overprint a label already placed (boxes estimated from
-  // the character count: about 0.55 character heights per character).
-  struct Box {
-    double x0, x1, y0, y1;
-  };
-  std::vector<Box> placed;
-  const double vp_width = vp_right - 0.09;
-  const double char_w = 0.0075 / vp_width * (x1 - x0) * g_char_scale / 0.9;
-  const double line_h = 0.09 * (y1 - y0) * g_char_scale / 0.9;
-  for (const Marker& m : p.markers) {
-    const PLFLT mx = Transform(m.x, p.x_scale), my = Transform(m.y, p.y_scale);
-    if (!std::isfinite(mx) || !std::isfinite(my)) continue;
-    plcol0(Slot(m.color));
-    CharHeight(1.3);
-    plstring(1, &mx, &my, "#(841)");
-    CharHeight(0.7);
-    if (!m.label.empty()) {
-      const double w = char_w * static_cast<double>(m.label.size());
-      const bool left = mx + 0.012 * (x1 - x0) + w > x1;
-      double lx = left ? mx - 0.012 * (x1 - x0) : mx + 0.012 * (x1 - x0);
-      double ly = my + 0.035 * (y1 - y0);
-      if (ly + line_h > y1) ly = my - 0.035 * (y1 - y0) - 0.6 * line_h;
-      auto overlaps = [&](double yy) {
-        const Box b{left ? lx - w : lx, left ? lx : lx + w, yy, yy + line_h};
-        for (const Box& o : placed) {
-          if (b.x0 < o.x1 && o.x0 < b.x1 && b.y0 < o.y1 && o.y0 < b.y1) return true;
-        }
-        return false;
-      };
-      for (int tries = 0; tries < 6 && overlaps(ly); ++tries) ly -= 1.2 * line_h;
-      placed.push_back({left ? lx - w : lx, left ? lx : lx + w, ly, ly + line_h});
-      plptex(lx, ly, 1.0, 0.0, left ? 1.0 : 0.0, m.label.c_str());
-    }
-    CharHeight(0.85);
-  }
-
-  if (p.legend && !texts.empty()) {
-    for (const std::string& t : texts) text_ptrs.push_back(t.c_str());
-    PLFLT width = 0.0, height = 0.0;
-    CharHeight(0.75);
-    // Outside the plotted area, to its right (Render leaves the room): it never covers data.
-    // PLplot's own box is sized from its estimate of the text length, about twice what the
-    // svg driver's text takes in a browser: the box is drawn here instead, from LegendWidth.
-    pllegend(&width, &height, 0, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
-             0.06 * 0.88 / vp_width, kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(texts.size()),
-             opt.data(), 0.8, g_legend_scale, 1.7, 0.0, text_colors.data(), text_ptrs.data(),
-             nullptr, nullptr, nullptr, nullptr, line_colors.data(), line_styles.data(),
-             line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(),
-             symbols.data());
-    size_t longest = 0;
-    for (const std::string& t : texts) longest = std::max(longest, VisibleLength(t));
-    bool with_symbols = false;
-    for (const PLINT o : opt) with_symbols = with_symbols || (o & PL_LEGEND_SYMBOL) != 0;
-    const double bx0 = vp_right + 0.015 * vp_width - 0.006;
-    const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest, with_symbols);
-    const double mid = 0.5 * (vp_bottom + vp_top), half = 0.5 * height * (vp_top - vp_bottom);
-    plvpor(0.0, 1.0, 0.0, 1.0);
-    plwind(0.0, 1.0, 0.0, 1.0);
-    plcol0(kAxes);
-    plwidth(0.8);
-    PLFLT lx[5] = {bx0, bx1, bx1, bx0, bx0},
-          ly[5] = {mid - half, mid - half, mid + half, mid + half, mid - half};
-    plline(5, lx, ly);
-    plwidth(1.0);
-    CharHeight(0.85);
-  }
+void OnPlplotAbort(PLCHAR_VECTOR message) {
+  if (g_plplot_error.empty()) g_plplot_error = message ? message : "unknown PLplot error";
 }
 
 // PlotModule::draw: the figure into `file` with PLplot; *error empty on success.
@@ -442,9 +216,10 @@ void Draw(const Figure& figure, Format format, const std::string& file, std::str
 const PlotModule kModule = {kPlotModuleAbi, &Draw};
 
 }  // namespace
-}  // namespace flapkit::plot
+}  // namespace plot_module
+}  // namespace flapkit::plot::drawing
 
 extern "C" __attribute__((visibility("default"))) const flapkit::plot::PlotModule*
 flapkit_plot_module_v1() {
-  return &flapkit::plot::kModule;
+  return &flapkit::plot::drawing::plot_module::kModule;
 }
