@@ -108,17 +108,6 @@ nlohmann::json TestJson(const sysid::CorrelationTest& t) {
           {"correlation", t.correlation}};
 }
 
-std::string SingularValueTable(const Eigen::VectorXd& s, int order) {
-  std::ostringstream o;
-  for (Eigen::Index k = 0; k < s.size(); ++k) {
-    if (k % 6 == 0) o << (k ? "\n" : "") << "  " << (k + 1 < 10 ? " " : "") << k + 1 << ":";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, " %11.4e%s", s(k), k + 1 == order ? "|" : " ");
-    o << buf;
-  }
-  return o.str() + "\n";
-}
-
 // The method's lines: ARX's orders, or the scan's table, the horizon and the singular values.
 std::string MethodText(const IdentifyOutcome& r) {
   std::ostringstream o;
@@ -144,7 +133,7 @@ std::string MethodText(const IdentifyOutcome& r) {
   o << "method: " << r.method << ", horizon " << r.horizon << ", order " << r.order
     << (r.order_auto ? " (largest singular-value gap)" : "") << ", projections "
     << sysid::ToString(r.projection) << "\n";
-  o << "singular values (| marks the order):\n" << SingularValueTable(r.singular_values, r.order);
+  o << "singular values (| marks the order):\n" << MarkedValueTable(r.singular_values, r.order);
   return o.str();
 }
 

@@ -53,19 +53,6 @@ const bool kRegistered = RegisterRendered<&Flags, &RunReduce, &ReduceJson, &Redu
 
 constexpr const char* kSparseMethod = "low-rank square-root balanced truncation (LR-ADI)";
 
-// Six values a line, "| " after the `cut`-th.
-std::string HankelTable(const Eigen::VectorXd& h, int cut) {
-  std::ostringstream o;
-  for (Eigen::Index k = 0; k < h.size(); ++k) {
-    if (k % 6 == 0) o << (k ? "\n" : "") << "  " << (k + 1 < 10 ? " " : "") << k + 1 << ":";
-    char buf[40];
-    std::snprintf(buf, sizeof buf, " %11.4e%s", h(k), k + 1 == cut ? "|" : " ");
-    o << buf;
-  }
-  o << "\n";
-  return o.str();
-}
-
 // The keys of both forms: the Hankel singular values and the reduced model's summary.
 nlohmann::json CommonJson(const ReduceOutcome& o, const Eigen::VectorXd& h,
                           const sysid::StateSpace& model, double seconds) {
@@ -124,7 +111,7 @@ std::string DenseText(const ReduceOutcome& o) {
   } else {
     t << (band ? "band-weighted " : "") << "Hankel singular values (| marks the cut):\n";
   }
-  t << HankelTable(r.hankel_singular_values, o.order - r.unstable_states);
+  t << MarkedValueTable(r.hankel_singular_values, o.order - r.unstable_states);
   if (band) {
     t << "error bound: none for band-weighted truncation (check with flapkit bode)\n";
   } else {
@@ -150,7 +137,7 @@ std::string SparseText(const ReduceOutcome& o) {
     << ", relative residual " << Fmt(r.adi.residual_observability, 3) << " (tolerance "
     << Fmt(o.tolerance, 3) << ")\n";
   t << "approximate Hankel singular values (| marks the cut):\n"
-    << HankelTable(r.hankel_singular_values, o.order);
+    << MarkedValueTable(r.hankel_singular_values, o.order);
   t << "error bound: ||G - G_r||_inf <= 2 * sum of discarded (approximate) = "
     << Fmt(r.error_bound, 6) << "\n";
   t << "reduced model: largest pole radius " << Fmt(r.model.MaxPoleRadius(), 8) << ", DC gain "

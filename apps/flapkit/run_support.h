@@ -1,13 +1,17 @@
 // Small pieces shared by the typed runs of identify, reduce, bode, compare and tune (each command
 // in three parts: Options with Validate(), a typed Run returning an Outcome, and its rendering as
-// text or JSON; README "Layout"): the warnings a run gathers, and the frequency-grid flags'
-// parsers. Header-only: each piece is a few lines.
+// text or JSON; README "Layout"): the warnings a run gathers, the frequency-grid flags'
+// parsers, and the table of singular values that identify and reduce print. Header-only: each
+// piece is a few lines.
 #ifndef FLAPKIT_RUN_SUPPORT_H_
 #define FLAPKIT_RUN_SUPPORT_H_
 
+#include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -152,6 +156,19 @@ inline void ResolveGrid(GridHz* g, const std::string& from, const std::string& t
                      (!to.empty() ? to : Shortest(g->to)) + " Hz" +
                      (!to.empty() ? "" : ", the Nyquist frequency") + ")");
   }
+}
+
+/// `values` six a line, each numbered ("  1: 1.2345e+00 ..."), with "|" after the `mark`-th:
+/// identify's singular values with the order, reduce's Hankel singular values with the cut.
+inline std::string MarkedValueTable(const Eigen::VectorXd& values, int mark) {
+  std::ostringstream o;
+  for (Eigen::Index k = 0; k < values.size(); ++k) {
+    if (k % 6 == 0) o << (k ? "\n" : "") << "  " << (k + 1 < 10 ? " " : "") << k + 1 << ":";
+    char buf[40];
+    std::snprintf(buf, sizeof buf, " %11.4e%s", values(k), k + 1 == mark ? "|" : " ");
+    o << buf;
+  }
+  return o.str() + "\n";
 }
 
 }  // namespace flapkit
