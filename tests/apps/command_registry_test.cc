@@ -143,10 +143,10 @@ TEST(CommandFlagsTest, NotchBandAliasSetsTheSameValue) {
 
 TEST(CommandFlagsTest, JsonFlagBindsItsBool) {
   CLI::App app;
-  bool json = false;
-  flapkit::AddJsonFlag(&app, &json, "Print a summary as one JSON object");
+  flapkit::CommandFlags<int> flags;
+  flapkit::AddJsonFlag(&app, &flags, "Print a summary as one JSON object");
   app.parse(std::vector<std::string>{"--json"});
-  EXPECT_TRUE(json);
+  EXPECT_TRUE(flags.json);
   EXPECT_EQ(HelpLines(app).back(), "--json: Print a summary as one JSON object");
 }
 
