@@ -45,6 +45,14 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/test_util.cc PROPER
   COMPILE_DEFINITIONS "FLAPKIT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/flapkit_binary.cc PROPERTIES
   COMPILE_DEFINITIONS "FLAPKIT_BINARY=\"$<TARGET_FILE:flapkit>\"")
+# In the sanitizer build RunFlapkit runs a plain command line as flapkit::Main in the test process
+# (util/flapkit_binary.cc, docs/build.md "Fifth round"); the Release suite starts the program
+# for every line.
+target_include_directories(flapkit_test_binary PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+if(FLAPKIT_SANITIZERS)
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/util/flapkit_binary.cc APPEND PROPERTY
+               COMPILE_DEFINITIONS FLAPKIT_TEST_IN_PROCESS)
+endif()
 
 foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)

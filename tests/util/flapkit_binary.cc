@@ -1,17 +1,151 @@
 // The flapkit binary under test (util/test_util.h): linked into apps_tests only
 // (tests/CMakeLists.txt), so that sysid_tests and afc_tests neither need the program nor can
 // call it.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "flapkit/app.h"
+#include "util/flapkit_binary.h"
 #include "util/test_util.h"
 
 namespace flapkit_test {
 
 std::string FlapkitBinary() { return FLAPKIT_BINARY; }
 
+std::optional<std::vector<std::string>> PlainWords(const std::string& line) {
+  std::vector<std::string> words;
+  std::string word;
+  bool in_word = false;
+  for (size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (c == ' ' || c == '\t' || c == '\n') {
+      if (in_word) words.push_back(word);
+      word.clear();
+      in_word = false;
+    } else if (c == '\'') {  // literal up to the next single quote
+      const size_t end = line.find('\'', k + 1);
+      if (end == std::string::npos) return std::nullopt;
+      word += line.substr(k + 1, end - k - 1);
+      in_word = true;
+      k = end;
+    } else if (c == '\\') {  // the next character, literally
+      if (k + 1 == line.size() || line[k + 1] == '\n') return std::nullopt;
+      word += line[++k];
+      in_word = true;
+    } else if (std::isalnum(static_cast<unsigned char>(c)) ||
+               std::string("-_./:,=+@%^").find(c) != std::string::npos) {
+      word += c;
+      in_word = true;
+    } else {
+      return std::nullopt;  // a redirection, pipe, variable, glob, double quote, ...: the shell's
+    }
+  }
+  if (in_word) words.push_back(word);
+  return words;
+}
+
+namespace flapkit_binary {
+namespace {
+
+// A file descriptor pointed elsewhere for the lifetime of the object.
+class Redirect {
+ public:
+  Redirect(int fd, const std::string& path, int flags) : fd_(fd), saved_(::dup(fd)) {
+    const int to = ::open(path.c_str(), flags, 0644);
+    if (saved_ < 0 || to < 0 || ::dup2(to, fd) < 0) {
+      ADD_FAILURE() << "cannot redirect fd " << fd << " to " << path;
+    }
+    if (to >= 0) ::close(to);
+  }
+  ~Redirect() {
+    if (saved_ >= 0) {
+      ::dup2(saved_, fd_);
+      ::close(saved_);
+    }
+  }
+  Redirect(const Redirect&) = delete;
+  Redirect& operator=(const Redirect&) = delete;
+
+ private:
+  int fd_;
+  int saved_;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// flapkit::Main in this process, with fds 0, 1 and 2 as the shell would give the program
+// (/dev/null, two files), and the standard streams' state as a fresh process has it.
+CommandResult RunInThisProcess(const std::vector<std::string>& words) {
+  TempDir dir;
+  const std::string out = dir.File("out"), err = dir.File("err");
+  std::vector<std::string> args{FlapkitBinary()};
+  args.insert(args.end(), words.begin(), words.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  std::ios fresh(nullptr);  // a stream's default format state
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  CommandResult r;
+  {
+    const Redirect in(STDIN_FILENO, "/dev/null", O_RDONLY);
+    const Redirect o(STDOUT_FILENO, out, O_WRONLY | O_CREAT | O_TRUNC);
+    const Redirect e(STDERR_FILENO, err, O_WRONLY | O_CREAT | O_TRUNC);
+    for (std::ios* s : {static_cast<std::ios*>(&std::cout), static_cast<std::ios*>(&std::cerr),
+                        static_cast<std::ios*>(&std::cin)}) {
+      s->copyfmt(fresh);
+      s->clear();
+    }
+    r.exit_code = flapkit::Main(static_cast<int>(args.size()), argv.data());
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    for (std::ios* s : {static_cast<std::ios*>(&std::cout), static_cast<std::ios*>(&std::cerr),
+                        static_cast<std::ios*>(&std::cin)}) {
+      s->copyfmt(fresh);
+      s->clear();
+    }
+  }
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+}  // namespace
+}  // namespace flapkit_binary
+
+// In the sanitizer build (FLAPKIT_TEST_IN_PROCESS, tests/CMakeLists.txt) a line that the shell
+// would only split into words runs flapkit::Main in this process instead of starting the
+// program: an instrumented process costs about 110 ms of start-up and leak scan, most of a
+// bad-input test's run (docs/build.md, "Fifth round"). The same lines start the real program in
+// the Release suite, so both the process and the sanitizers see every line; a line with
+// redirections, pipes, variables or other shell syntax starts the program in both.
+// FLAPKIT_TEST_SPAWN=1 starts the program for every line.
 CommandResult RunFlapkit(const std::string& args) {
+#ifdef FLAPKIT_TEST_IN_PROCESS
+  const char* spawn = std::getenv("FLAPKIT_TEST_SPAWN");
+  if (spawn == nullptr || std::string(spawn) != "1") {
+    if (const auto words = PlainWords(args)) return flapkit_binary::RunInThisProcess(*words);
+  }
+#endif
   return Run(Quote(FlapkitBinary()) + " " + args);
 }
 
