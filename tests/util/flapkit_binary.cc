@@ -138,14 +138,21 @@ CommandResult RunInThisProcess(const std::vector<std::string>& words) {
 // bad-input test's run (docs/build.md, "Fifth round"). The same lines start the real program in
 // the Release suite, so both the process and the sanitizers see every line; a line with
 // redirections, pipes, variables or other shell syntax starts the program in both.
-// FLAPKIT_TEST_SPAWN=1 starts the program for every line.
+// FLAPKIT_TEST_SPAWN=1 starts the program for every line, FLAPKIT_TEST_SPAWN=0 runs every plain
+// line in this process (in either build).
 CommandResult RunFlapkit(const std::string& args) {
 #ifdef FLAPKIT_TEST_IN_PROCESS
-  const char* spawn = std::getenv("FLAPKIT_TEST_SPAWN");
-  if (spawn == nullptr || std::string(spawn) != "1") {
+  bool in_process = true;
+#else
+  bool in_process = false;
+#endif
+  if (const char* spawn = std::getenv("FLAPKIT_TEST_SPAWN")) {
+    if (std::string(spawn) == "1") in_process = false;
+    if (std::string(spawn) == "0") in_process = true;
+  }
+  if (in_process) {
     if (const auto words = PlainWords(args)) return flapkit_binary::RunInThisProcess(*words);
   }
-#endif
   return Run(Quote(FlapkitBinary()) + " " + args);
 }
 
