@@ -64,12 +64,14 @@ foreach(dir sysid afc apps)
     target_link_libraries(${dir}_tests PRIVATE flapkit_test_util flapkit_test_main GTest::gtest
                           flapkit_warnings)
     target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
-    if(dir STREQUAL "apps" AND FLAPKIT_SANITIZERS)
-      # The command-line tests at -O0 in the sanitizer build: they run the flapkit program (built
-      # at the build's -O1, instrumented) and read what it wrote; their own code does no numerical
-      # work worth optimising. -O0 compiles them in a third of -O1's time with Clang and the
-      # sanitizers (docs/build.md), and the sanitizers check -O0 code at least as closely. Other
-      # flags than the shared precompiled header's: a precompiled header of their own.
+    if(dir STREQUAL "apps")
+      # The command-line tests at -O0 in both builds: they run the flapkit program (built at the
+      # build's level) or its typed runs (the program's objects) and read what it wrote; their
+      # own code does no numerical work worth optimising. -O0 compiles them in a third of -O1's
+      # time with Clang and the sanitizers, and in 63 % with GCC (docs/build.md, "Fifth
+      # round"); the sanitizers check -O0 code at least as closely, and Clang's flow warnings
+      # (-Wsometimes-uninitialized) do not need the optimiser. Other flags than the shared
+      # precompiled header's: a precompiled header of their own.
       target_compile_options(${dir}_tests PRIVATE -O0 -g0)
       flapkit_pch(${dir}_tests <gtest/gtest.h>)
     else()
