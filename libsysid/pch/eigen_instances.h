@@ -72,7 +72,11 @@
   X template void Eigen::HouseholderQR<Eigen::MatrixXd>::computeInPlace();                     \
   X template void Eigen::HouseholderQR<Eigen::MatrixXcd>::computeInPlace();                    \
   X template void Eigen::ColPivHouseholderQR<Eigen::MatrixXd>::computeInPlace();               \
-  X template void Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>::computeInPlace();
+  X template void Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>::computeInPlace();    \
+  /* Q of a Hessenberg or QR decomposition as a matrix (matrixQ(), householderQ()): the   */   \
+  /* blocked Householder products, 2-3 s of each of nine files' compile time (issue 14). */   \
+  X template void Eigen::HouseholderSequence<Eigen::MatrixXd, Eigen::VectorXd, 1>::evalTo<     \
+      Eigen::MatrixXd, Eigen::VectorXd>(Eigen::MatrixXd&, Eigen::VectorXd&) const;
 
 // The declarations. The eigen_instances_*.cc files expand the same lists without `extern`: an
 // explicit instantiation definition may follow its declaration in one file ([temp.explicit]).
