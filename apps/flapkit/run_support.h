@@ -1,10 +1,12 @@
 // Small pieces shared by the typed runs of identify, reduce, bode, compare and tune (each command
 // in three parts: Options with Validate(), a typed Run returning an Outcome, and its rendering as
-// text or JSON; README "Layout"): the warnings a run gathers, and the frequency-grid flags'
-// parsers. Header-only: each piece is a few lines.
+// text or JSON; README "Layout"): the warnings a run gathers, JSON's nulls, and the
+// frequency-grid flags' parsers (the other number parsers: number_flags.h). Header-only: each
+// piece is a few lines.
 #ifndef FLAPKIT_RUN_SUPPORT_H_
 #define FLAPKIT_RUN_SUPPORT_H_
 
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -43,6 +45,18 @@ class WarningLog {
   std::vector<std::string> warnings_;
 };
 
+/// The wall time of a run (the Outcomes' "seconds"), from construction.
+class Stopwatch {
+ public:
+  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
 /// A path given (a JSON string), or null when empty: the "output", "csv" and "plot" keys.
 inline nlohmann::json PathOrNull(const std::string& path) {
   return path.empty() ? nlohmann::json(nullptr) : nlohmann::json(path);
@@ -61,34 +75,34 @@ inline constexpr long kDefaultGridPoints = 1000;
 /// decades up to the Nyquist frequency whatever the sample rate.
 inline constexpr double kDefaultFromFraction = 1e-4;
 
-/// `text` as a finite decimal number (std::stod, the whole text); false otherwise.
-inline bool ParseFinite(const std::string& text, double* v) {
-  try {
-    size_t pos = 0;
-    *v = std::stod(text, &pos);
-    return pos == text.size() && std::isfinite(*v);
-  } catch (const std::exception&) {
-    return false;
+/// The two kinds of model of bode and reduce: a flapkit.statespace/1 file (MODEL.json) or a
+/// sparse descriptor model (--mtx PREFIX). UsageError unless exactly one is given, naming
+/// `command` ("give a model file M or --mtx P, not both"; "CMD needs a model: ..."); returns
+/// whether it is --mtx.
+inline bool SparseModelGiven(const std::string& command, const std::string& model,
+                             const std::string& mtx) {
+  if (!mtx.empty() && !model.empty()) {
+    throw UsageError("give a model file " + model + " or --mtx " + mtx + ", not both");
   }
+  if (!mtx.empty()) return true;
+  if (model.empty()) {
+    throw UsageError(command +
+                     " needs a model: MODEL.json, or --mtx PREFIX --fs HZ for a sparse "
+                     "descriptor model (see 'flapkit help " +
+                     command + "')");
+  }
+  return false;
 }
 
-/// A positive finite number, or UsageError "FLAG is 'TEXT': give WHAT".
-inline double ParsePositive(const std::string& flag, const std::string& text,
-                            const std::string& what) {
-  double v = 0;
-  if (ParseFinite(text, &v) && v > 0.0) return v;
-  throw UsageError(flag + " is '" + text + "': give " + what);
-}
-
-/// "LO:HI" in Hz (--band), two finite numbers; UsageError otherwise.
-inline std::pair<double, double> ParseBandHz(const std::string& text) {
-  const auto colon = text.find(':');
-  double lo = 0, hi = 0;
-  if (colon == std::string::npos || !ParseFinite(text.substr(0, colon), &lo) ||
-      !ParseFinite(text.substr(colon + 1), &hi)) {
-    throw UsageError("--band is '" + text + "': give LO:HI in Hz, e.g. --band 50:500");
-  }
-  return {lo, hi};
+/// bode's and reduce's Validate and typed run, for either kind of model: `check` (the model
+/// flags: SparseModelGiven, and no flag of the other kind), then `dense(f)` or, with --mtx,
+/// `sparse(f)` (the kind's plan, or its run).
+template <class Options, class Dense, class Sparse>
+auto DenseOrSparse(const Options& f, void (*check)(const Options&), Dense dense, Sparse sparse)
+    -> decltype(dense(f)) {
+  check(f);
+  if (f.mtx.empty()) return dense(f);
+  return sparse(f);
 }
 
 /// The log grid of --from, --to and --points (bode, compare).
