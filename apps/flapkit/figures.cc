@@ -1,3 +1,5 @@
+// flapkit/figures.h: the figures of bode, reduce and analyze, from the library results. The
+// pieces every command's figures share are figure_pieces.cc.
 #include "flapkit/figures.h"
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include "sysid/frequency_response.h"
 
 namespace flapkit {
+namespace figures {  // one per file: apps/CMakeLists.txt compiles unity batches
 namespace {
 
 plot::Series Curve(const std::string& label, const std::vector<double>& x,
@@ -24,8 +27,9 @@ plot::Series Curve(const std::string& label, const std::vector<double>& x,
 
 void HarmonicLines(const afc::AfcConfig& c, plot::Panel* p) {
   for (const afc::Harmonic& h : c.harmonics) {
-    p->vlines.push_back({h.index * c.reference_hz(),
-                         h.index == 1 ? Fmt(c.reference_hz(), 5) + " Hz" : std::to_string(h.index) + "f", 9});
+    p->vlines.push_back(
+        {h.index * c.reference_hz(),
+         h.index == 1 ? Fmt(c.reference_hz(), 5) + " Hz" : std::to_string(h.index) + "f", 9});
   }
 }
 
@@ -58,82 +62,10 @@ void PhaseAxis(plot::Panel* p, bool minus_180_lines) {
 }
 
 }  // namespace
-
-std::pair<double, double> FiniteYRange(const plot::Panel& p) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const plot::Series& s : p.series) {
-    for (double v : s.y) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
-  }
-  return {lo, hi};
-}
-
-plot::Series EnvelopeSeries(const std::string& label, const Eigen::VectorXd& t,
-                            const Eigen::VectorXd& y, int color, plot::Style style, double scale) {
-  plot::Series s;
-  s.label = label;
-  s.color = color;
-  s.style = style;
-  const long n = std::min(t.size(), y.size());
-  auto keep = [&](long k) {
-    s.x.push_back(t(k));
-    s.y.push_back(scale * y(k));
-  };
-  if (n <= 4 * kPlotBuckets) {
-    for (long k = 0; k < n; ++k) keep(k);
-    return s;
-  }
-  for (long b = 0; b < kPlotBuckets; ++b) {
-    KeepEnvelope(y, b * n / kPlotBuckets, (b + 1) * n / kPlotBuckets, keep);
-  }
-  return s;
-}
-
-void LeaveRoomAtTop(plot::Panel* p, double top) {
-  auto [lo, hi] = FiniteYRange(*p);
-  for (const plot::RefLine& l : p->hlines) {
-    lo = std::min(lo, l.value);
-    hi = std::max(hi, l.value);
-  }
-  if (!(lo < hi)) return;  // flat or empty: plot.cc pads it
-  const double span = hi - lo;
-  p->y_min = lo - 0.04 * span;
-  p->y_max = hi + span * top / (1.0 - top);
-}
-
-std::vector<double> HarmonicGrid(const afc::AfcConfig& c, double lo, int points) {
-  const double fs = c.sample_rate_hz;
-  std::vector<double> hz = sysid::LogGrid(lo, fs / 2, points);
-  for (const afc::Harmonic& h : c.harmonics) {
-    const double f = h.index * c.reference_hz();
-    for (int k = -500; k <= 500; ++k) {
-      const double x = f + 0.01 * k + (k == 0 ? 1e-6 : 0.0);
-      if (x > 0 && x < fs / 2) hz.push_back(x);
-    }
-  }
-  std::sort(hz.begin(), hz.end());
-  hz.erase(std::unique(hz.begin(), hz.end()), hz.end());
-  std::vector<double> out;
-  for (double x : hz) {
-    bool at_pole = false;
-    for (const afc::Harmonic& h : c.harmonics) {
-      at_pole = at_pole || std::abs(x - h.index * c.reference_hz()) < 1e-9 * fs;
-    }
-    if (!at_pole) out.push_back(x);
-  }
-  return out;
-}
-
-std::string ModelLabel(const std::string& path, int order) {
-  return std::filesystem::path(path).filename().string() + " (" + std::to_string(order) +
-         " states)";
-}
+}  // namespace figures
 
 plot::Figure BodeFigure(const std::vector<LabelledResponse>& curves, const std::string& title) {
+  using namespace figures;
   plot::Panel mag, phase;
   mag.title = title;
   mag.x_label = "frequency (Hz)";
@@ -157,6 +89,7 @@ plot::Figure BodeFigure(const std::vector<LabelledResponse>& curves, const std::
 }
 
 plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::string& title) {
+  using namespace figures;
   plot::Panel p;
   p.title = title;
   p.x_label = "index i";
@@ -164,8 +97,8 @@ plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::strin
   p.y_scale = plot::Scale::kLog;
   plot::Series kept, dropped;
   kept.label = "kept (" + std::to_string(std::min<Eigen::Index>(keep, hsv.size())) + ")";
-  dropped.label = "discarded (" + std::to_string(std::max<Eigen::Index>(hsv.size() - keep, 0)) +
-                  ")";
+  dropped.label =
+      "discarded (" + std::to_string(std::max<Eigen::Index>(hsv.size() - keep, 0)) + ")";
   kept.style = dropped.style = plot::Style::kPoints;
   kept.color = 1;
   dropped.color = 2;
@@ -187,6 +120,7 @@ plot::Figure HankelFigure(const Eigen::VectorXd& hsv, int keep, const std::strin
 
 plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
                                const std::string& title, double band_hz) {
+  using namespace figures;
   const std::vector<double> hz = HarmonicGrid(c, 10.0, 2000);
   const sysid::FrequencyResponseTable q = sysid::BodeResponse(a.q, hz);
   const sysid::FrequencyResponseTable se = sysid::BodeResponse(a.sensitivity, hz);
@@ -195,8 +129,7 @@ plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
   wide.x_label = "frequency (Hz)";
   wide.y_label = "magnitude (dB)";
   wide.x_scale = plot::Scale::kLog;
-  wide.series = {Curve("|S#de#u|", hz, se.magnitude_db, 1),
-                 Curve("|Q|", hz, q.magnitude_db, 2)};
+  wide.series = {Curve("|S#de#u|", hz, se.magnitude_db, 1), Curve("|Q|", hz, q.magnitude_db, 2)};
   HarmonicLines(c, &wide);
   wide.hlines.push_back({0.0, "0 dB", 9});
   ClampY(&wide, -80.0, 40.0);
@@ -213,8 +146,8 @@ plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
   }
   const std::vector<double> zy = sysid::BodeResponse(a.sensitivity, zx).magnitude_db;
   plot::Panel zoom;
-  zoom.title = "notch of |S#de#u| at " + Fmt(f1, 6) + " Hz; shaded: the band +-" +
-               Fmt(band_hz, 3) + " Hz of the notch depth";
+  zoom.title = "notch of |S#de#u| at " + Fmt(f1, 6) + " Hz; shaded: the band +-" + Fmt(band_hz, 3) +
+               " Hz of the notch depth";
   zoom.x_label = "frequency (Hz)";
   zoom.y_label = "|S#de#u| (dB)";
   zoom.series = {Curve("|S#de#u|", zx, zy, 1)};
@@ -232,6 +165,7 @@ plot::Figure SensitivityFigure(const afc::Analysis& a, const afc::AfcConfig& c,
 }
 
 plot::Figure LoopFigure(const afc::Analysis& a, const afc::AfcConfig& c, const std::string& title) {
+  using namespace figures;
   const std::vector<double> hz = HarmonicGrid(c, 10.0, 3000);
   const sysid::FrequencyResponseTable l = sysid::BodeResponse(a.loop, hz);
   plot::Panel mag, phase;
@@ -254,20 +188,18 @@ plot::Figure LoopFigure(const afc::Analysis& a, const afc::AfcConfig& c, const s
   const sysid::FrequencyEvaluator eval(a.loop);
   if (m.gain_margin_hz && m.gain_margin_db) {
     const double at = 20.0 * std::log10(std::abs(eval.AtHz(*m.gain_margin_hz)));
-    mag.markers.push_back({*m.gain_margin_hz, at,
-                           "GM " + Fmt(*m.gain_margin_db, 4) + " dB at " +
-                               Fmt(*m.gain_margin_hz, 5) + " Hz",
-                           2});
+    mag.markers.push_back(
+        {*m.gain_margin_hz, at,
+         "GM " + Fmt(*m.gain_margin_db, 4) + " dB at " + Fmt(*m.gain_margin_hz, 5) + " Hz", 2});
   }
   if (m.phase_margin_hz && m.phase_margin_deg) {
     // The phase at the crossing, from the unwrapped curve (nearest grid point), so the marker
     // sits on the plotted line.
     const auto it = std::lower_bound(hz.begin(), hz.end(), *m.phase_margin_hz);
     const size_t k = std::min<size_t>(it - hz.begin(), hz.size() - 1);
-    phase.markers.push_back({*m.phase_margin_hz, unwrapped[k],
-                             "PM " + Fmt(*m.phase_margin_deg, 4) + " deg at " +
-                                 Fmt(*m.phase_margin_hz, 5) + " Hz",
-                             3});
+    phase.markers.push_back(
+        {*m.phase_margin_hz, unwrapped[k],
+         "PM " + Fmt(*m.phase_margin_deg, 4) + " deg at " + Fmt(*m.phase_margin_hz, 5) + " Hz", 3});
     mag.markers.push_back({*m.phase_margin_hz, 0.0, "", 3});  // the gain crossing
   }
   plot::Figure f;
