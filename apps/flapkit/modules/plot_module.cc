@@ -167,16 +167,21 @@ double LegendWidth(size_t chars, bool symbols) {
          0.0063 * std::sqrt(g_char_scale / 0.9) * static_cast<double>(chars);
 }
 
-void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
+// The plotting window of a panel, in plotting coordinates (log10 for a log axis).
+struct Window {
   double x0, x1, y0, y1;
-  Limits(p, true, &x0, &x1);
-  Limits(p, false, &y0, &y1);
-  plvpor(0.09, vp_right, vp_bottom, vp_top);
-  plwind(x0, x1, y0, y1);
-  // Labels as plain numbers: never a "(x10^3)" scaled axis.
-  plsxax(10, 0);
-  plsyax(10, 0);
+};
 
+// The legend's entries, one per labelled series, as pllegend takes them.
+struct LegendEntries {
+  std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
+  std::vector<PLFLT> line_widths, symbol_scales;
+  std::vector<std::string> texts;
+  std::vector<const char*> symbols;
+};
+
+void DrawBands(const Panel& p, const Window& win) {
+  const double x0 = win.x0, x1 = win.x1, y0 = win.y0, y1 = win.y1;
   // Shaded bands under everything else.
   for (const Band& b : p.vbands) {
     const double lo = std::max(x0, Transform(b.lo, p.x_scale));
@@ -192,7 +197,11 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
       CharHeight(0.85);
     }
   }
+}
 
+// The grid, the frame, the tick labels, the axis titles and the title.
+void DrawAxes(const Panel& p, const Window& win) {
+  const double x0 = win.x0, x1 = win.x1, y0 = win.y0, y1 = win.y1;
   // Grid first, in light grey, then the frame and labels in black.
   plcol0(Slot(9));
   plwidth(0.5);
@@ -240,40 +249,43 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
   }
   plmtex("l", title_offset, 0.5, 0.5, p.y_label.c_str());
   plmtex("t", 0.8, 0.5, 0.5, p.title.c_str());
+}
 
-  // Reference lines: dashed, grey, labelled at the top (vertical) or the right (horizontal).
+// One reference line from (x[0], y[0]) to (x[1], y[1]), its label (if any) at (tx, ty), justified
+// by `just` (0 left, 1 right).
+void DrawRefLine(const RefLine& l, PLFLT x[2], PLFLT y[2], double tx, double ty, double just) {
+  plcol0(Slot(l.color));
+  plline(2, x, y);
+  if (l.label.empty()) return;
+  CharHeight(0.65);
+  plptex(tx, ty, 1.0, 0.0, just, l.label.c_str());
+  CharHeight(0.85);
+}
+
+// Reference lines: dashed, grey, labelled at the top (vertical) or the right (horizontal).
+void DrawRefLines(const Panel& p, const Window& win) {
+  const double x0 = win.x0, x1 = win.x1, y0 = win.y0, y1 = win.y1;
   pllsty(2);
   for (const RefLine& l : p.vlines) {
     const double v = Transform(l.value, p.x_scale);
     if (!std::isfinite(v) || v < x0 || v > x1) continue;
-    plcol0(Slot(l.color));
     PLFLT lx[2] = {v, v}, ly[2] = {y0, y1};
-    plline(2, lx, ly);
-    if (!l.label.empty()) {
-      CharHeight(0.65);
-      plptex(v + 0.006 * (x1 - x0), y1 - 0.07 * (y1 - y0), 1.0, 0.0, 0.0, l.label.c_str());
-      CharHeight(0.85);
-    }
+    DrawRefLine(l, lx, ly, v + 0.006 * (x1 - x0), y1 - 0.07 * (y1 - y0), 0.0);
   }
   for (const RefLine& l : p.hlines) {
     const double v = Transform(l.value, p.y_scale);
     if (!std::isfinite(v) || v < y0 || v > y1) continue;
-    plcol0(Slot(l.color));
     PLFLT lx[2] = {x0, x1}, ly[2] = {v, v};
-    plline(2, lx, ly);
-    if (!l.label.empty()) {
-      CharHeight(0.65);
-      plptex(x1 - 0.01 * (x1 - x0), v + 0.015 * (y1 - y0), 1.0, 0.0, 1.0, l.label.c_str());
-      CharHeight(0.85);
-    }
+    DrawRefLine(l, lx, ly, x1 - 0.01 * (x1 - x0), v + 0.015 * (y1 - y0), 1.0);
   }
   pllsty(1);
+}
 
+// The series; returns the legend's entries for those with a label.
+LegendEntries DrawSeries(const Panel& p, const Window& win, int width_px) {
   // Series, clipped to the window.
-  std::vector<PLINT> opt, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers;
-  std::vector<PLFLT> line_widths, symbol_scales;
-  std::vector<std::string> texts;
-  std::vector<const char*> text_ptrs, symbols;
+  const double x0 = win.x0, x1 = win.x1;
+  LegendEntries e;
   int next_color = 1;
   for (const Series& s : p.series) {
     const int color = s.color >= 0 ? s.color : next_color++ % 9;
@@ -302,19 +314,23 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
       CharHeight(0.85);
     }
     if (s.label.empty()) continue;
-    opt.push_back((line ? PL_LEGEND_LINE : 0) | (points ? PL_LEGEND_SYMBOL : 0));
-    text_colors.push_back(kAxes);
-    line_colors.push_back(Slot(color));
-    line_styles.push_back(s.style == Style::kDashed ? 2 : 1);
-    line_widths.push_back(1.6);
-    symbol_colors.push_back(Slot(color));
-    symbol_scales.push_back(0.9);
-    symbol_numbers.push_back(1);
-    symbols.push_back("#(840)");
-    texts.push_back(s.label);
+    e.opt.push_back((line ? PL_LEGEND_LINE : 0) | (points ? PL_LEGEND_SYMBOL : 0));
+    e.text_colors.push_back(kAxes);
+    e.line_colors.push_back(Slot(color));
+    e.line_styles.push_back(s.style == Style::kDashed ? 2 : 1);
+    e.line_widths.push_back(1.6);
+    e.symbol_colors.push_back(Slot(color));
+    e.symbol_scales.push_back(0.9);
+    e.symbol_numbers.push_back(1);
+    e.symbols.push_back("#(840)");
+    e.texts.push_back(s.label);
   }
   plwidth(1.0);
+  return e;
+}
 
+void DrawMarkers(const Panel& p, const Window& win, double vp_right) {
+  const double x0 = win.x0, x1 = win.x1, y0 = win.y0, y1 = win.y1;
   // Marker labels: above and to the right of the point, to its left near the right edge, and
   // moved down a line while they would overprint a label already placed (boxes estimated from
   // the character count: about 0.55 character heights per character).
@@ -351,37 +367,56 @@ void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right,
     }
     CharHeight(0.85);
   }
+}
 
-  if (p.legend && !texts.empty()) {
-    for (const std::string& t : texts) text_ptrs.push_back(t.c_str());
-    PLFLT width = 0.0, height = 0.0;
-    CharHeight(0.75);
-    // Outside the plotted area, to its right (Render leaves the room): it never covers data.
-    // PLplot's own box is sized from its estimate of the text length, about twice what the
-    // svg driver's text takes in a browser: the box is drawn here instead, from LegendWidth.
-    pllegend(&width, &height, 0, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
-             0.06 * 0.88 / vp_width, kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(texts.size()),
-             opt.data(), 0.8, g_legend_scale, 1.7, 0.0, text_colors.data(), text_ptrs.data(),
-             nullptr, nullptr, nullptr, nullptr, line_colors.data(), line_styles.data(),
-             line_widths.data(), symbol_colors.data(), symbol_scales.data(), symbol_numbers.data(),
-             symbols.data());
-    size_t longest = 0;
-    for (const std::string& t : texts) longest = std::max(longest, VisibleLength(t));
-    bool with_symbols = false;
-    for (const PLINT o : opt) with_symbols = with_symbols || (o & PL_LEGEND_SYMBOL) != 0;
-    const double bx0 = vp_right + 0.015 * vp_width - 0.006;
-    const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest, with_symbols);
-    const double mid = 0.5 * (vp_bottom + vp_top), half = 0.5 * height * (vp_top - vp_bottom);
-    plvpor(0.0, 1.0, 0.0, 1.0);
-    plwind(0.0, 1.0, 0.0, 1.0);
-    plcol0(kAxes);
-    plwidth(0.8);
-    PLFLT lx[5] = {bx0, bx1, bx1, bx0, bx0},
-          ly[5] = {mid - half, mid - half, mid + half, mid + half, mid - half};
-    plline(5, lx, ly);
-    plwidth(1.0);
-    CharHeight(0.85);
-  }
+void DrawLegend(const LegendEntries& e, double vp_bottom, double vp_top, double vp_right) {
+  const double vp_width = vp_right - 0.09;
+  std::vector<const char*> text_ptrs;
+  for (const std::string& t : e.texts) text_ptrs.push_back(t.c_str());
+  PLFLT width = 0.0, height = 0.0;
+  CharHeight(0.75);
+  // Outside the plotted area, to its right (Render leaves the room): it never covers data.
+  // PLplot's own box is sized from its estimate of the text length, about twice what the
+  // svg driver's text takes in a browser: the box is drawn here instead, from LegendWidth.
+  pllegend(&width, &height, 0, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.015, 0.0,
+           0.06 * 0.88 / vp_width, kBackground, kAxes, 1, 0, 0, static_cast<PLINT>(e.texts.size()),
+           e.opt.data(), 0.8, g_legend_scale, 1.7, 0.0, e.text_colors.data(), text_ptrs.data(),
+           nullptr, nullptr, nullptr, nullptr, e.line_colors.data(), e.line_styles.data(),
+           e.line_widths.data(), e.symbol_colors.data(), e.symbol_scales.data(),
+           e.symbol_numbers.data(), e.symbols.data());
+  size_t longest = 0;
+  for (const std::string& t : e.texts) longest = std::max(longest, VisibleLength(t));
+  bool with_symbols = false;
+  for (const PLINT o : e.opt) with_symbols = with_symbols || (o & PL_LEGEND_SYMBOL) != 0;
+  const double bx0 = vp_right + 0.015 * vp_width - 0.006;
+  const double bx1 = vp_right + 0.015 * vp_width + LegendWidth(longest, with_symbols);
+  const double mid = 0.5 * (vp_bottom + vp_top), half = 0.5 * height * (vp_top - vp_bottom);
+  plvpor(0.0, 1.0, 0.0, 1.0);
+  plwind(0.0, 1.0, 0.0, 1.0);
+  plcol0(kAxes);
+  plwidth(0.8);
+  PLFLT lx[5] = {bx0, bx1, bx1, bx0, bx0},
+        ly[5] = {mid - half, mid - half, mid + half, mid + half, mid - half};
+  plline(5, lx, ly);
+  plwidth(1.0);
+  CharHeight(0.85);
+}
+
+void DrawPanel(const Panel& p, double vp_bottom, double vp_top, double vp_right, int width_px) {
+  Window w{};
+  Limits(p, true, &w.x0, &w.x1);
+  Limits(p, false, &w.y0, &w.y1);
+  plvpor(0.09, vp_right, vp_bottom, vp_top);
+  plwind(w.x0, w.x1, w.y0, w.y1);
+  // Labels as plain numbers: never a "(x10^3)" scaled axis.
+  plsxax(10, 0);
+  plsyax(10, 0);
+  DrawBands(p, w);
+  DrawAxes(p, w);
+  DrawRefLines(p, w);
+  const LegendEntries legend = DrawSeries(p, w, width_px);
+  DrawMarkers(p, w, vp_right);
+  if (p.legend && !legend.texts.empty()) DrawLegend(legend, vp_bottom, vp_top, vp_right);
 }
 
 // PlotModule::draw: the figure into `file` with PLplot; *error empty on success.
