@@ -13,6 +13,7 @@
 #include "afc/analyze.h"
 #include "afc/config.h"
 #include "afc/tune.h"
+#include "sysid/state_space.h"
 
 namespace flapkit {
 
@@ -61,6 +62,15 @@ struct TuneOutcome {
 /// (exit 2), NumericalError and DetailedError (no design meets the constraints: exit 1, the
 /// best found in its details) with the command's messages.
 TuneOutcome RunTune(const TuneOptions& options);
+
+/// No design meets the constraints (`result` not feasible): throws DetailedError (exit 1) whose
+/// message names what the best design found misses and what binds there, each with the value of
+/// its flag that would accept that design where one is known (tune_infeasible.cc), and whose
+/// details (--json) carry the best design, the violations and the search's counts.
+[[noreturn]] void ThrowInfeasible(const TuneOptions& options, const afc::TuneResult& result,
+                                  const afc::TuneOptions& search,
+                                  const std::vector<sysid::StateSpace>& plants,
+                                  const std::string& band_origin);
 
 /// A design's harmonics (index, hz, gamma, phi, notch depth, time constant) and its margins on
 /// each plant: the "design", "compare" and "best" objects of the JSON.
