@@ -1,6 +1,5 @@
 // The typed run of `flapkit bode` (flapkit/bode.h): the flags' checks, the model (dense or
 // sparse), its summary, the --csv table and the --plot figure.
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -24,15 +23,7 @@ constexpr long kSparsePeakPoints = sysid::SparseSummaryOptions{}.peak_grid_point
 
 // MODEL.json or --mtx PREFIX, exactly one; --fs and --peak-points only with --mtx.
 void CheckModelFlags(const BodeOptions& f) {
-  if (!f.mtx.empty() && !f.model.empty()) {
-    throw UsageError("give a model file " + f.model + " or --mtx " + f.mtx + ", not both");
-  }
-  if (!f.mtx.empty()) return;
-  if (f.model.empty()) {
-    throw UsageError(
-        "bode needs a model: MODEL.json, or --mtx PREFIX --fs HZ for a sparse "
-        "descriptor model (see 'flapkit help bode')");
-  }
+  if (SparseModelGiven("bode", f.model, f.mtx)) return;
   if (!f.fs.empty()) {
     throw UsageError(
         "--fs applies only with --mtx PREFIX (a flapkit.statespace/1 model carries "
@@ -102,14 +93,6 @@ SparsePlan PlanSparse(const BodeOptions& f) {
   return p;
 }
 
-void WriteCsv(const std::string& path, const sysid::FrequencyResponseTable& table) {
-  try {
-    sysid::WriteFileAtomic(path, sysid::FrequencyResponseCsv(table));
-  } catch (const std::runtime_error& e) {
-    throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-  }
-}
-
 const char* PlotTitle(bool normalized) {
   return normalized ? "Bode plot (normalized to 0 dB DC gain)" : "Bode plot";
 }
@@ -165,8 +148,9 @@ BodeOutcome RunDense(const BodeOptions& f) {
   const std::vector<LabelledResponse> curves =
       f.plot.empty() ? std::vector<LabelledResponse>() : BodeCurves(f, model, grid);
   if (!f.csv.empty()) {
-    WriteCsv(f.csv, sysid::BodeResponse(
-                        model, sysid::LogGrid(grid.from, grid.to, static_cast<int>(grid.points))));
+    WriteOutput(f.csv,
+                sysid::FrequencyResponseCsv(sysid::BodeResponse(
+                    model, sysid::LogGrid(grid.from, grid.to, static_cast<int>(grid.points)))));
   }
   if (!f.plot.empty()) RenderPlot(BodeFigure(curves, PlotTitle(f.normalize_dc)), f.plot);
   o.order = model.order();
@@ -217,7 +201,7 @@ BodeOutcome RunSparse(const BodeOptions& f) {
         sysid::LogGrid(p.grid.from, p.grid.to, static_cast<int>(p.grid.points));
     table = sysid::ResponseTable(grid, factor * ev.AtHz(grid));
   }
-  if (!f.csv.empty()) WriteCsv(f.csv, table);
+  if (!f.csv.empty()) WriteOutput(f.csv, sysid::FrequencyResponseCsv(table));
   if (!f.plot.empty()) {
     RenderPlot(BodeFigure({{ModelLabel(f.mtx, sys.order()), table}}, PlotTitle(f.normalize_dc)),
                f.plot);
@@ -238,25 +222,22 @@ BodeOutcome RunSparse(const BodeOptions& f) {
 }  // namespace bode_run
 
 void BodeOptions::Validate() const {
-  bode_run::CheckModelFlags(*this);
-  if (!mtx.empty()) {
-    (void)bode_run::PlanSparse(*this);
-  } else {
-    (void)bode_run::PlanDense(*this);
-  }
+  DenseOrSparse(
+      *this, &bode_run::CheckModelFlags, [](const BodeOptions& f) { (void)bode_run::PlanDense(f); },
+      [](const BodeOptions& f) { (void)bode_run::PlanSparse(f); });
 }
 
 BodeOutcome RunBode(const BodeOptions& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  bode_run::CheckModelFlags(f);
-  BodeOutcome o = f.mtx.empty() ? bode_run::RunDense(f) : bode_run::RunSparse(f);
+  const Stopwatch clock;
+  BodeOutcome o =
+      DenseOrSparse(f, &bode_run::CheckModelFlags, &bode_run::RunDense, &bode_run::RunSparse);
   o.sparse = !f.mtx.empty();
   o.model = o.sparse ? f.mtx : f.model;
   o.nyquist_hz = 0.5 * o.sample_rate_hz;
   o.normalized_dc = f.normalize_dc;
   o.csv = f.csv;
   o.plot = f.plot;
-  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.seconds = clock.Seconds();
   return o;
 }
 

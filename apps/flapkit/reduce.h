@@ -59,6 +59,12 @@ struct ReduceOutcome {
 /// (exit 2) and NumericalError (exit 1) with the command's messages.
 ReduceOutcome RunReduce(const ReduceOptions& options);
 
+/// RunReduce's path for --mtx PREFIX (reduce_sparse.cc), after the model flags' check:
+/// CheckSparseReduce is its part of ReduceOptions::Validate (the --mtx flags and the output
+/// rules), RunSparseReduce its run (the Outcome's sparse fields).
+void CheckSparseReduce(const ReduceOptions& options);
+ReduceOutcome RunSparseReduce(const ReduceOptions& options);
+
 /// The --json object (docs/cli.md, "reduce").
 nlohmann::json ReduceJson(const ReduceOutcome& outcome);
 
