@@ -1,6 +1,5 @@
 // The run of `flapkit analyze` (flapkit/analyze.h): options checked, the plant, the design and
 // the model read, afc::Analyze, and the CSV, loop, config and plot outputs written.
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include "flapkit/analyze.h"
 #include "flapkit/common.h"
 #include "flapkit/figures.h"
+#include "flapkit/run_support.h"
 #include "sysid/file_io.h"
 #include "sysid/frequency_response.h"
 #include "sysid/mat_file.h"
@@ -17,13 +17,6 @@
 namespace flapkit {
 namespace analyze_run {  // one per file, like the command files (unity batches)
 namespace {
-
-// The CSV grid: logarithmic from f_s * 1e-4 to Nyquist, plus +-5 Hz around every harmonic with
-// 0.01 Hz spacing (so the notches show), never at a harmonic itself (Q and L are infinite
-// there).
-std::vector<double> CsvGrid(const afc::AfcConfig& c, int points) {
-  return HarmonicGrid(c, c.sample_rate_hz * 1e-4, points);
-}
 
 // `hz,magnitude_db,phase_deg,re,im` (the bode columns), phase unwrapped along the grid.
 std::string ResponseCsv(const std::vector<double>& hz, const std::vector<std::complex<double>>& g) {
@@ -78,18 +71,16 @@ Inputs ReadInputs(const AnalyzeOptions& f, std::vector<std::string>* warnings) {
 // default, which scales with f_r.
 void ChooseBand(const AnalyzeOptions& f, const afc::AfcConfig& config, double* band_hz,
                 std::string* source) {
-  const nlohmann::json* tuned_band = nullptr;
-  if (config.predicted.is_object() && config.predicted.contains("tuned") &&
-      config.predicted["tuned"].is_object() && config.predicted["tuned"].contains("band_hz") &&
-      config.predicted["tuned"]["band_hz"].is_number()) {
-    tuned_band = &config.predicted["tuned"]["band_hz"];
-  }
+  const nlohmann::json& predicted = config.predicted;  // tune's band: predicted.tuned.band_hz
+  const nlohmann::json band =
+      predicted.is_object() && predicted.contains("tuned") && predicted["tuned"].is_object()
+          ? predicted["tuned"].value("band_hz", nlohmann::json())
+          : nlohmann::json();
   if (f.band_hz) {
     *band_hz = *f.band_hz;
     *source = "flag";
-  } else if (tuned_band && tuned_band->get<double>() > 0 &&
-             std::isfinite(tuned_band->get<double>())) {
-    *band_hz = tuned_band->get<double>();
+  } else if (band.is_number() && band.get<double>() > 0 && std::isfinite(band.get<double>())) {
+    *band_hz = band.get<double>();
     *source = "tuned";
   } else {
     *band_hz = afc::DefaultBandHz(config.reference_hz());
@@ -101,7 +92,9 @@ void ChooseBand(const AnalyzeOptions& f, const afc::AfcConfig& config, double* b
 void AddResponseFiles(const Inputs& in, int points, const std::vector<std::string>& names,
                       std::vector<std::pair<std::string, std::string>>* files) {
   const afc::AfcConfig& config = in.config;
-  const std::vector<double> hz = CsvGrid(config, points);
+  // The CSV grid: logarithmic from f_s * 1e-4 to Nyquist, plus +-5 Hz around every harmonic
+  // with 0.01 Hz spacing (so the notches show), never at a harmonic (Q and L are infinite there).
+  const std::vector<double> hz = HarmonicGrid(config, config.sample_rate_hz * 1e-4, points);
   const sysid::FrequencyEvaluator p(in.plant);
   std::optional<sysid::FrequencyEvaluator> pm;
   if (in.model) pm.emplace(*in.model);
@@ -195,7 +188,7 @@ void AnalyzeOptions::Validate() const {
 }
 
 AnalyzeOutcome RunAnalyze(const AnalyzeOptions& f) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   f.Validate();
   AnalyzeOutcome out;
   WarningsOnError warn_on_error(&out.warnings);
@@ -212,8 +205,9 @@ AnalyzeOutcome RunAnalyze(const AnalyzeOptions& f) {
   out.band_hz = options.band_hz;
   out.analysis = afc::Analyze(in.plant, in.config, options, in.model ? &*in.model : nullptr);
   const afc::Analysis& a = out.analysis;
-  out.warnings.insert(out.warnings.end(), a.warnings.begin(), a.warnings.end());
-  if (a.margins.status != sysid::MarginsStatus::kSuccess) {
+  out.warnings.insert(out.warnings.end(), a.summary.warnings.begin(), a.summary.warnings.end());
+  // The summary fails when the margins do; the message keeps the margins' own status name.
+  if (!a.summary.ok()) {
     throw NumericalError("margins not computed reliably (" +
                          std::string(sysid::ToString(a.margins.status)) +
                          "): " + a.margins.message);
@@ -245,7 +239,7 @@ AnalyzeOutcome RunAnalyze(const AnalyzeOptions& f) {
   }
   for (size_t k = 0; k < figures.size(); ++k) RenderPlot(figures[k], plot_names[k]);
   out.plots = plot_names;
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = clock.Seconds();
   return out;
 }
 

@@ -2,7 +2,6 @@
 // (flapkit.statespace/1 or mtx:PREFIX), their responses on one log grid, the errors and --csv.
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -197,7 +196,7 @@ void CompareOptions::Validate() const { (void)compare_run::MakePlan(*this); }
 
 CompareOutcome RunCompare(const CompareOptions& f) {
   using namespace compare_run;
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   // Flags that do not depend on the models first, then the models, then the grid against them.
   Plan p = MakePlan(f);
   const Loaded a = LoadModel(f.model_a, p.fs);
@@ -234,16 +233,10 @@ CompareOutcome RunCompare(const CompareOptions& f) {
   }
   MagnitudePhase(ga, &o.db_a, &o.deg_a);
   MagnitudePhase(gb, &o.db_b, &o.deg_b);
-  if (!f.csv.empty()) {
-    try {
-      sysid::WriteFileAtomic(f.csv, CompareCsv(o));
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
-  }
+  if (!f.csv.empty()) WriteOutput(f.csv, CompareCsv(o));
   o.csv = f.csv;
   o.warnings = log.Take();
-  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.seconds = clock.Seconds();
   return o;
 }
 

@@ -61,7 +61,7 @@ std::optional<afc::AfcConfig> PickLine(const FlyOptions& f, const afc::LiftRecor
     if (!frequency_hz) frequency_hz = config->reference_hz();
   }
   if (!frequency_hz) {
-    if (!plan.recommended_hz) {
+    if (!plan.summary.ok()) {
       throw NumericalError(
           "hovering " + Fmt(o->mass_mg) + " mg needs " + Fmt(per_wing) +
           " mg per wing, infeasible at every frequency with |u| <= " + Fmt(u_limit) +
@@ -70,7 +70,7 @@ std::optional<afc::AfcConfig> PickLine(const FlyOptions& f, const afc::LiftRecor
     }
     frequency_hz = *plan.recommended_hz;
   }
-  warnings->insert(warnings->end(), plan.warnings.begin(), plan.warnings.end());
+  warnings->insert(warnings->end(), plan.summary.warnings.begin(), plan.summary.warnings.end());
   size_t li = lines.lines.size();
   std::string available;
   for (size_t i = 0; i < lines.lines.size(); ++i) {
@@ -168,13 +168,10 @@ FlyOutcome RunFly(const FlyOptions& f) {
   o.amplitude_time_constant_s = fly_run::AfcTimeConstant(f, plant, u_limit, hz, config);
   if (const std::string p = o.Validate(); !p.empty()) throw UsageError(p);
   out.result = afc::SimulateFlight(o);
-  out.warnings.insert(out.warnings.end(), out.result.warnings.begin(), out.result.warnings.end());
+  out.warnings.insert(out.warnings.end(), out.result.summary.warnings.begin(),
+                      out.result.summary.warnings.end());
   if (!f.csv.empty()) {
-    try {
-      sysid::WriteFileAtomic(f.csv, afc::FlightCsv(out.result, f.csv_stride));
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
+    WriteOutput(f.csv, afc::FlightCsv(out.result, f.csv_stride));
     out.outputs.push_back(f.csv);
   }
   out.mode = o.mode == afc::FlightMode::kHover         ? "hover"

@@ -135,11 +135,7 @@ LiftOutcome RunForce(const LiftOptions& f) {
     for (long k = f.nl - 1; k < n; ++k) {
       s += std::to_string(k) + "," + Shortest(rec.y(k)) + "," + Shortest(avg(k)) + "\n";
     }
-    try {
-      sysid::WriteFileAtomic(f.csv, s);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // sysid::OutputError: it names the reason and the fix
-    }
+    WriteOutput(f.csv, s);
     out.outputs.push_back(f.csv);
   }
   if (!f.plot.empty()) {
@@ -163,7 +159,7 @@ LiftOutcome RunLookup(const LiftOptions& f) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(f.lift + " with " + f.plant + ": " + e.what());
   }
-  if (!out.plan.recommended_hz) {
+  if (!out.plan.summary.ok()) {
     throw NumericalError("the target of " + Fmt(out.target_mg) +
                          " mg per wing is infeasible at "
                          "every frequency with |u| <= " +
@@ -172,7 +168,8 @@ LiftOutcome RunLookup(const LiftOptions& f) {
                          " mg (lower --target-mg or raise --u-limit)");
   }
   out.warnings = out.lines.warnings;
-  out.warnings.insert(out.warnings.end(), out.plan.warnings.begin(), out.plan.warnings.end());
+  out.warnings.insert(out.warnings.end(), out.plan.summary.warnings.begin(),
+                      out.plan.summary.warnings.end());
   // Drawn only once the plan succeeded (an infeasible target exits 1 and writes nothing).
   if (!f.plot.empty()) {
     RenderPlot(LiftFigure(out.record, out.lines, out.target_mg, f.wings), f.plot);

@@ -29,7 +29,7 @@ MarginsOutcome RunMargins(const MarginsOptions& options) {
     throw UsageError(options.loop + ": " + e.what());
   }
   out.warnings = out.margins.warnings;
-  if (out.margins.status != sysid::MarginsStatus::kSuccess) {
+  if (!out.margins.summary.ok()) {
     throw NumericalError(options.loop + ": margins not computed reliably (" +
                          std::string(sysid::ToString(out.margins.status)) +
                          "): " + out.margins.message);

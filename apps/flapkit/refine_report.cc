@@ -63,7 +63,7 @@ nlohmann::json RefineJson(const sysid::RefineResult& r, const sysid::RefineOptio
           {"max_pole_radius", r.max_pole_radius},
           {"predictor_max_pole_radius", r.predictor_max_pole_radius},
           {"K", K},
-          {"seconds", r.seconds}};
+          {"seconds", r.summary.seconds}};
 }
 
 std::string RefineText(const sysid::RefineResult& r) {
@@ -71,7 +71,7 @@ std::string RefineText(const sysid::RefineResult& r) {
   const bool pe = std::string(r.criterion) == "prediction";
   o << "refined (" << (pe ? "one-step prediction error, with a noise model K" : "simulation error")
     << "): " << sysid::ToString(r.status) << " after " << r.iterations << " iteration(s), "
-    << Fmt(r.seconds, 3) << " s: " << r.message << "\n";
+    << Fmt(r.summary.seconds, 3) << " s: " << r.message << "\n";
   o << "  on the identification record: cost (mean square error) " << Fmt(r.cost_before, 6)
     << " -> " << Fmt(r.cost_after, 6) << ", fit " << Fmt(r.fit_before, 5) << " % -> "
     << Fmt(r.fit_after, 5) << " %" << (pe ? " (one step ahead)" : "") << "\n";

@@ -2,7 +2,6 @@
 // tune, analyze, simulate (and lift and fly with --lift), each stage by its command's typed run
 // (flapkit/<cmd>.h) in a staging folder next to --out; then the page (report_html.cc) and the
 // move into place (report_folder.cc). A failure leaves nothing behind.
-#include <chrono>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -12,6 +11,7 @@
 #include "flapkit/common.h"
 #include "flapkit/report.h"
 #include "flapkit/report_folder.h"
+#include "flapkit/run_support.h"
 #include "sysid/csv.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
@@ -32,13 +32,9 @@ using report_folder::WriteNow;
     const std::string m = "report: stage '" + name + "' failed: " + e.what();
     if (e.code() == 2) throw UsageError(m);
     throw NumericalError(m);
-  } catch (const sysid::InputError& e) {
-    throw UsageError("report: stage '" + name + "' failed: " + e.what());
   } catch (const sysid::OutputError& e) {
     throw UsageError("report: stage '" + name + "' failed: " + e.what());
-  } catch (const UsageError& e) {
-    throw UsageError("report: stage '" + name + "' failed: " + e.what());
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) {  // also UsageError and sysid::InputError
     throw UsageError("report: stage '" + name + "' failed: " + e.what());
   } catch (const std::exception& e) {
     throw NumericalError("report: stage '" + name + "' failed: " + e.what());
@@ -47,14 +43,14 @@ using report_folder::WriteNow;
 
 class Pipeline {
  public:
-  explicit Pipeline(bool quiet) : quiet_(quiet), t0_(std::chrono::steady_clock::now()) {}
+  explicit Pipeline(bool quiet) : quiet_(quiet) {}
 
   // Runs one stage by its typed run (flapkit/<cmd>.h): the progress lines, the timing, the
   // stage's own output transaction, a failure rethrown naming the stage (RethrowAsStageError),
   // then the Outcome's warnings printed.
   template <typename F>
   auto Typed(const std::string& name, F&& run) -> decltype(run()) {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch stage;
     if (!quiet_) Progress("report: " + name + " ...");
     decltype(run()) out;
     try {
@@ -65,21 +61,18 @@ class Pipeline {
       RethrowAsStageError(name);
     }
     for (const std::string& w : out.warnings) Warn(w);
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s = stage.Seconds();
     timings_.push_back({name, s});
     if (!quiet_) Progress("report: " + name + " done in " + Fmt(s, 3) + " s");
     return out;
   }
 
   const std::vector<std::pair<std::string, double>>& timings() const { return timings_; }
-  double Elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  }
+  double Elapsed() const { return clock_.Seconds(); }
 
  private:
   bool quiet_;
-  std::chrono::steady_clock::time_point t0_;
+  Stopwatch clock_;
   std::vector<std::pair<std::string, double>> timings_;
 };
 

@@ -2,10 +2,10 @@
 // the flags' overrides applied (simulate_options.cc), the loop simulated (afc/simulate.h) and the
 // CSV files and figures written.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "flapkit/common.h"
+#include "flapkit/run_support.h"
 #include "flapkit/simulate.h"
 #include "sysid/file_io.h"
 #include "sysid/state_space.h"
@@ -108,7 +108,7 @@ std::vector<std::pair<std::string, plot::Figure>> Figures(const SimulateOptions&
 }  // namespace simulate_run
 
 SimulateOutcome RunSimulate(const SimulateOptions& f) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   f.Validate();
   SimulateOutcome out;
   WarningsOnError warn_on_error(&out.warnings);
@@ -134,12 +134,12 @@ SimulateOutcome RunSimulate(const SimulateOptions& f) {
   }
   out.result = f.lti ? afc::SimulateLti(plant, config, scenario)
                      : afc::SimulateAdaptive(plant, config, scenario, model ? &*model : nullptr);
-  out.warnings = out.result.warnings;
+  out.warnings = out.result.summary.warnings;
   const auto files = simulate_run::CsvFiles(f, &out);
   const auto figures = simulate_run::Figures(f, plant, scenario, &out);
   WriteOutputs(files, &out.outputs);
   for (const auto& [name, figure] : figures) RenderPlot(figure, name);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = clock.Seconds();
   return out;
 }
 
