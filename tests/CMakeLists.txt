@@ -54,68 +54,33 @@ if(FLAPKIT_SANITIZERS)
                COMPILE_DEFINITIONS FLAPKIT_TEST_IN_PROCESS)
 endif()
 
-# The test files whose own code does numerical work (reference solves, brute-force sweeps,
-# simulated records): -O1 (FLAPKIT_TEST_OPT). Every other test file, and all of tests/apps, at
-# -O0: their code is setting up, calling the libraries and asserting, and -O0 compiles them in
-# 55-63 % of -O1's time. Measured per suite under the sanitizers (docs/build.md, "Fifth round"):
-# each file listed here ran at least 1 CPU s slower at -O0 (margins_test 13.6 -> 90.7 s), the
-# others 0-0.8 s. A new test file that computes much in its own loops belongs here.
-set(FLAPKIT_NUMERICAL_TESTS
-  sysid/balanced_truncation_test.cc sysid/bode_test.cc sysid/data_scale_test.cc
-  sysid/margins_test.cc sysid/sample_data_test.cc sysid/sparse_model_test.cc
-  sysid/subspace_orders_test.cc sysid/subspace_projection_test.cc sysid/subspace_test.cc
-  afc/analyze_test.cc afc/lti_equivalent_test.cc afc/margins_sweep_test.cc afc/simulate_test.cc)
-
 foreach(dir sysid afc apps)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
-  set(_numerical)
-  set(_plain)
-  foreach(src IN LISTS _srcs)
-    file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
-    if(_rel IN_LIST FLAPKIT_NUMERICAL_TESTS)
-      list(APPEND _numerical ${src})
-    else()
-      list(APPEND _plain ${src})
-    endif()
-  endforeach()
   if(_srcs)
     add_executable(${dir}_tests)
-    target_link_libraries(${dir}_tests PRIVATE flapkit_test_util flapkit_test_main GTest::gtest
-                          flapkit_warnings)
     # Unity batches of 8 files (flapkit_unity in CMakeLists.txt, docs/build.md): each test file
     # spends most of its compile time on the same GoogleTest, nlohmann-json and Eigen code.
-    # The -O0 files have other flags than the shared precompiled header's: one of their own,
-    # made by the first -O0 part (sysid's) and shared by the others.
-    set(_o0 ${dir}_tests)  # the target that compiles the -O0 files
-    if(_numerical)
-      flapkit_unity(${dir}_tests 8 ${_numerical})
-      target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
+    flapkit_unity(${dir}_tests 8 ${_srcs})
+    target_link_libraries(${dir}_tests PRIVATE flapkit_test_util flapkit_test_main GTest::gtest
+                          flapkit_warnings)
+    target_compile_options(${dir}_tests PRIVATE ${FLAPKIT_TEST_OPT})
+    if(dir STREQUAL "apps")
+      # The command-line tests at -O0 in both builds: they run the flapkit program (built at the
+      # build's level) or its typed runs (the program's objects) and read what it wrote; their
+      # own code does no numerical work worth optimising. -O0 compiles them in a third of -O1's
+      # time with Clang and the sanitizers, and in 63 % with GCC (docs/build.md, "Fifth
+      # round"); the sanitizers check -O0 code at least as closely, and Clang's flow warnings
+      # (-Wsometimes-uninitialized) do not need the optimiser. Other flags than the shared
+      # precompiled header's: a precompiled header of their own.
+      target_compile_options(${dir}_tests PRIVATE -O0 -g0)
+      flapkit_pch(${dir}_tests <gtest/gtest.h>)
+    else()
       flapkit_pch_reuse(${dir}_tests flapkit_test_util)
-      if(_plain)
-        set(_o0 ${dir}_tests_O0)
-        add_library(${_o0} OBJECT)
-        target_link_libraries(${_o0} PRIVATE flapkit_test_util GTest::gtest flapkit_warnings)
-        target_link_libraries(${dir}_tests PRIVATE ${_o0})
-      endif()
-    endif()
-    if(_plain)
-      flapkit_unity(${_o0} 8 ${_plain})
-      target_compile_options(${_o0} PRIVATE ${FLAPKIT_TEST_OPT} -O0 -g0)
-      if(TARGET sysid_tests_O0 AND NOT _o0 STREQUAL "sysid_tests_O0")
-        flapkit_pch_reuse(${_o0} sysid_tests_O0)
-      else()
-        flapkit_pch(${_o0} <gtest/gtest.h>)
-      endif()
     endif()
     if(dir STREQUAL "afc")
       target_link_libraries(afc_tests PRIVATE afc afc_rt)
       # tests/afc/afc_rt_test.cc compiles a generated C99 header with the project's C compiler.
       target_compile_definitions(afc_tests PRIVATE FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
-      if(TARGET afc_tests_O0)
-        target_link_libraries(afc_tests_O0 PRIVATE afc afc_rt)
-        target_compile_definitions(afc_tests_O0 PRIVATE
-                                   FLAPKIT_C_COMPILER="${CMAKE_C_COMPILER}")
-      endif()
     endif()
     if(dir STREQUAL "apps")
       # tests/apps/typed_runs_*_test.cc call the commands' typed runs (apps/flapkit/<cmd>.h)
