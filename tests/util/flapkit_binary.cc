@@ -8,10 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -82,13 +80,6 @@ class Redirect {
   int saved_;
 };
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // flapkit::Main in this process, with fds 0, 1 and 2 as the shell would give the program
 // (/dev/null, two files), and the standard streams' state as a fresh process has it.
 CommandResult RunInThisProcess(const std::vector<std::string>& words) {
@@ -124,8 +115,8 @@ CommandResult RunInThisProcess(const std::vector<std::string>& words) {
       s->clear();
     }
   }
-  r.out = Slurp(out);
-  r.err = Slurp(err);
+  r.out = ReadBytes(out);
+  r.err = ReadBytes(err);
   return r;
 }
 
