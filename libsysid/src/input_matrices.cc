@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "internal/modal_fit.h"
+#include "internal/modal_gram.h"
 #include "internal/normal_equations.h"
 
 namespace sysid {
@@ -35,7 +36,8 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
   if (burn < 0 && options.estimate_x0) burn = 0;
   if (burn < 0) {
     double rho = 0.0;
-    if (n > 0) rho = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+    if (n > 0)
+      rho = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
     const double decay = (rho > 0 && rho < 1) ? std::log(1e-6) / std::log(rho) : 0.0;
     burn = static_cast<long>(std::min<double>(std::ceil(decay), 0.05 * static_cast<double>(N)));
     if (rho >= 1) burn = static_cast<long>(0.05 * static_cast<double>(N));
@@ -46,7 +48,8 @@ InputMatricesResult EstimateInputMatrices(const Eigen::MatrixXd& A, const Eigen:
   // The x0 regressors C A^k are kept while the slowest mode is above kX0Floor of its start.
   long x0_window = 0;
   if (nx > 0) {
-    const double rho = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+    const double rho =
+        Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
     x0_window = rho < 1 ? static_cast<long>(std::min<double>(
                               std::ceil(std::log(kX0Floor) / std::log(std::max(rho, 1e-300))) + n,
                               static_cast<double>(N)))
@@ -144,6 +147,10 @@ PoleSet GroupPoles(const Eigen::VectorXcd& poles) {
   return set;
 }
 
+// Either kind of signal FitWithFixedPolesOn takes, as internal/modal_gram.h reads it.
+internal::AffineSignal AsAffine(const Eigen::VectorXd& v) { return internal::AffineSignal::Of(v); }
+const internal::AffineSignal& AsAffine(const internal::AffineSignal& a) { return a; }
+
 long DefaultBurnIn(double rho, Eigen::Index N) {
   const double cap = 0.05 * static_cast<double>(N);
   if (!(rho > 0)) return 0;
@@ -192,9 +199,9 @@ ModalFitResult FitWithFixedPolesOn(const Eigen::VectorXcd& poles, const Signal& 
   const Eigen::Index n = nr + 2 * nc;
   double rho = 0;
   for (Eigen::Index k = 0; k < poles.size(); ++k) rho = std::max(rho, std::abs(poles(k)));
-  const long burn = options.burn_in >= 0 ? options.burn_in
-                    : options.estimate_x0  ? 0
-                                           : DefaultBurnIn(rho, N);
+  const long burn = options.burn_in >= 0  ? options.burn_in
+                    : options.estimate_x0 ? 0
+                                          : DefaultBurnIn(rho, N);
   const Eigen::Index mb = n + (options.estimate_d ? 1 : 0);  // residues, D
   // The initial state's regressors: p^k for a real pole, (Re p^k, Im p^k) for a pair; one
   // "x0 mode" per real pole or pair, longest-lived first, so that the live ones (above
@@ -209,18 +216,21 @@ ModalFitResult FitWithFixedPolesOn(const Eigen::VectorXcd& poles, const Signal& 
     auto window = [&](double r) {
       if (!(r > 0)) return 1L;
       if (r >= 1) return static_cast<long>(N);
-      return static_cast<long>(
-          std::min<double>(std::ceil(std::log(kX0Floor) / std::log(r)) + 1, static_cast<double>(N)));
+      return static_cast<long>(std::min<double>(std::ceil(std::log(kX0Floor) / std::log(r)) + 1,
+                                                static_cast<double>(N)));
     };
-    for (Eigen::Index l = 0; l < nr; ++l) x0_modes.push_back({false, l, window(std::abs(set.real[l]))});
-    for (Eigen::Index l = 0; l < nc; ++l) x0_modes.push_back({true, l, window(std::abs(set.pairs[l]))});
+    for (Eigen::Index l = 0; l < nr; ++l)
+      x0_modes.push_back({false, l, window(std::abs(set.real[l]))});
+    for (Eigen::Index l = 0; l < nc; ++l)
+      x0_modes.push_back({true, l, window(std::abs(set.pairs[l]))});
     std::stable_sort(x0_modes.begin(), x0_modes.end(),
                      [](const X0Mode& a, const X0Mode& b) { return a.window > b.window; });
   }
   // x0 column offsets (after the B/D columns) of each x0 mode, and the columns in use when the
   // first `live` modes are live.
   std::vector<Eigen::Index> x0_cols(x0_modes.size() + 1, 0);
-  for (size_t q = 0; q < x0_modes.size(); ++q) x0_cols[q + 1] = x0_cols[q] + (x0_modes[q].pair ? 2 : 1);
+  for (size_t q = 0; q < x0_modes.size(); ++q)
+    x0_cols[q + 1] = x0_cols[q] + (x0_modes[q].pair ? 2 : 1);
   const Eigen::Index nx = x0_cols.back();
   const Eigen::Index m = mb + nx;
   if (N - burn < m + 2) {
@@ -228,91 +238,122 @@ ModalFitResult FitWithFixedPolesOn(const Eigen::VectorXcd& poles, const Signal& 
                                 " samples are too few to fit " + std::to_string(m) +
                                 " parameters after a burn-in of " + std::to_string(burn));
   }
-  // Regressor state: w_l(k+1) = p_l w_l(k) + u(k); columns: real poles, then (Re w, Im w) of
-  // each pair.
-  Eigen::VectorXd wr = Eigen::VectorXd::Zero(nr);
   Eigen::VectorXd ar(nr);
   for (Eigen::Index l = 0; l < nr; ++l) ar(l) = set.real[l];
-  Eigen::VectorXd cre = Eigen::VectorXd::Zero(nc), cim = Eigen::VectorXd::Zero(nc);
   Eigen::VectorXd pre(nc), pim(nc);
   for (Eigen::Index l = 0; l < nc; ++l) {
     pre(l) = set.pairs[l].real();
     pim(l) = set.pairs[l].imag();
   }
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m, m);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(m);
-  double yy = 0.0;
   const long chunk = std::max<long>(64, options.chunk_rows);
-  // Regressors stored transposed (one contiguous column per sample), G += PhiT PhiT^T.
-  Eigen::MatrixXd PhiT(m, chunk);
-  Eigen::VectorXd ychunk(chunk);
-  long rows = 0;
-  size_t live = x0_modes.size();  // x0 modes whose window covers the current chunk
-  auto flush = [&]() {
-    if (rows == 0) return;
-    const Eigen::Index cols = mb + x0_cols[live];
-    auto P = PhiT.topLeftCorner(cols, rows);
-    G.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(P);
-    g.head(cols).noalias() += P * ychunk.head(rows);
-    rows = 0;
-  };
-  // The x0 regressors' state: q = p^k (real), (qre, qim) = p^k (pairs), in x0-mode order.
-  Eigen::VectorXd q0(x0_modes.size()), q1(x0_modes.size());
-  for (size_t q = 0; q < x0_modes.size(); ++q) {
-    q0(static_cast<Eigen::Index>(q)) = 1.0;
-    q1(static_cast<Eigen::Index>(q)) = 0.0;
-  }
-  // Plain loops over raw arrays: this runs N times and must not allocate.
-  double* w = wr.data();
-  const double* a_r = ar.data();
-  double* c_re = cre.data();
-  double* c_im = cim.data();
-  const double* p_re = pre.data();
-  const double* p_im = pim.data();
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const double uk = u(k);
-    if (k >= burn) {
-      double* out = PhiT.col(rows).data();
-      for (Eigen::Index l = 0; l < nr; ++l) out[l] = w[l];
-      for (Eigen::Index l = 0; l < nc; ++l) {
-        out[nr + 2 * l] = c_re[l];
-        out[nr + 2 * l + 1] = c_im[l];
-      }
-      if (options.estimate_d) out[n] = uk;
-      for (size_t q = 0; q < live; ++q) {
-        double* x = out + mb + x0_cols[q];
-        x[0] = q0(static_cast<Eigen::Index>(q));
-        if (x0_modes[q].pair) x[1] = q1(static_cast<Eigen::Index>(q));
-      }
-      ychunk(rows) = y(k);
-      yy += y(k) * y(k);
-      if (++rows == chunk) {
-        flush();
-        while (live > 0 && x0_modes[live - 1].window <= k + 1) --live;
-      }
-    }
-    for (size_t q = 0; q < live; ++q) {
-      const Eigen::Index e = static_cast<Eigen::Index>(q);
-      const X0Mode& xm = x0_modes[q];
-      if (xm.pair) {
-        const double re = pre(xm.index) * q0(e) - pim(xm.index) * q1(e);
-        q1(e) = pim(xm.index) * q0(e) + pre(xm.index) * q1(e);
-        q0(e) = re;
-      } else {
-        q0(e) *= ar(xm.index);
-      }
-    }
-    for (Eigen::Index l = 0; l < nr; ++l) w[l] = a_r[l] * w[l] + uk;
-    for (Eigen::Index l = 0; l < nc; ++l) {
-      const double re = p_re[l] * c_re[l] - p_im[l] * c_im[l] + uk;
-      c_im[l] = p_im[l] * c_re[l] + p_re[l] * c_im[l];
-      c_re[l] = re;
-    }
-  }
-  flush();
-  G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
-
+  Eigen::MatrixXd G;
+  Eigen::VectorXd g;
+  double yy = 0.0;
   ModalFitResult r;
+  if (options.closed_form) {
+    // The same regressors, described for internal/modal_gram.h: the x0 regressors end where the
+    // per-sample loop below drops them (after the first whole chunk reaching their window).
+    internal::ModalGramSpec spec;
+    for (Eigen::Index l = 0; l < nr; ++l) spec.modes.push_back({set.real[l], 0.0, false, l});
+    for (Eigen::Index l = 0; l < nc; ++l) {
+      spec.modes.push_back({set.pairs[l].real(), set.pairs[l].imag(), true, nr + 2 * l});
+    }
+    for (size_t q = 0; q < x0_modes.size(); ++q) {
+      const long chunks = std::max<long>(1, (x0_modes[q].window - burn + chunk - 1) / chunk);
+      const long end = std::min<long>(burn + chunks * chunk, static_cast<long>(N));
+      spec.x0.push_back(
+          {x0_modes[q].pair ? nr + x0_modes[q].index : x0_modes[q].index, mb + x0_cols[q], end});
+    }
+    spec.d_col = options.estimate_d ? n : -1;
+    spec.columns = m;
+    spec.begin = burn;
+    internal::ModalNormalEquations ne =
+        internal::ModalNormalEquationsClosedForm(spec, AsAffine(u), AsAffine(y));
+    r.closed_form = ne.ok;
+    if (ne.ok) {
+      G = std::move(ne.G);
+      g = std::move(ne.g);
+      yy = ne.yy;
+      r.closed_form_bound = ne.worst_bound;
+    }
+  }
+  if (!r.closed_form) {
+    // Regressor state: w_l(k+1) = p_l w_l(k) + u(k); columns: real poles, then (Re w, Im w) of
+    // each pair.
+    Eigen::VectorXd wr = Eigen::VectorXd::Zero(nr);
+    Eigen::VectorXd cre = Eigen::VectorXd::Zero(nc), cim = Eigen::VectorXd::Zero(nc);
+    G = Eigen::MatrixXd::Zero(m, m);
+    g = Eigen::VectorXd::Zero(m);
+    // Regressors stored transposed (one contiguous column per sample), G += PhiT PhiT^T.
+    Eigen::MatrixXd PhiT(m, chunk);
+    Eigen::VectorXd ychunk(chunk);
+    long rows = 0;
+    size_t live = x0_modes.size();  // x0 modes whose window covers the current chunk
+    auto flush = [&]() {
+      if (rows == 0) return;
+      const Eigen::Index cols = mb + x0_cols[live];
+      auto P = PhiT.topLeftCorner(cols, rows);
+      G.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(P);
+      g.head(cols).noalias() += P * ychunk.head(rows);
+      rows = 0;
+    };
+    // The x0 regressors' state: q = p^k (real), (qre, qim) = p^k (pairs), in x0-mode order.
+    Eigen::VectorXd q0(x0_modes.size()), q1(x0_modes.size());
+    for (size_t q = 0; q < x0_modes.size(); ++q) {
+      q0(static_cast<Eigen::Index>(q)) = 1.0;
+      q1(static_cast<Eigen::Index>(q)) = 0.0;
+    }
+    // Plain loops over raw arrays: this runs N times and must not allocate.
+    double* w = wr.data();
+    const double* a_r = ar.data();
+    double* c_re = cre.data();
+    double* c_im = cim.data();
+    const double* p_re = pre.data();
+    const double* p_im = pim.data();
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const double uk = u(k);
+      if (k >= burn) {
+        double* out = PhiT.col(rows).data();
+        for (Eigen::Index l = 0; l < nr; ++l) out[l] = w[l];
+        for (Eigen::Index l = 0; l < nc; ++l) {
+          out[nr + 2 * l] = c_re[l];
+          out[nr + 2 * l + 1] = c_im[l];
+        }
+        if (options.estimate_d) out[n] = uk;
+        for (size_t q = 0; q < live; ++q) {
+          double* x = out + mb + x0_cols[q];
+          x[0] = q0(static_cast<Eigen::Index>(q));
+          if (x0_modes[q].pair) x[1] = q1(static_cast<Eigen::Index>(q));
+        }
+        ychunk(rows) = y(k);
+        yy += y(k) * y(k);
+        if (++rows == chunk) {
+          flush();
+          while (live > 0 && x0_modes[live - 1].window <= k + 1) --live;
+        }
+      }
+      for (size_t q = 0; q < live; ++q) {
+        const Eigen::Index e = static_cast<Eigen::Index>(q);
+        const X0Mode& xm = x0_modes[q];
+        if (xm.pair) {
+          const double re = pre(xm.index) * q0(e) - pim(xm.index) * q1(e);
+          q1(e) = pim(xm.index) * q0(e) + pre(xm.index) * q1(e);
+          q0(e) = re;
+        } else {
+          q0(e) *= ar(xm.index);
+        }
+      }
+      for (Eigen::Index l = 0; l < nr; ++l) w[l] = a_r[l] * w[l] + uk;
+      for (Eigen::Index l = 0; l < nc; ++l) {
+        const double re = p_re[l] * c_re[l] - p_im[l] * c_im[l] + uk;
+        c_im[l] = p_im[l] * c_re[l] + p_re[l] * c_im[l];
+        c_re[l] = re;
+      }
+    }
+    flush();
+    G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+  }
+
   const Eigen::VectorXd theta = internal::SolveNormalEquations(G, g, &r.condition);
   const double rss = std::max(0.0, yy - 2.0 * theta.dot(g) + theta.dot(G * theta));
   r.burn_in = burn;
@@ -406,8 +447,7 @@ StabilizeResult StabilizeByReflection(const Eigen::MatrixXd& A, double max_radiu
     const bool pair = i + 1 < n && r.A(i + 1, i) != 0.0;
     const Eigen::Index size = pair ? 2 : 1;
     auto block = r.A.block(i, i, size, size);
-    const double radius =
-        pair ? std::sqrt(std::abs(block.determinant())) : std::abs(block(0, 0));
+    const double radius = pair ? std::sqrt(std::abs(block.determinant())) : std::abs(block(0, 0));
     r.max_radius_before = std::max(r.max_radius_before, radius);
     double after = radius;
     if (radius >= max_radius) {

@@ -32,6 +32,12 @@ struct InputMatricesOptions {
   bool estimate_x0 = false;
   /// Rows of the regressor matrix formed at a time (memory: rows x (n + 1) doubles).
   long chunk_rows = 4096;
+  /// FitWithFixedPoles only: form its normal equations in closed form (Stein equations for the
+  /// products of the filtered inputs, geometric sums for the initial state's regressors), O(n N)
+  /// instead of the O(n^2 N) of an outer product per sample. Where an entry's a-posteriori
+  /// error bound exceeds 1e-13 of its scale (a lightly damped mode the input hardly excites,
+  /// an unstable pole) the fit falls back to the per-sample products; `false` always uses them.
+  bool closed_form = true;
 };
 
 struct InputMatricesResult {
@@ -58,6 +64,10 @@ struct ModalFitResult {
   long samples_used = 0;
   double rms_residual = 0;
   double condition = 0;
+  /// Whether the normal equations came from the closed forms (InputMatricesOptions::closed_form),
+  /// and the largest error bound of their entries relative to the entries' scales (0 when not).
+  bool closed_form = false;
+  double closed_form_bound = 0;
 };
 
 /// The same least-squares problem in modal coordinates: with the poles p_l fixed,

@@ -1,0 +1,347 @@
+#include "internal/modal_gram.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <utility>
+
+namespace sysid::internal {
+namespace {
+
+using Complex = std::complex<double>;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+// An entry's numerator is the sum of at most five terms, each a product of two rounded factors
+// (one of them a compensated sum): its rounding error is below about 8 eps times the sum of the
+// terms' magnitudes; 16 leaves a factor of two.
+constexpr double kBoundFactor = 16.0;
+// Samples copied (scaled and shifted) from the record at a time.
+constexpr Eigen::Index kChunk = 4096;
+
+// s + t = a + b exactly (Knuth's TwoSum).
+void TwoSum(double a, double b, double* s, double* t) {
+  *s = a + b;
+  const double bb = *s - a;
+  *t = (a - (*s - bb)) + (b - bb);
+}
+
+// p + e = a * b exactly (Dekker's product without FMA, so the same on every x86-64).
+void TwoProduct(double a, double b, double* p, double* e) {
+  constexpr double kSplit = 134217729.0;  // 2^27 + 1
+  auto split = [](double x, double* hi, double* lo) {
+    const double c = kSplit * x;
+    *hi = c - (c - x);
+    *lo = x - *hi;
+  };
+  double ah, al, bh, bl;
+  split(a, &ah, &al);
+  split(b, &bh, &bl);
+  *p = a * b;
+  *e = ((ah * bh - *p) + ah * bl + al * bh) + al * bl;
+}
+
+// The sum of `n` terms with an error of about eps times the result (a cascade of TwoSums).
+double AccurateSum(const double* terms, int n) {
+  double s = 0, c = 0;
+  for (int k = 0; k < n; ++k) {
+    double e;
+    TwoSum(s, terms[k], &s, &e);
+    c += e;
+  }
+  return s + c;
+}
+
+// 1 - a b to about eps relative: the cancellation where a b is near 1 is what the Stein
+// equations divide by.
+Complex OneMinusProduct(Complex a, Complex b) {
+  double p1, e1, p2, e2, p3, e3, p4, e4;
+  TwoProduct(a.real(), b.real(), &p1, &e1);
+  TwoProduct(a.imag(), b.imag(), &p2, &e2);
+  TwoProduct(a.real(), b.imag(), &p3, &e3);
+  TwoProduct(a.imag(), b.real(), &p4, &e4);
+  const double re[] = {1.0, -p1, p2, -e1, e2};
+  const double im[] = {-p3, -p4, -e3, -e4};
+  return {AccurateSum(re, 5), AccurateSum(im, 4)};
+}
+
+// Sum over k = s .. L-1 of X(k) Y(k), where X(k+1) = alpha X(k) + bx u(k) and Y(k+1) =
+// gamma Y(k) + by u(k) (bx, by in {0, 1}), from
+//   (1 - alpha gamma) sum X Y = alpha by sum X u + gamma bx sum Y u + bx by sum u^2
+//                               + X(s) Y(s) - X(L) Y(L),
+// with `xu` = by sum X u, `yu` = bx sum Y u and `uu` = bx by sum u^2 over the same samples.
+struct Entry {
+  Complex value;
+  double bound = 0;  // of the rounding error of `value`
+};
+
+Entry SteinSum(Complex alpha, Complex gamma, Complex xu, Complex yu, double uu, Complex xs,
+               Complex ys, Complex xl, Complex yl) {
+  const Complex t[] = {alpha * xu, gamma * yu, Complex(uu, 0.0), xs * ys, -(xl * yl)};
+  Complex num = 0;
+  double size = 0;
+  for (const Complex& term : t) {
+    num += term;
+    size += std::abs(term);
+  }
+  const Complex den = OneMinusProduct(alpha, gamma);
+  const double d = std::abs(den);
+  return {num / den, kBoundFactor * kEps * size / d};
+}
+
+// z^m by repeated squaring.
+Complex Power(Complex z, long m) {
+  Complex r = 1.0;
+  while (m > 0) {
+    if (m & 1) r *= z;
+    z *= z;
+    m >>= 1;
+  }
+  return r;
+}
+
+// sum_{k=0}^{m-1} z^k and z^m by halving (S(2j) = S(j) (1 + z^j), S(j+1) = 1 + z S(j)): an
+// error of about log2(m) eps of sum |z|^k, also where z is near 1 and (1 - z^m) / (1 - z)
+// cancels.
+std::pair<Complex, Complex> GeometricSum(Complex z, long m) {
+  if (m <= 0) return {0.0, 1.0};
+  if (m % 2 == 1) {
+    const auto [sum, power] = GeometricSum(z, m - 1);
+    return {1.0 + z * sum, z * power};
+  }
+  const auto [sum, power] = GeometricSum(z, m / 2);
+  return {sum * (1.0 + power), power * power};
+}
+
+// Adds the real entries of sum X Y (S) and sum X conj(Y) (H) for the regressors X at column cx
+// (Re X, and Im X at cx + 1 when px) and Y at cy into G, both triangles.
+void PutProducts(Eigen::MatrixXd& G, Eigen::Index cx, bool px, Eigen::Index cy, bool py, Complex S,
+                 Complex H) {
+  auto put = [&G](Eigen::Index r, Eigen::Index c, double v) {
+    G(r, c) = v;
+    G(c, r) = v;
+  };
+  put(cx, cy, 0.5 * (S.real() + H.real()));                        // sum Re X Re Y
+  if (py) put(cx, cy + 1, 0.5 * (S.imag() - H.imag()));            // sum Re X Im Y
+  if (px) put(cx + 1, cy, 0.5 * (S.imag() + H.imag()));            // sum Im X Re Y
+  if (px && py) put(cx + 1, cy + 1, 0.5 * (H.real() - S.real()));  // sum Im X Im Y
+}
+
+// s += x, compensated (Kahan); the sum is s - c.
+inline void Compensated(double x, double* s, double* c) {
+  const double y = x - *c;
+  const double t = *s + y;
+  *c = (t - *s) - y;
+  *s = t;
+}
+
+}  // namespace
+
+ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
+                                                    const AffineSignal& u, const AffineSignal& y) {
+  const Eigen::Index N = u.size;
+  const long s = spec.begin;
+  const Eigen::Index M = static_cast<Eigen::Index>(spec.modes.size());
+  const Eigen::Index X = static_cast<Eigen::Index>(spec.x0.size());
+  ModalNormalEquations r;
+  r.G = Eigen::MatrixXd::Zero(spec.columns, spec.columns);
+  r.g = Eigen::VectorXd::Zero(spec.columns);
+
+  // The input regressors w (state), their compensated sums R = sum w u (and compensations),
+  // g = sum w y; the initial state's regressors q = p^k, V = sum q u, h = sum q y. Split into
+  // real and imaginary parts (arrays over the modes), so that the per-sample loops vectorise.
+  Eigen::ArrayXd pr(M), pi(M), wr = Eigen::ArrayXd::Zero(M), wi = Eigen::ArrayXd::Zero(M);
+  Eigen::ArrayXd Rr = wr, Ri = wr, cRr = wr, cRi = wr, gr = wr, gi = wr;
+  for (Eigen::Index a = 0; a < M; ++a) {
+    pr(a) = spec.modes[static_cast<size_t>(a)].re;
+    pi(a) = spec.modes[static_cast<size_t>(a)].im;
+  }
+  Eigen::ArrayXd qpr(X), qpi(X), qr = Eigen::ArrayXd::Ones(X), qi = Eigen::ArrayXd::Zero(X);
+  Eigen::ArrayXd Vr = qi, Vi = qi, cVr = qi, cVi = qi, hr = qi, hi = qi;
+  for (Eigen::Index q = 0; q < X; ++q) {
+    qpr(q) = pr(spec.x0[static_cast<size_t>(q)].mode);
+    qpi(q) = pi(spec.x0[static_cast<size_t>(q)].mode);
+  }
+  double U2 = 0, cU2 = 0, uy = 0, yy = 0;
+  // States at the first fitted sample, and at each initial-state regressor's end: w(L), R and
+  // U2 up to L (for the scale of the products with p^k), q(L).
+  Eigen::ArrayXcd w_begin(M), q_begin(X), q_end(X);
+  Eigen::MatrixXcd w_end(M, X), r_end(M, X);
+  Eigen::ArrayXd u2_end(X);
+  Eigen::Index live = X;  // the initial-state regressors not yet ended are a prefix
+  auto end_regressors = [&](Eigen::Index k) {
+    while (live > 0 && spec.x0[static_cast<size_t>(live - 1)].end <= k) {
+      --live;
+      for (Eigen::Index a = 0; a < M; ++a) {
+        w_end(a, live) = Complex(wr(a), wi(a));
+        r_end(a, live) = Complex(Rr(a) - cRr(a), Ri(a) - cRi(a));
+      }
+      u2_end(live) = U2 - cU2;
+      q_end(live) = Complex(qr(live), qi(live));
+    }
+  };
+
+  std::vector<double> ub(static_cast<size_t>(kChunk)), yb(ub.size());
+  double* __restrict w_r = wr.data();
+  double* __restrict w_i = wi.data();
+  double* __restrict R_r = Rr.data();
+  double* __restrict R_i = Ri.data();
+  double* __restrict c_r = cRr.data();
+  double* __restrict c_i = cRi.data();
+  double* __restrict g_r = gr.data();
+  double* __restrict g_i = gi.data();
+  const double* __restrict p_r = pr.data();
+  const double* __restrict p_i = pi.data();
+  double* __restrict q_r = qr.data();
+  double* __restrict q_i = qi.data();
+  double* __restrict V_r = Vr.data();
+  double* __restrict V_i = Vi.data();
+  double* __restrict d_r = cVr.data();
+  double* __restrict d_i = cVi.data();
+  double* __restrict h_r = hr.data();
+  double* __restrict h_i = hi.data();
+  const double* __restrict x_r = qpr.data();
+  const double* __restrict x_i = qpi.data();
+  for (Eigen::Index k0 = 0; k0 < N; k0 += kChunk) {
+    const Eigen::Index len = std::min(kChunk, N - k0);
+    u.CopyTo(k0, len, ub.data());
+    if (k0 + len > s) y.CopyTo(k0, len, yb.data());
+    for (Eigen::Index j = 0; j < len; ++j) {
+      const Eigen::Index k = k0 + j;
+      const double uk = ub[static_cast<size_t>(j)];
+      if (k < s) {  // burn-in: the regressors run, nothing is summed
+        for (Eigen::Index a = 0; a < M; ++a) {
+          const double xr = w_r[a], xi = w_i[a];
+          w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+          w_i[a] = p_i[a] * xr + p_r[a] * xi;
+        }
+        for (Eigen::Index q = 0; q < live; ++q) {
+          const double xr = q_r[q], xi = q_i[q];
+          q_r[q] = x_r[q] * xr - x_i[q] * xi;
+          q_i[q] = x_i[q] * xr + x_r[q] * xi;
+        }
+        continue;
+      }
+      if (k == s) {
+        for (Eigen::Index a = 0; a < M; ++a) w_begin(a) = Complex(wr(a), wi(a));
+        for (Eigen::Index q = 0; q < X; ++q) q_begin(q) = Complex(qr(q), qi(q));
+      }
+      end_regressors(k);
+      const double yk = yb[static_cast<size_t>(j)];
+      for (Eigen::Index a = 0; a < M; ++a) {
+        const double xr = w_r[a], xi = w_i[a];
+        Compensated(xr * uk, &R_r[a], &c_r[a]);
+        Compensated(xi * uk, &R_i[a], &c_i[a]);
+        g_r[a] += xr * yk;
+        g_i[a] += xi * yk;
+        w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+        w_i[a] = p_i[a] * xr + p_r[a] * xi;
+      }
+      for (Eigen::Index q = 0; q < live; ++q) {
+        const double xr = q_r[q], xi = q_i[q];
+        Compensated(xr * uk, &V_r[q], &d_r[q]);
+        Compensated(xi * uk, &V_i[q], &d_i[q]);
+        h_r[q] += xr * yk;
+        h_i[q] += xi * yk;
+        q_r[q] = x_r[q] * xr - x_i[q] * xi;
+        q_i[q] = x_i[q] * xr + x_r[q] * xi;
+      }
+      Compensated(uk * uk, &U2, &cU2);
+      uy += uk * yk;
+      yy += yk * yk;
+    }
+  }
+  end_regressors(N);
+  r.yy = yy;
+  const double uu = U2 - cU2;
+
+  bool ok = true;
+  auto check = [&](double bound, double scale) {
+    const double rel = bound / scale;
+    if (!(rel <= kModalGramTolerance)) ok = false;  // also NaN, and a zero scale
+    if (rel > r.worst_bound || std::isnan(rel)) r.worst_bound = rel;
+  };
+  Eigen::ArrayXcd lam(M), R(M), wN(M);
+  for (Eigen::Index a = 0; a < M; ++a) {
+    lam(a) = Complex(pr(a), pi(a));
+    R(a) = Complex(Rr(a) - cRr(a), Ri(a) - cRi(a));
+    wN(a) = Complex(wr(a), wi(a));
+  }
+
+  // sum w_a w_b (S) and sum w_a conj(w_b) (H): the diagonal of H first, for the scales.
+  Eigen::ArrayXd scale_w(M);
+  for (Eigen::Index a = 0; a < M; ++a) {
+    const Entry h = SteinSum(lam(a), std::conj(lam(a)), R(a), std::conj(R(a)), uu, w_begin(a),
+                             std::conj(w_begin(a)), wN(a), std::conj(wN(a)));
+    scale_w(a) = std::sqrt(std::max(h.value.real(), 0.0));
+    check(h.bound, h.value.real());
+  }
+  for (Eigen::Index a = 0; a < M && ok; ++a) {
+    const ModalGramSpec::Mode& ma = spec.modes[static_cast<size_t>(a)];
+    for (Eigen::Index b = a; b < M; ++b) {
+      const ModalGramSpec::Mode& mb = spec.modes[static_cast<size_t>(b)];
+      const Entry S =
+          SteinSum(lam(a), lam(b), R(a), R(b), uu, w_begin(a), w_begin(b), wN(a), wN(b));
+      const Entry H = SteinSum(lam(a), std::conj(lam(b)), R(a), std::conj(R(b)), uu, w_begin(a),
+                               std::conj(w_begin(b)), wN(a), std::conj(wN(b)));
+      check(std::max(S.bound, H.bound), scale_w(a) * scale_w(b));
+      PutProducts(r.G, ma.col, ma.pair, mb.col, mb.pair, S.value, H.value);
+    }
+    // With u (D): sum w_a u = R_a.
+    if (spec.d_col >= 0) {
+      PutProducts(r.G, spec.d_col, false, ma.col, ma.pair, R(a), std::conj(R(a)));
+    }
+    r.g(ma.col) = gr(a);
+    if (ma.pair) r.g(ma.col + 1) = gi(a);
+  }
+  if (!ok) return r;
+  if (spec.d_col >= 0) {
+    r.G(spec.d_col, spec.d_col) = uu;
+    r.g(spec.d_col) = uy;
+  }
+
+  // The initial state's regressors: sums of geometric sequences over k = s .. L-1.
+  Eigen::ArrayXcd xp(X);
+  for (Eigen::Index q = 0; q < X; ++q) xp(q) = Complex(qpr(q), qpi(q));
+  auto geometric = [&](Complex z, long end) {
+    return Power(z, s) * GeometricSum(z, end - s).first;
+  };
+  Eigen::ArrayXd scale_q(X);
+  for (Eigen::Index q = 0; q < X; ++q) {
+    const long end = spec.x0[static_cast<size_t>(q)].end;
+    scale_q(q) = std::sqrt(std::max(geometric(xp(q) * std::conj(xp(q)), end).real(), 0.0));
+  }
+  for (Eigen::Index q = 0; q < X; ++q) {
+    const ModalGramSpec::X0& xq = spec.x0[static_cast<size_t>(q)];
+    const bool pq = spec.modes[static_cast<size_t>(xq.mode)].pair;
+    for (Eigen::Index t = q; t < X; ++t) {
+      const ModalGramSpec::X0& xt = spec.x0[static_cast<size_t>(t)];
+      const long end = std::min(xq.end, xt.end);
+      PutProducts(r.G, xq.col, pq, xt.col, spec.modes[static_cast<size_t>(xt.mode)].pair,
+                  geometric(xp(q) * xp(t), end), geometric(xp(q) * std::conj(xp(t)), end));
+    }
+    const Complex V(Vr(q) - cVr(q), Vi(q) - cVi(q));
+    if (spec.d_col >= 0) PutProducts(r.G, spec.d_col, false, xq.col, pq, V, std::conj(V));
+    r.g(xq.col) = hr(q);
+    if (pq) r.g(xq.col + 1) = hi(q);
+    // With the input regressors: (1 - p_a x) sum w_a x^k = x V + w_a(s) x^s - w_a(L) x^L.
+    const Complex x = xp(q), xs = q_begin(q), xl = q_end(q);
+    for (Eigen::Index a = 0; a < M && ok; ++a) {
+      const ModalGramSpec::Mode& ma = spec.modes[static_cast<size_t>(a)];
+      const Complex wl = w_end(a, q), rl = r_end(a, q);
+      // The scale: sum |w_a|^2 up to L.
+      const Entry h = SteinSum(lam(a), std::conj(lam(a)), rl, std::conj(rl), u2_end(q), w_begin(a),
+                               std::conj(w_begin(a)), wl, std::conj(wl));
+      check(h.bound, h.value.real());
+      const Entry S = SteinSum(lam(a), x, 0.0, V, 0.0, w_begin(a), xs, wl, xl);
+      const Entry H = SteinSum(lam(a), std::conj(x), 0.0, std::conj(V), 0.0, w_begin(a),
+                               std::conj(xs), wl, std::conj(xl));
+      check(std::max(S.bound, H.bound), std::sqrt(std::max(h.value.real(), 0.0)) * scale_q(q));
+      PutProducts(r.G, ma.col, ma.pair, xq.col, pq, S.value, H.value);
+    }
+  }
+  r.ok = ok;
+  return r;
+}
+
+}  // namespace sysid::internal
