@@ -275,6 +275,7 @@ ModalFitResult FitWithFixedPolesOn(const Eigen::VectorXcd& poles, const Signal& 
       g = std::move(ne.g);
       yy = ne.yy;
       r.closed_form_bound = ne.worst_bound;
+      r.closed_form_summed = ne.summed;
     }
   }
   if (!r.closed_form) {

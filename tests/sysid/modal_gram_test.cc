@@ -137,21 +137,47 @@ TEST(ModalGramTest, ClosedFormsMatchTheDefiningSums) {
   }
 }
 
-TEST(ModalGramTest, RefusesWhereItsBoundIsLoose) {
-  // A lightly damped mode near Nyquist (1 - |p|^2 = 1e-3) that a low-pass input hardly excites:
-  // its sum of squares is then a small difference of large terms over 1 - |p|^2, and the bound
-  // says so (about 16 eps U2 / 1e-3 against a sum of squares near U2 / 4: 1.4e-11).
+// A lightly damped mode near Nyquist (1 - |p|^2 = 1e-3) that a low-pass input hardly excites:
+// its sum of squares is then a small difference of large terms over 1 - |p|^2, and the bound
+// says so (about 16 eps U2 / 1e-3 against a sum of squares near U2 / 4: 1.4e-11).
+std::complex<double> HiddenPole() { return std::polar(std::sqrt(1 - 1e-3), 2.5); }
+
+Eigen::VectorXd HidingInput(long n) { return flapkit_test::LowPassNoise(n, 0.05, 4, 5); }
+
+TEST(ModalGramTest, SumsTheEntriesWhoseBoundIsLoose) {
   const long n = 5000;
-  const Eigen::VectorXd u = flapkit_test::LowPassNoise(n, 0.05, 4, 5);
+  const Eigen::VectorXd u = HidingInput(n);
   const Eigen::VectorXd y = flapkit_test::WhiteNoise(n, 1.0, 6);
-  const std::complex<double> p = std::polar(std::sqrt(1 - 1e-3), 2.5);
+  const std::complex<double> p = HiddenPole(), q = std::polar(0.8, 0.5);
   ModalGramSpec spec;
-  spec.modes = {{p.real(), p.imag(), true, 0}};
+  spec.modes = {{p.real(), p.imag(), true, 0},
+                {0.5, 0.0, false, 2},
+                {q.real(), q.imag(), true, 3},
+                {-0.3, 0.0, false, 5}};
+  spec.d_col = 6;
+  spec.x0 = {{1, 7, n}};
+  spec.columns = 8;
+  const AffineSignal ua = AffineSignal::Of(u), ya = AffineSignal::Of(y);
+  const ModalNormalEquations ne = ModalNormalEquationsClosedForm(spec, ua, ya);
+  ASSERT_TRUE(ne.ok);
+  EXPECT_GE(ne.summed, 1);  // at least the hidden mode's sum of squares
+  EXPECT_LE(ne.worst_bound, internal::kModalGramTolerance);
+  const Reference ref = DirectSums(spec, ua, ya);
+  EXPECT_LT(MaxScaledError(ne.G, ref.G), 1e-12);
+}
+
+TEST(ModalGramTest, GivesUpWhereMostBoundsAreLoose) {
+  // The hidden mode alone: its one entry is all there is, and the caller's per-sample products
+  // are then no dearer than a second pass.
+  const long n = 5000;
+  const Eigen::VectorXd u = HidingInput(n);
+  const Eigen::VectorXd y = flapkit_test::WhiteNoise(n, 1.0, 6);
+  ModalGramSpec spec;
+  spec.modes = {{HiddenPole().real(), HiddenPole().imag(), true, 0}};
   spec.columns = 2;
   const ModalNormalEquations ne =
       ModalNormalEquationsClosedForm(spec, AffineSignal::Of(u), AffineSignal::Of(y));
   EXPECT_FALSE(ne.ok);
-  EXPECT_GT(ne.worst_bound, internal::kModalGramTolerance);
 }
 
 // A modal plant with pairs at `hz` (damping `zeta`) and one real pole, sampled at `fs`.
@@ -225,24 +251,37 @@ TEST(ModalGramTest, FitEqualsThePerSampleSumsAcrossRatesAndDamping) {
   }
 }
 
-TEST(ModalGramTest, FitFallsBackToThePerSampleSums) {
-  // The refused case above through FitWithFixedPoles: the result is the per-sample one, bit
-  // for bit.
+TEST(ModalGramTest, FitSumsLooseEntriesOrFallsBack) {
   const long n = 5000;
-  const Eigen::VectorXd u = flapkit_test::LowPassNoise(n, 0.05, 4, 5);
+  const Eigen::VectorXd u = HidingInput(n);
   const Eigen::VectorXd y = flapkit_test::WhiteNoise(n, 1.0, 6);
-  const std::complex<double> p = std::polar(std::sqrt(1 - 1e-3), 2.5);
-  Eigen::VectorXcd poles(3);
-  poles << p, std::conj(p), 0.5;
+  const std::complex<double> p = HiddenPole();
   InputMatricesOptions direct;
   direct.closed_form = false;
-  const ModalFitResult a = FitWithFixedPoles(poles, u, y);
-  const ModalFitResult b = FitWithFixedPoles(poles, u, y, direct);
-  EXPECT_FALSE(a.closed_form);
-  EXPECT_EQ(a.closed_form_bound, 0.0);
-  EXPECT_EQ(a.model.B, b.model.B);
-  EXPECT_EQ(a.model.C, b.model.C);
-  EXPECT_EQ(a.model.D, b.model.D);
+  {
+    // With three well-determined poles beside it: the hidden mode's entries in a second pass,
+    // the result the per-sample one's to rounding.
+    Eigen::VectorXcd poles(5);
+    poles << p, std::conj(p), 0.5, std::polar(0.8, 0.5), std::polar(0.8, -0.5);
+    ModalFitResult a = FitWithFixedPoles(poles, u, y);
+    ModalFitResult b = FitWithFixedPoles(poles, u, y, direct);
+    EXPECT_TRUE(a.closed_form);
+    EXPECT_GE(a.closed_form_summed, 1);
+    a.model.sample_rate_hz = b.model.sample_rate_hz = 1.0;
+    EXPECT_LT(flapkit_test::MaxRelativeResponseError(a.model, b.model, 1e-3, 0.49), 1e-9);
+  }
+  {
+    // The hidden pair alone: the per-sample fit itself, bit for bit.
+    Eigen::VectorXcd poles(2);
+    poles << p, std::conj(p);
+    const ModalFitResult a = FitWithFixedPoles(poles, u, y);
+    const ModalFitResult b = FitWithFixedPoles(poles, u, y, direct);
+    EXPECT_FALSE(a.closed_form);
+    EXPECT_EQ(a.closed_form_bound, 0.0);
+    EXPECT_EQ(a.model.B, b.model.B);
+    EXPECT_EQ(a.model.C, b.model.C);
+    EXPECT_EQ(a.model.D, b.model.D);
+  }
 }
 
 }  // namespace

@@ -34,9 +34,10 @@ struct InputMatricesOptions {
   long chunk_rows = 4096;
   /// FitWithFixedPoles only: form its normal equations in closed form (Stein equations for the
   /// products of the filtered inputs, geometric sums for the initial state's regressors), O(n N)
-  /// instead of the O(n^2 N) of an outer product per sample. Where an entry's a-posteriori
-  /// error bound exceeds 1e-13 of its scale (a lightly damped mode the input hardly excites,
-  /// an unstable pole) the fit falls back to the per-sample products; `false` always uses them.
+  /// instead of the O(n^2 N) of an outer product per sample. An entry whose a-posteriori error
+  /// bound exceeds 1e-13 of its scale (a lightly damped mode the input hardly excites) is summed
+  /// sample by sample instead; where that is most of them, the whole fit is. `false`: always
+  /// one outer product per sample.
   bool closed_form = true;
 };
 
@@ -65,9 +66,12 @@ struct ModalFitResult {
   double rms_residual = 0;
   double condition = 0;
   /// Whether the normal equations came from the closed forms (InputMatricesOptions::closed_form),
-  /// and the largest error bound of their entries relative to the entries' scales (0 when not).
+  /// the largest error bound of the entries taken from them relative to the entries' scales,
+  /// and how many entries (pairs of real and imaginary parts) were summed sample by sample
+  /// because their bound was loose (0 when not closed_form).
   bool closed_form = false;
   double closed_form_bound = 0;
+  long closed_form_summed = 0;
 };
 
 /// The same least-squares problem in modal coordinates: with the poles p_l fixed,

@@ -135,6 +135,75 @@ inline void Compensated(double x, double* s, double* c) {
   *s = t;
 }
 
+// An entry pair (S = sum x y, H = sum x conj(y)) of the products of w_a with w_b (q < 0) or
+// with the initial-state regressor q (b < 0), and where it goes in G.
+struct Product {
+  Eigen::Index a, b, q;
+  Eigen::Index cx;
+  bool px;
+  Eigen::Index cy;
+  bool py;
+  Complex S = 0.0, H = 0.0;
+};
+
+// The products' sums formed sample by sample, as their definition reads (the regressors run
+// from rest at sample 0; the sums over k = begin .. N-1), each summed per chunk and the chunks'
+// sums added: a second pass over the record for the entries whose closed form is not accurate
+// enough.
+void SumProducts(const ModalGramSpec& spec, const AffineSignal& u, std::vector<Product>* list) {
+  const Eigen::Index N = u.size, M = static_cast<Eigen::Index>(spec.modes.size());
+  const Eigen::Index X = static_cast<Eigen::Index>(spec.x0.size());
+  std::vector<double> wr(static_cast<size_t>(M), 0.0), wi(wr.size(), 0.0);
+  std::vector<double> qr(static_cast<size_t>(X), 1.0), qi(qr.size(), 0.0);
+  const size_t P = list->size();
+  std::vector<double> sr(P, 0.0), si(P, 0.0), hr(P, 0.0), hi(P, 0.0);
+  std::vector<double> ub(static_cast<size_t>(kChunk));
+  for (Eigen::Index k0 = 0; k0 < N; k0 += kChunk) {
+    const Eigen::Index len = std::min(kChunk, N - k0);
+    u.CopyTo(k0, len, ub.data());
+    for (Eigen::Index j = 0; j < len; ++j) {
+      const Eigen::Index k = k0 + j;
+      if (k >= spec.begin) {
+        for (size_t e = 0; e < P; ++e) {
+          const Product& p = (*list)[e];
+          const double xr = wr[static_cast<size_t>(p.a)], xi = wi[static_cast<size_t>(p.a)];
+          double yr = 0, yi = 0;
+          if (p.q < 0) {
+            yr = wr[static_cast<size_t>(p.b)];
+            yi = wi[static_cast<size_t>(p.b)];
+          } else if (k < spec.x0[static_cast<size_t>(p.q)].end) {
+            yr = qr[static_cast<size_t>(p.q)];
+            yi = qi[static_cast<size_t>(p.q)];
+          }
+          sr[e] += xr * yr - xi * yi;
+          si[e] += xr * yi + xi * yr;
+          hr[e] += xr * yr + xi * yi;
+          hi[e] += xi * yr - xr * yi;
+        }
+      }
+      const double uk = ub[static_cast<size_t>(j)];
+      for (Eigen::Index a = 0; a < M; ++a) {
+        const ModalGramSpec::Mode& md = spec.modes[static_cast<size_t>(a)];
+        const double xr = wr[static_cast<size_t>(a)], xi = wi[static_cast<size_t>(a)];
+        wr[static_cast<size_t>(a)] = md.re * xr - md.im * xi + uk;
+        wi[static_cast<size_t>(a)] = md.im * xr + md.re * xi;
+      }
+      for (Eigen::Index q = 0; q < X; ++q) {
+        const ModalGramSpec::Mode& md =
+            spec.modes[static_cast<size_t>(spec.x0[static_cast<size_t>(q)].mode)];
+        const double xr = qr[static_cast<size_t>(q)], xi = qi[static_cast<size_t>(q)];
+        qr[static_cast<size_t>(q)] = md.re * xr - md.im * xi;
+        qi[static_cast<size_t>(q)] = md.im * xr + md.re * xi;
+      }
+    }
+    for (size_t e = 0; e < P; ++e) {
+      (*list)[e].S += Complex(sr[e], si[e]);
+      (*list)[e].H += Complex(hr[e], hi[e]);
+      sr[e] = si[e] = hr[e] = hi[e] = 0.0;
+    }
+  }
+}
+
 }  // namespace
 
 ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
@@ -255,11 +324,13 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
   r.yy = yy;
   const double uu = U2 - cU2;
 
-  bool ok = true;
-  auto check = [&](double bound, double scale) {
+  // Entries whose bound is loose are summed sample by sample in a second pass (SumProducts).
+  std::vector<Product> redo;
+  auto accept = [&](double bound, double scale) {
     const double rel = bound / scale;
-    if (!(rel <= kModalGramTolerance)) ok = false;  // also NaN, and a zero scale
-    if (rel > r.worst_bound || std::isnan(rel)) r.worst_bound = rel;
+    const bool good = rel <= kModalGramTolerance;  // false also for NaN and a zero scale
+    if (good) r.worst_bound = std::max(r.worst_bound, rel);
+    return good;
   };
   Eigen::ArrayXcd lam(M), R(M), wN(M);
   for (Eigen::Index a = 0; a < M; ++a) {
@@ -268,15 +339,14 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
     wN(a) = Complex(wr(a), wi(a));
   }
 
-  // sum w_a w_b (S) and sum w_a conj(w_b) (H): the diagonal of H first, for the scales.
+  // sum w_a w_b (S) and sum w_a conj(w_b) (H), with the diagonal's sqrt(sum |w_a|^2) as scales.
   Eigen::ArrayXd scale_w(M);
   for (Eigen::Index a = 0; a < M; ++a) {
     const Entry h = SteinSum(lam(a), std::conj(lam(a)), R(a), std::conj(R(a)), uu, w_begin(a),
                              std::conj(w_begin(a)), wN(a), std::conj(wN(a)));
     scale_w(a) = std::sqrt(std::max(h.value.real(), 0.0));
-    check(h.bound, h.value.real());
   }
-  for (Eigen::Index a = 0; a < M && ok; ++a) {
+  for (Eigen::Index a = 0; a < M; ++a) {
     const ModalGramSpec::Mode& ma = spec.modes[static_cast<size_t>(a)];
     for (Eigen::Index b = a; b < M; ++b) {
       const ModalGramSpec::Mode& mb = spec.modes[static_cast<size_t>(b)];
@@ -284,8 +354,11 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
           SteinSum(lam(a), lam(b), R(a), R(b), uu, w_begin(a), w_begin(b), wN(a), wN(b));
       const Entry H = SteinSum(lam(a), std::conj(lam(b)), R(a), std::conj(R(b)), uu, w_begin(a),
                                std::conj(w_begin(b)), wN(a), std::conj(wN(b)));
-      check(std::max(S.bound, H.bound), scale_w(a) * scale_w(b));
-      PutProducts(r.G, ma.col, ma.pair, mb.col, mb.pair, S.value, H.value);
+      if (accept(std::max(S.bound, H.bound), scale_w(a) * scale_w(b))) {
+        PutProducts(r.G, ma.col, ma.pair, mb.col, mb.pair, S.value, H.value);
+      } else {
+        redo.push_back({a, b, -1, ma.col, ma.pair, mb.col, mb.pair});
+      }
     }
     // With u (D): sum w_a u = R_a.
     if (spec.d_col >= 0) {
@@ -294,7 +367,6 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
     r.g(ma.col) = gr(a);
     if (ma.pair) r.g(ma.col + 1) = gi(a);
   }
-  if (!ok) return r;
   if (spec.d_col >= 0) {
     r.G(spec.d_col, spec.d_col) = uu;
     r.g(spec.d_col) = uy;
@@ -326,21 +398,32 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
     if (pq) r.g(xq.col + 1) = hi(q);
     // With the input regressors: (1 - p_a x) sum w_a x^k = x V + w_a(s) x^s - w_a(L) x^L.
     const Complex x = xp(q), xs = q_begin(q), xl = q_end(q);
-    for (Eigen::Index a = 0; a < M && ok; ++a) {
+    for (Eigen::Index a = 0; a < M; ++a) {
       const ModalGramSpec::Mode& ma = spec.modes[static_cast<size_t>(a)];
       const Complex wl = w_end(a, q), rl = r_end(a, q);
       // The scale: sum |w_a|^2 up to L.
       const Entry h = SteinSum(lam(a), std::conj(lam(a)), rl, std::conj(rl), u2_end(q), w_begin(a),
                                std::conj(w_begin(a)), wl, std::conj(wl));
-      check(h.bound, h.value.real());
       const Entry S = SteinSum(lam(a), x, 0.0, V, 0.0, w_begin(a), xs, wl, xl);
       const Entry H = SteinSum(lam(a), std::conj(x), 0.0, std::conj(V), 0.0, w_begin(a),
                                std::conj(xs), wl, std::conj(xl));
-      check(std::max(S.bound, H.bound), std::sqrt(std::max(h.value.real(), 0.0)) * scale_q(q));
-      PutProducts(r.G, ma.col, ma.pair, xq.col, pq, S.value, H.value);
+      if (accept(h.bound, h.value.real()) &&
+          accept(std::max(S.bound, H.bound),
+                 std::sqrt(std::max(h.value.real(), 0.0)) * scale_q(q))) {
+        PutProducts(r.G, ma.col, ma.pair, xq.col, pq, S.value, H.value);
+      } else {
+        redo.push_back({a, -1, q, ma.col, ma.pair, xq.col, pq});
+      }
     }
   }
-  r.ok = ok;
+  // Where more than half of the products need the second pass, one outer product per sample
+  // (the caller's) is cheaper.
+  const size_t products = static_cast<size_t>(M * (M + 1) / 2 + M * X);
+  if (2 * redo.size() > products) return r;
+  r.summed = static_cast<long>(redo.size());
+  if (!redo.empty()) SumProducts(spec, u, &redo);
+  for (const Product& e : redo) PutProducts(r.G, e.cx, e.px, e.cy, e.py, e.S, e.H);
+  r.ok = r.G.allFinite() && r.g.allFinite() && std::isfinite(r.yy);
   return r;
 }
 

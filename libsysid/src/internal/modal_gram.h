@@ -12,8 +12,8 @@
 // 1 - p_a p_b are formed with exact products, and every entry gets an a-posteriori bound of its
 // rounding error (the cancellation in its numerator over |1 - p_a p_b|). When a bound exceeds
 // kModalGramTolerance of the entry's Cauchy-Schwarz scale sqrt(S_aa S_bb) (a lightly damped mode
-// the input hardly excites, poles with p_a p_b near 1, an unstable pole), the result says so and
-// the caller forms the sums sample by sample instead. docs/identification.md, "The B, D, x0 fit
+// the input hardly excites, poles with p_a p_b near 1), that entry is summed sample by sample in
+// a second pass over the record (O(N) per such entry). docs/identification.md, "The B, D, x0 fit
 // in closed form".
 #ifndef SYSID_INTERNAL_MODAL_GRAM_H_
 #define SYSID_INTERNAL_MODAL_GRAM_H_
@@ -57,11 +57,15 @@ struct ModalNormalEquations {
   Eigen::MatrixXd G;
   Eigen::VectorXd g;
   double yy = 0;
-  /// false: some entry's error bound exceeded kModalGramTolerance of its scale (G is then
-  /// incomplete and must not be used).
+  /// false: G is not complete (more than half of the entries' bounds were loose, so that the
+  /// per-sample products are cheaper) or not finite; the caller must not use it.
   bool ok = false;
-  /// The largest error bound relative to its entry's scale (of the entries checked).
+  /// The largest error bound of the entries taken from their closed forms, relative to the
+  /// entries' scales.
   double worst_bound = 0;
+  /// Entries (pairs of sum x y, sum x conj(y)) whose bound exceeded kModalGramTolerance of
+  /// their scale: summed sample by sample in a second pass instead.
+  long summed = 0;
 };
 
 ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
