@@ -11,6 +11,7 @@
 #include "bench_paths.h"
 #include "sysid/arx.h"
 #include "sysid/csv.h"
+#include "sysid/input_matrices.h"
 #include "sysid/state_space.h"
 #include "sysid/subspace.h"
 
@@ -114,6 +115,29 @@ void BM_IdentifyProjection(benchmark::State& state) {
 BENCHMARK(BM_IdentifyProjection)
     ->ArgsProduct({{1000, 5000, 20000}, {6, 48}, {1, 2}})
     ->Unit(benchmark::kMillisecond);
+
+// The B, D, x0 fit with the order-48 poles of the sample record (issue 15, item 8): its normal
+// equations in closed form (1: Stein equations, O(n N)) or from one outer product per sample
+// (0: O(n^2 N)), as identify runs it (initial state estimated).
+void BM_ModalFitOrder48(benchmark::State& state) {
+  const IoRecord rec = ReadIoCsv(kIdent);
+  SubspaceOptions opt;
+  opt.order = 48;
+  const Eigen::VectorXcd poles =
+      IdentifySubspace(rec.u, rec.y, rec.sample_rate_hz, opt).model.Poles();
+  InputMatricesOptions fit;
+  fit.estimate_x0 = true;
+  fit.closed_form = state.range(0) != 0;
+  for (auto _ : state) {
+    ModalFitResult r = FitWithFixedPoles(poles, rec.u, rec.y, fit);
+    benchmark::DoNotOptimize(r.model.B.data());
+    if (fit.closed_form && (!r.closed_form || r.closed_form_summed > 0)) {
+      state.SkipWithError("the closed form was not used throughout");
+    }
+  }
+  state.SetLabel(state.range(0) ? "closed form" : "per-sample products");
+}
+BENCHMARK(BM_ModalFitOrder48)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // ARX 48/48 (Octave's arx takes 6.9 s and 1.1 GB on such a record, per the issue).
 void BM_Arx48(benchmark::State& state) {
