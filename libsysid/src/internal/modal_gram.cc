@@ -135,6 +135,117 @@ inline void Compensated(double x, double* s, double* c) {
   *s = t;
 }
 
+// The one pass's state: the input regressors w, their compensated sums R = sum w u (c: the
+// compensations) and g = sum w y; the initial state's regressors q = p^k, V = sum q u (and
+// compensations), h = sum q y; U2 = sum u^2 (compensated), uy, yy. Split into real and
+// imaginary parts, arrays over the modes, so that the per-sample loops vectorise over them.
+struct Accumulators {
+  explicit Accumulators(const ModalGramSpec& spec) {
+    const Eigen::Index M = static_cast<Eigen::Index>(spec.modes.size());
+    const Eigen::Index X = static_cast<Eigen::Index>(spec.x0.size());
+    pr.resize(M);
+    pi.resize(M);
+    for (Eigen::Index a = 0; a < M; ++a) {
+      pr(a) = spec.modes[static_cast<size_t>(a)].re;
+      pi(a) = spec.modes[static_cast<size_t>(a)].im;
+    }
+    wr = wi = Rr = Ri = cRr = cRi = gr = gi = Eigen::ArrayXd::Zero(M);
+    qpr.resize(X);
+    qpi.resize(X);
+    for (Eigen::Index q = 0; q < X; ++q) {
+      qpr(q) = pr(spec.x0[static_cast<size_t>(q)].mode);
+      qpi(q) = pi(spec.x0[static_cast<size_t>(q)].mode);
+    }
+    qr = Eigen::ArrayXd::Ones(X);
+    qi = Vr = Vi = cVr = cVi = hr = hi = Eigen::ArrayXd::Zero(X);
+  }
+  Eigen::ArrayXd pr, pi, wr, wi, Rr, Ri, cRr, cRi, gr, gi;
+  Eigen::ArrayXd qpr, qpi, qr, qi, Vr, Vi, cVr, cVi, hr, hi;
+  double U2 = 0, cU2 = 0, uy = 0, yy = 0;
+};
+
+// `len` samples of the burn-in: the regressors run, nothing is summed.
+void RunBurnIn(Accumulators& acc, Eigen::Index live, const double* u, Eigen::Index len) {
+  const Eigen::Index M = acc.pr.size();
+  double* __restrict w_r = acc.wr.data();
+  double* __restrict w_i = acc.wi.data();
+  const double* __restrict p_r = acc.pr.data();
+  const double* __restrict p_i = acc.pi.data();
+  double* __restrict q_r = acc.qr.data();
+  double* __restrict q_i = acc.qi.data();
+  const double* __restrict x_r = acc.qpr.data();
+  const double* __restrict x_i = acc.qpi.data();
+  for (Eigen::Index j = 0; j < len; ++j) {
+    const double uk = u[j];
+    for (Eigen::Index a = 0; a < M; ++a) {
+      const double xr = w_r[a], xi = w_i[a];
+      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+      w_i[a] = p_i[a] * xr + p_r[a] * xi;
+    }
+    for (Eigen::Index q = 0; q < live; ++q) {
+      const double xr = q_r[q], xi = q_i[q];
+      q_r[q] = x_r[q] * xr - x_i[q] * xi;
+      q_i[q] = x_i[q] * xr + x_r[q] * xi;
+    }
+  }
+}
+
+// `len` fitted samples with the first `live` initial-state regressors running: each sample's
+// sums, then the step to the next sample.
+void RunFitted(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
+               Eigen::Index len) {
+  const Eigen::Index M = acc.pr.size();
+  double* __restrict w_r = acc.wr.data();
+  double* __restrict w_i = acc.wi.data();
+  double* __restrict R_r = acc.Rr.data();
+  double* __restrict R_i = acc.Ri.data();
+  double* __restrict c_r = acc.cRr.data();
+  double* __restrict c_i = acc.cRi.data();
+  double* __restrict g_r = acc.gr.data();
+  double* __restrict g_i = acc.gi.data();
+  const double* __restrict p_r = acc.pr.data();
+  const double* __restrict p_i = acc.pi.data();
+  double* __restrict q_r = acc.qr.data();
+  double* __restrict q_i = acc.qi.data();
+  double* __restrict V_r = acc.Vr.data();
+  double* __restrict V_i = acc.Vi.data();
+  double* __restrict d_r = acc.cVr.data();
+  double* __restrict d_i = acc.cVi.data();
+  double* __restrict h_r = acc.hr.data();
+  double* __restrict h_i = acc.hi.data();
+  const double* __restrict x_r = acc.qpr.data();
+  const double* __restrict x_i = acc.qpi.data();
+  double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
+  for (Eigen::Index j = 0; j < len; ++j) {
+    const double uk = u[j], yk = y[j];
+    for (Eigen::Index a = 0; a < M; ++a) {
+      const double xr = w_r[a], xi = w_i[a];
+      Compensated(xr * uk, &R_r[a], &c_r[a]);
+      Compensated(xi * uk, &R_i[a], &c_i[a]);
+      g_r[a] += xr * yk;
+      g_i[a] += xi * yk;
+      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+      w_i[a] = p_i[a] * xr + p_r[a] * xi;
+    }
+    for (Eigen::Index q = 0; q < live; ++q) {
+      const double xr = q_r[q], xi = q_i[q];
+      Compensated(xr * uk, &V_r[q], &d_r[q]);
+      Compensated(xi * uk, &V_i[q], &d_i[q]);
+      h_r[q] += xr * yk;
+      h_i[q] += xi * yk;
+      q_r[q] = x_r[q] * xr - x_i[q] * xi;
+      q_i[q] = x_i[q] * xr + x_r[q] * xi;
+    }
+    Compensated(uk * uk, &U2, &cU2);
+    uy += uk * yk;
+    yy += yk * yk;
+  }
+  acc.U2 = U2;
+  acc.cU2 = cU2;
+  acc.uy = uy;
+  acc.yy = yy;
+}
+
 // An entry pair (S = sum x y, H = sum x conj(y)) of the products of w_a with w_b (q < 0) or
 // with the initial-state regressor q (b < 0), and where it goes in G.
 struct Product {
@@ -216,24 +327,9 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
   r.G = Eigen::MatrixXd::Zero(spec.columns, spec.columns);
   r.g = Eigen::VectorXd::Zero(spec.columns);
 
-  // The input regressors w (state), their compensated sums R = sum w u (and compensations),
-  // g = sum w y; the initial state's regressors q = p^k, V = sum q u, h = sum q y. Split into
-  // real and imaginary parts (arrays over the modes), so that the per-sample loops vectorise.
-  Eigen::ArrayXd pr(M), pi(M), wr = Eigen::ArrayXd::Zero(M), wi = Eigen::ArrayXd::Zero(M);
-  Eigen::ArrayXd Rr = wr, Ri = wr, cRr = wr, cRi = wr, gr = wr, gi = wr;
-  for (Eigen::Index a = 0; a < M; ++a) {
-    pr(a) = spec.modes[static_cast<size_t>(a)].re;
-    pi(a) = spec.modes[static_cast<size_t>(a)].im;
-  }
-  Eigen::ArrayXd qpr(X), qpi(X), qr = Eigen::ArrayXd::Ones(X), qi = Eigen::ArrayXd::Zero(X);
-  Eigen::ArrayXd Vr = qi, Vi = qi, cVr = qi, cVi = qi, hr = qi, hi = qi;
-  for (Eigen::Index q = 0; q < X; ++q) {
-    qpr(q) = pr(spec.x0[static_cast<size_t>(q)].mode);
-    qpi(q) = pi(spec.x0[static_cast<size_t>(q)].mode);
-  }
-  double U2 = 0, cU2 = 0, uy = 0, yy = 0;
-  // States at the first fitted sample, and at each initial-state regressor's end: w(L), R and
-  // U2 up to L (for the scale of the products with p^k), q(L).
+  Accumulators acc(spec);
+  // The regressors' values at the first fitted sample, and at each initial-state regressor's
+  // end: w(L), R and U2 up to L (for the scale of the products with p^k), q(L).
   Eigen::ArrayXcd w_begin(M), q_begin(X), q_end(X);
   Eigen::MatrixXcd w_end(M, X), r_end(M, X);
   Eigen::ArrayXd u2_end(X);
@@ -242,87 +338,47 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
     while (live > 0 && spec.x0[static_cast<size_t>(live - 1)].end <= k) {
       --live;
       for (Eigen::Index a = 0; a < M; ++a) {
-        w_end(a, live) = Complex(wr(a), wi(a));
-        r_end(a, live) = Complex(Rr(a) - cRr(a), Ri(a) - cRi(a));
+        w_end(a, live) = Complex(acc.wr(a), acc.wi(a));
+        r_end(a, live) = Complex(acc.Rr(a) - acc.cRr(a), acc.Ri(a) - acc.cRi(a));
       }
-      u2_end(live) = U2 - cU2;
-      q_end(live) = Complex(qr(live), qi(live));
+      u2_end(live) = acc.U2 - acc.cU2;
+      q_end(live) = Complex(acc.qr(live), acc.qi(live));
     }
   };
-
   std::vector<double> ub(static_cast<size_t>(kChunk)), yb(ub.size());
-  double* __restrict w_r = wr.data();
-  double* __restrict w_i = wi.data();
-  double* __restrict R_r = Rr.data();
-  double* __restrict R_i = Ri.data();
-  double* __restrict c_r = cRr.data();
-  double* __restrict c_i = cRi.data();
-  double* __restrict g_r = gr.data();
-  double* __restrict g_i = gi.data();
-  const double* __restrict p_r = pr.data();
-  const double* __restrict p_i = pi.data();
-  double* __restrict q_r = qr.data();
-  double* __restrict q_i = qi.data();
-  double* __restrict V_r = Vr.data();
-  double* __restrict V_i = Vi.data();
-  double* __restrict d_r = cVr.data();
-  double* __restrict d_i = cVi.data();
-  double* __restrict h_r = hr.data();
-  double* __restrict h_i = hi.data();
-  const double* __restrict x_r = qpr.data();
-  const double* __restrict x_i = qpi.data();
   for (Eigen::Index k0 = 0; k0 < N; k0 += kChunk) {
     const Eigen::Index len = std::min(kChunk, N - k0);
     u.CopyTo(k0, len, ub.data());
     if (k0 + len > s) y.CopyTo(k0, len, yb.data());
-    for (Eigen::Index j = 0; j < len; ++j) {
+    // Runs of samples between events: the first fitted sample, an x0 regressor's end.
+    for (Eigen::Index j = 0; j < len;) {
       const Eigen::Index k = k0 + j;
-      const double uk = ub[static_cast<size_t>(j)];
       if (k < s) {  // burn-in: the regressors run, nothing is summed
-        for (Eigen::Index a = 0; a < M; ++a) {
-          const double xr = w_r[a], xi = w_i[a];
-          w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
-          w_i[a] = p_i[a] * xr + p_r[a] * xi;
-        }
-        for (Eigen::Index q = 0; q < live; ++q) {
-          const double xr = q_r[q], xi = q_i[q];
-          q_r[q] = x_r[q] * xr - x_i[q] * xi;
-          q_i[q] = x_i[q] * xr + x_r[q] * xi;
-        }
+        const Eigen::Index run = std::min<Eigen::Index>(len, s - k0) - j;
+        RunBurnIn(acc, live, ub.data() + j, run);
+        j += run;
         continue;
       }
       if (k == s) {
-        for (Eigen::Index a = 0; a < M; ++a) w_begin(a) = Complex(wr(a), wi(a));
-        for (Eigen::Index q = 0; q < X; ++q) q_begin(q) = Complex(qr(q), qi(q));
+        for (Eigen::Index a = 0; a < M; ++a) w_begin(a) = Complex(acc.wr(a), acc.wi(a));
+        for (Eigen::Index q = 0; q < X; ++q) q_begin(q) = Complex(acc.qr(q), acc.qi(q));
       }
       end_regressors(k);
-      const double yk = yb[static_cast<size_t>(j)];
-      for (Eigen::Index a = 0; a < M; ++a) {
-        const double xr = w_r[a], xi = w_i[a];
-        Compensated(xr * uk, &R_r[a], &c_r[a]);
-        Compensated(xi * uk, &R_i[a], &c_i[a]);
-        g_r[a] += xr * yk;
-        g_i[a] += xi * yk;
-        w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
-        w_i[a] = p_i[a] * xr + p_r[a] * xi;
-      }
-      for (Eigen::Index q = 0; q < live; ++q) {
-        const double xr = q_r[q], xi = q_i[q];
-        Compensated(xr * uk, &V_r[q], &d_r[q]);
-        Compensated(xi * uk, &V_i[q], &d_i[q]);
-        h_r[q] += xr * yk;
-        h_i[q] += xi * yk;
-        q_r[q] = x_r[q] * xr - x_i[q] * xi;
-        q_i[q] = x_i[q] * xr + x_r[q] * xi;
-      }
-      Compensated(uk * uk, &U2, &cU2);
-      uy += uk * yk;
-      yy += yk * yk;
+      Eigen::Index stop = len;
+      if (live > 0)
+        stop = std::min<Eigen::Index>(stop, spec.x0[static_cast<size_t>(live - 1)].end - k0);
+      RunFitted(acc, live, ub.data() + j, yb.data() + j, stop - j);
+      j = stop;
     }
   }
   end_regressors(N);
-  r.yy = yy;
-  const double uu = U2 - cU2;
+  r.yy = acc.yy;
+  const double uu = acc.U2 - acc.cU2;
+  const Eigen::ArrayXd &pr = acc.pr, &pi = acc.pi, &wr = acc.wr, &wi = acc.wi, &Rr = acc.Rr,
+                       &Ri = acc.Ri, &cRr = acc.cRr, &cRi = acc.cRi, &gr = acc.gr, &gi = acc.gi;
+  const Eigen::ArrayXd &qpr = acc.qpr, &qpi = acc.qpi, &Vr = acc.Vr, &Vi = acc.Vi, &cVr = acc.cVr,
+                       &cVi = acc.cVi, &hr = acc.hr, &hi = acc.hi;
+  const double uy = acc.uy;
 
   // Entries whose bound is loose are summed sample by sample in a second pass (SumProducts).
   std::vector<Product> redo;
