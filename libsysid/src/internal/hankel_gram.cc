@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "internal/lagged_products.h"
+
 namespace sysid::internal {
 
 Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int rows,
@@ -19,6 +21,8 @@ Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int row
   // First row and first column: 2 * rows lagged dot products of length cols, accumulated block
   // by block so that the x and y windows stay in cache (one pass over memory instead of 2 rows).
   // Each block's windows (len + rows - 1 samples) are copied, scaled and shifted, to buffers.
+  // The products of a block go through the register-blocked kernel of lagged_products.h (its
+  // summation order, four partial sums per lag), and the blocks' sums are added in order.
   constexpr Eigen::Index kBlock = 2048;
   std::vector<double> xw(static_cast<size_t>(kBlock + rows)), yw(xw.size());
   Eigen::VectorXd row0 = Eigen::VectorXd::Zero(rows), col0 = Eigen::VectorXd::Zero(rows);
@@ -28,14 +32,10 @@ Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int row
     x.CopyTo(k0, window, xw.data());
     if (!symmetric) y.CopyTo(k0, window, yw.data());
     const double* yp = symmetric ? xw.data() : yw.data();
-    const Eigen::Map<const Eigen::VectorXd> xb(xw.data(), len), yb(yp, len);
-    for (int b = 0; b < rows; ++b)
-      row0(b) += xb.dot(Eigen::Map<const Eigen::VectorXd>(yp + b, len));
-    if (!symmetric) {
-      for (int a = 1; a < rows; ++a) {
-        col0(a) += Eigen::Map<const Eigen::VectorXd>(xw.data() + a, len).dot(yb);
-      }
-    }
+    // row0(b) += sum_k x(k0 + k) y(k0 + k + b), b < rows.
+    LaggedProducts(xw.data(), yp, len, rows, row0.data());
+    // col0(a) += sum_k y(k0 + k) x(k0 + k + a), 1 <= a < rows.
+    if (!symmetric) LaggedProducts(yp, xw.data() + 1, len, rows - 1, col0.data() + 1);
   }
   G.row(0) = row0.transpose();
   if (!symmetric) G.col(0).tail(rows - 1) = col0.tail(rows - 1);
