@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "internal/affine_signal.h"
+#include "internal/modal_simulation.h"
 #include "internal/normal_equations.h"
 #include "sysid/data_scale.h"
 
@@ -105,13 +107,19 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
 namespace {
 
 // x(k+1) = A x(k) + B u(k), y(k) = C x(k) + D u(k), a chunk at a time with the state kept, so
-// that a record is simulated without an output vector of its length. A tridiagonal A (which
-// includes the real modal form the identification returns) costs O(n) per sample: the state is
-// kept with a zero on either side so that the loop has no branches.
+// that a record is simulated without an output vector of its length. The real modal form the
+// identification returns (A block diagonal with 1 x 1 and 2 x 2 blocks) goes to the vectorised
+// ModalSimulator (internal/modal_simulation.h: the same states, the output's sum over states
+// in four lanes). Another tridiagonal A costs O(n) per sample: the state is kept with a zero on
+// either side so that the loop has no branches.
 class ChunkSimulator {
  public:
   explicit ChunkSimulator(const StateSpace& sys)
       : n_(sys.order()), sys_(sys), x_(Eigen::VectorXd::Zero(n_ + 2)), next_(x_) {
+    if (n_ > 0 && internal::ModalSimulator::Applies(sys.A)) {
+      modal_.emplace(sys.A, sys.B, sys.C, sys.D);
+      return;
+    }
     tridiagonal_ = true;
     for (Eigen::Index r = 0; r < n_ && tridiagonal_; ++r)
       for (Eigen::Index c = 0; c < n_ && tridiagonal_; ++c)
@@ -129,6 +137,10 @@ class ChunkSimulator {
     const double D = sys_.D;
     if (n_ == 0) {
       for (Eigen::Index k = 0; k < len; ++k) y[k] = D * u[k];
+      return;
+    }
+    if (modal_) {
+      modal_->Run(u, y, len);
       return;
     }
     const double* c = sys_.C.data();
@@ -164,6 +176,7 @@ class ChunkSimulator {
  private:
   Eigen::Index n_;
   const StateSpace& sys_;
+  std::optional<internal::ModalSimulator> modal_;
   bool tridiagonal_ = false;
   Eigen::VectorXd x_, next_;  // the state with a zero on either side
   Eigen::VectorXd diag_, upper_, lower_;
