@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "internal/affine_signal.h"
+#include "internal/lagged_products.h"
 #include "internal/modal_simulation.h"
 #include "internal/normal_equations.h"
 #include "sysid/data_scale.h"
@@ -460,6 +461,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   std::vector<double> dbuf(static_cast<size_t>(L + kChunk), 0.0),
       vbuf(static_cast<size_t>(L + kChunk), 0.0);
   std::vector<double> ub(kChunk), yb(kChunk), yhat(kChunk);
+  // The lagged sums, lag t at index L - t (the order of internal::LaggedProducts' lags):
   std::vector<double> rdd(static_cast<size_t>(L + 1), 0.0);  // sum d_k d_{k-t}, t = 1..L
   std::vector<double> rdv(static_cast<size_t>(L + 1), 0.0);  // sum d_k v_{k-t}, t = 0..L
   std::vector<double> rvd(static_cast<size_t>(L + 1), 0.0);  // sum d_{k-m} v_k, m = 1..L
@@ -499,15 +501,12 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
         vhead[static_cast<size_t>(k)] = v[k];
       }
     }
-    // Lagged products over the chunk; the zeros before the record's start add nothing.
-    const Eigen::Map<const Eigen::VectorXd> dk(d, len), vk(v, len);
-    for (int t = 1; t <= L; ++t) {
-      rdd[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
-      rvd[static_cast<size_t>(t)] += vk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
-    }
-    for (int t = 0; t <= L; ++t) {
-      rdv[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(v - t, len));
-    }
+    // Lagged products over the chunk; the zeros before the record's start add nothing. By the
+    // register-blocked kernel (internal/lagged_products.h): out[b] += sum_k x_k w_{k+b}, with
+    // w = d - L or v - L the buffer's start, is lag t = L - b.
+    internal::LaggedProducts(d, d - L, len, L, rdd.data());
+    internal::LaggedProducts(v, d - L, len, L, rvd.data());
+    internal::LaggedProducts(d, v - L, len, L + 1, rdv.data());
     // The initial state's right side, while the free response matters.
     if (k0 < K) x0_rhs.Add(k0, eb.data(), len);
     // The last L values move to the front for the next chunk.
@@ -552,7 +551,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   for (int t = 1; t <= L; ++t) {
     head += dhead[static_cast<size_t>(t - 1)];
     tail += dtail[L - t];
-    const double s = rdd[static_cast<size_t>(t)] - delta * ((dsum - head) + (dsum - tail)) +
+    const double s = rdd[static_cast<size_t>(L - t)] - delta * ((dsum - head) + (dsum - tail)) +
                      static_cast<double>(N - t) * delta * delta;
     white[static_cast<size_t>(t - 1)] = xx > 0 ? s / xx : 0.0;
   }
@@ -564,11 +563,11 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
       vt += vtail[L - t];
     }
     // t >= 0: sum_{k >= t} x_k v_{k-t} = rdv - delta sum_{j < N-t} v_j.
-    const double pos = rdv[static_cast<size_t>(t)] - delta * (vsum - vt);
+    const double pos = rdv[static_cast<size_t>(L - t)] - delta * (vsum - vt);
     cross[static_cast<size_t>(L + t)] = norm > 0 ? pos / norm : 0.0;
     if (t > 0) {
       // -t: sum_{k >= t} x_{k-t} v_k = rvd - delta sum_{k >= t} v_k.
-      const double neg = rvd[static_cast<size_t>(t)] - delta * (vsum - vh);
+      const double neg = rvd[static_cast<size_t>(L - t)] - delta * (vsum - vh);
       cross[static_cast<size_t>(L - t)] = norm > 0 ? neg / norm : 0.0;
     }
   }
