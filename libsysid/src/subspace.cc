@@ -467,22 +467,25 @@ void Project(const VectorXd& u_in, const VectorXd& y_in, const SubspaceOptions& 
 
     // Reorder to z = [U_f; U_p; Y_p; Y_f] = [U_f; W_p; Y_f].
     const Index m4 = 4 * i;
+    // G(a, b) = full(perm(a), perm(b)) for full = [Guu, Guy; Guy^T, Gyy], with perm swapping
+    // U_f and U_p; written block by block from Guu, Guy, Gyy (no copy of full), column by
+    // column (all the matrices are column-major).
     MatrixXd G(m4, m4);
     {
-      MatrixXd full(m4, m4);
-      full.topLeftCorner(2 * i, 2 * i) = Guu;
-      full.topRightCorner(2 * i, 2 * i) = Guy;
-      full.bottomLeftCorner(2 * i, 2 * i) = Guy.transpose();
-      full.bottomRightCorner(2 * i, 2 * i) = Gyy;
-      std::vector<Index> perm(m4);
+      const Index h = 2 * i;
+      std::vector<Index> perm(h);
       for (int r = 0; r < i; ++r) {
-        perm[r] = i + r;              // U_f
-        perm[i + r] = r;              // U_p
-        perm[2 * i + r] = 2 * i + r;  // Y_p
-        perm[3 * i + r] = 3 * i + r;  // Y_f
+        perm[r] = i + r;  // U_f
+        perm[i + r] = r;  // U_p
       }
-      for (Index a = 0; a < m4; ++a)
-        for (Index b = 0; b < m4; ++b) G(a, b) = full(perm[a], perm[b]);
+      for (Index b = 0; b < h; ++b) {
+        for (Index a = 0; a < h; ++a) G(a, b) = Guu(perm[a], perm[b]);
+        for (Index a = 0; a < h; ++a) G(h + a, b) = Guy(perm[b], a);  // Guy^T
+      }
+      for (Index b = 0; b < h; ++b) {
+        for (Index a = 0; a < h; ++a) G(a, h + b) = Guy(perm[a], b);
+        G.col(h + b).tail(h) = Gyy.col(b);
+      }
     }
     pf = FactorsFromGram(G, i, result.input_rank == 2 * i, cva, options.rank_tolerance);
   }

@@ -39,10 +39,12 @@ Eigen::MatrixXd HankelGram(const AffineSignal& x, const AffineSignal& y, int row
   }
   G.row(0) = row0.transpose();
   if (!symmetric) G.col(0).tail(rows - 1) = col0.tail(rows - 1);
-  for (int a = 0; a + 1 < rows; ++a) {
-    for (int b = symmetric ? a : 0; b + 1 < rows; ++b) {
-      G(a + 1, b + 1) = G(a, b) - x(a) * y(b) + x(a + cols) * y(b + cols);
-    }
+  // Column b + 1 from column b, down the column (contiguous in memory): the same operations
+  // as row by row, so the same values.
+  for (int b = 0; b + 1 < rows; ++b) {
+    const double yb = y(b), ybc = y(b + cols);
+    const int last = symmetric ? b : rows - 2;  // symmetric: the upper triangle a <= b
+    for (int a = 0; a <= last; ++a) G(a + 1, b + 1) = G(a, b) - x(a) * yb + x(a + cols) * ybc;
   }
   if (symmetric) {
     for (int a = 1; a < rows; ++a)
