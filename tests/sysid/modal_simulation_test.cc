@@ -67,9 +67,9 @@ Model MakeModal(const std::vector<int>& kinds, uint64_t seed) {
 // The independent reference: the validation's former tridiagonal loop, as it was written
 // there (x kept with a zero on either side),
 //   x'(r) = ((A(r,r) x(r) + B(r) u) + A(r,r+1) x(r+1)) + A(r,r-1) x(r-1),
-// and the output's sum over states in the order modal_simulation.h documents: lane j sums,
-// over groups of four blocks of a kind, block 4g + j's c1 p, c2 q (2 x 2 blocks) and c s
-// (1 x 1 blocks); t_j = (P_j + Q_j) + S_j; y = ((t0 + t2) + (t1 + t3)) + D u. Also the
+// and the output's sum over states in the order modal_simulation.h documents: lane j adds,
+// group by group, block 4g + j's c1 p then c2 q (2 x 2 blocks), then the 1 x 1 blocks' c s;
+// y = ((Y0 + Y2) + (Y1 + Y3)) + D u. Also the
 // output C x + D u in long double, and sum |C(r) x(r)| + |D u| for its error bound.
 struct Reference {
   std::vector<double> y;
@@ -89,15 +89,13 @@ Reference ReferenceRun(const Model& m, const Eigen::VectorXd& u) {
   Reference ref;
   for (Eigen::Index k = 0; k < u.size(); ++k) {
     const double* xs = x.data() + 1;
-    double P[4] = {0, 0, 0, 0}, Q[4] = {0, 0, 0, 0}, S[4] = {0, 0, 0, 0};
+    double Y[4] = {0, 0, 0, 0};
     for (size_t i = 0; i < pairs.size(); ++i) {
-      P[i % 4] += m.C(pairs[i]) * xs[pairs[i]];
-      Q[i % 4] += m.C(pairs[i] + 1) * xs[pairs[i] + 1];
+      Y[i % 4] += m.C(pairs[i]) * xs[pairs[i]];
+      Y[i % 4] += m.C(pairs[i] + 1) * xs[pairs[i] + 1];
     }
-    for (size_t i = 0; i < singles.size(); ++i) S[i % 4] += m.C(singles[i]) * xs[singles[i]];
-    double t[4];
-    for (int j = 0; j < 4; ++j) t[j] = (P[j] + Q[j]) + S[j];
-    ref.y.push_back(((t[0] + t[2]) + (t[1] + t[3])) + m.D * u(k));
+    for (size_t i = 0; i < singles.size(); ++i) Y[i % 4] += m.C(singles[i]) * xs[singles[i]];
+    ref.y.push_back(((Y[0] + Y[2]) + (Y[1] + Y[3])) + m.D * u(k));
     long double yl = static_cast<long double>(m.D) * u(k);
     double mag = std::abs(m.D * u(k));
     for (Eigen::Index r = 0; r < n; ++r) {
@@ -140,9 +138,11 @@ const std::vector<std::vector<int>> kPatterns = {
 // The states equal the former tridiagonal loop's exactly (its extra terms are products with a
 // zero coefficient), and the output is the documented order's bit for bit, in both variants
 // and across chunks; the output is also within the documented order's error bound of C x + D u
-// in long double: each product c x through at most (groups + 3) roundings, groups =
-// ceil(blocks / 4) per kind, so |y - y_exact| <= gamma_{2 groups + 5} (sum |c x| + |D u|)
-// (plus the long double sum's own n u_ld, negligible).
+// in long double: each product c x passes through at most m = 2 ceil(blocks / 4) + 5
+// roundings (its own; two additions per group of 2 x 2 blocks and one per group of 1 x 1
+// blocks in its lane, at most 2 ceil(blocks / 4) + 1; two in the lanes' reduction; one adding
+// D u), so |y - y_exact| <= gamma_m (sum |c x| + |D u|) ([Higham2002] 3.1; plus the long
+// double sum's own n u_ld, covered by the 1e-3 margin).
 TEST(ModalSimulatorTest, MatchesTheTridiagonalLoopAndTheDocumentedOutputOrder) {
   const Eigen::VectorXd u = WhiteNoise(3001, 1.0, 51);
   for (size_t pi = 0; pi < kPatterns.size(); ++pi) {
@@ -158,8 +158,8 @@ TEST(ModalSimulatorTest, MatchesTheTridiagonalLoopAndTheDocumentedOutputOrder) {
       for (Eigen::Index r = 0; r < x.size(); ++r) {
         EXPECT_EQ(x(r), ref.x(r)) << "pattern " << pi << ", state " << r;
       }
-      const double groups = 2 * std::ceil(static_cast<double>(kPatterns[pi].size()) / 4);
-      const double gamma = (groups + 5) * kU / (1 - (groups + 5) * kU);
+      const double rounds = 2 * std::ceil(static_cast<double>(kPatterns[pi].size()) / 4) + 5;
+      const double gamma = rounds * kU / (1 - rounds * kU);
       int wrong_bits = 0, outside = 0;
       for (size_t k = 0; k < y.size(); ++k) {
         if (!SameBits(y[k], ref.y[k])) ++wrong_bits;

@@ -16,76 +16,111 @@ std::ptrdiff_t RoundUp4(std::size_t n) { return static_cast<std::ptrdiff_t>((n +
 
 #ifdef SYSID_SIMD_X86
 
-// One 2-wide half h (lanes 2h, 2h + 1) of a group of four blocks at i.
-inline void PairsSse2(Arrays& m, std::ptrdiff_t i, __m128d uk, __m128d* P, __m128d* Q) {
-  const __m128d p = _mm_loadu_pd(&m.p[i]), q = _mm_loadu_pd(&m.q[i]);
-  *P = _mm_add_pd(*P, _mm_mul_pd(_mm_loadu_pd(&m.c1[i]), p));
-  *Q = _mm_add_pd(*Q, _mm_mul_pd(_mm_loadu_pd(&m.c2[i]), q));
-  const __m128d pn = _mm_add_pd(
-      _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(&m.a11[i]), p), _mm_mul_pd(_mm_loadu_pd(&m.b1[i]), uk)),
-      _mm_mul_pd(_mm_loadu_pd(&m.a12[i]), q));
-  const __m128d qn = _mm_add_pd(
-      _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(&m.a22[i]), q), _mm_mul_pd(_mm_loadu_pd(&m.b2[i]), uk)),
-      _mm_mul_pd(_mm_loadu_pd(&m.a21[i]), p));
-  _mm_storeu_pd(&m.p[i], pn);
-  _mm_storeu_pd(&m.q[i], qn);
+// kT samples at a time (1 or 2): each group's coefficients and states are loaded once for
+// them and the states stay in registers in between; Y[t] is sample t's lane sums.
+
+// One 2-wide half (lanes 2h, 2h + 1) of the group of four 2 x 2 blocks at i.
+template <int kT>
+inline void PairsSse2(Arrays& m, std::ptrdiff_t i, const __m128d* uk, __m128d* Y) {
+  const __m128d a11 = _mm_loadu_pd(&m.a11[i]), a12 = _mm_loadu_pd(&m.a12[i]);
+  const __m128d a21 = _mm_loadu_pd(&m.a21[i]), a22 = _mm_loadu_pd(&m.a22[i]);
+  const __m128d b1 = _mm_loadu_pd(&m.b1[i]), b2 = _mm_loadu_pd(&m.b2[i]);
+  const __m128d c1 = _mm_loadu_pd(&m.c1[i]), c2 = _mm_loadu_pd(&m.c2[i]);
+  __m128d p = _mm_loadu_pd(&m.p[i]), q = _mm_loadu_pd(&m.q[i]);
+  for (int t = 0; t < kT; ++t) {
+    Y[t] = _mm_add_pd(_mm_add_pd(Y[t], _mm_mul_pd(c1, p)), _mm_mul_pd(c2, q));
+    const __m128d pn =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(a11, p), _mm_mul_pd(b1, uk[t])), _mm_mul_pd(a12, q));
+    q = _mm_add_pd(_mm_add_pd(_mm_mul_pd(a22, q), _mm_mul_pd(b2, uk[t])), _mm_mul_pd(a21, p));
+    p = pn;
+  }
+  _mm_storeu_pd(&m.p[i], p);
+  _mm_storeu_pd(&m.q[i], q);
 }
 
-inline void SinglesSse2(Arrays& m, std::ptrdiff_t i, __m128d uk, __m128d* S) {
-  const __m128d s = _mm_loadu_pd(&m.s[i]);
-  *S = _mm_add_pd(*S, _mm_mul_pd(_mm_loadu_pd(&m.c[i]), s));
-  _mm_storeu_pd(&m.s[i], _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(&m.a[i]), s),
-                                    _mm_mul_pd(_mm_loadu_pd(&m.b[i]), uk)));
+template <int kT>
+inline void SinglesSse2(Arrays& m, std::ptrdiff_t i, const __m128d* uk, __m128d* Y) {
+  const __m128d a = _mm_loadu_pd(&m.a[i]), b = _mm_loadu_pd(&m.b[i]), c = _mm_loadu_pd(&m.c[i]);
+  __m128d s = _mm_loadu_pd(&m.s[i]);
+  for (int t = 0; t < kT; ++t) {
+    Y[t] = _mm_add_pd(Y[t], _mm_mul_pd(c, s));
+    s = _mm_add_pd(_mm_mul_pd(a, s), _mm_mul_pd(b, uk[t]));
+  }
+  _mm_storeu_pd(&m.s[i], s);
+}
+
+template <int kT>
+inline void StepSse2(Arrays& m, const double* u, double* y) {
+  __m128d uk[kT], lo[kT], hi[kT];  // lanes (0, 1) in lo, (2, 3) in hi
+  for (int t = 0; t < kT; ++t) {
+    uk[t] = _mm_set1_pd(u[t]);
+    lo[t] = hi[t] = _mm_setzero_pd();
+  }
+  for (std::ptrdiff_t g = 0; g < m.pairs4; g += 4) {
+    PairsSse2<kT>(m, g, uk, lo);
+    PairsSse2<kT>(m, g + 2, uk, hi);
+  }
+  for (std::ptrdiff_t g = 0; g < m.singles4; g += 4) {
+    SinglesSse2<kT>(m, g, uk, lo);
+    SinglesSse2<kT>(m, g + 2, uk, hi);
+  }
+  for (int t = 0; t < kT; ++t) {
+    const __m128d v = _mm_add_pd(lo[t], hi[t]);  // (Y0 + Y2, Y1 + Y3)
+    y[t] = _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))) + m.D * u[t];
+  }
 }
 
 void RunSse2(Arrays& m, const double* u, double* y, std::ptrdiff_t len) {
-  for (std::ptrdiff_t k = 0; k < len; ++k) {
-    const __m128d uk = _mm_set1_pd(u[k]);
-    // Lanes (0, 1) in [0], (2, 3) in [1].
-    __m128d P[2] = {_mm_setzero_pd(), _mm_setzero_pd()}, Q[2] = {P[0], P[1]}, S[2] = {P[0], P[1]};
-    for (std::ptrdiff_t g = 0; g < m.pairs4; g += 4) {
-      PairsSse2(m, g, uk, &P[0], &Q[0]);
-      PairsSse2(m, g + 2, uk, &P[1], &Q[1]);
+  std::ptrdiff_t k = 0;
+  for (; k + 2 <= len; k += 2) StepSse2<2>(m, u + k, y + k);
+  for (; k < len; ++k) StepSse2<1>(m, u + k, y + k);
+}
+
+template <int kT>
+__attribute__((target("avx2"))) inline void StepAvx2(Arrays& m, const double* u, double* y) {
+  __m256d uk[kT], Y[kT];
+  for (int t = 0; t < kT; ++t) {
+    uk[t] = _mm256_set1_pd(u[t]);
+    Y[t] = _mm256_setzero_pd();
+  }
+  for (std::ptrdiff_t i = 0; i < m.pairs4; i += 4) {
+    const __m256d a11 = _mm256_loadu_pd(&m.a11[i]), a12 = _mm256_loadu_pd(&m.a12[i]);
+    const __m256d a21 = _mm256_loadu_pd(&m.a21[i]), a22 = _mm256_loadu_pd(&m.a22[i]);
+    const __m256d b1 = _mm256_loadu_pd(&m.b1[i]), b2 = _mm256_loadu_pd(&m.b2[i]);
+    const __m256d c1 = _mm256_loadu_pd(&m.c1[i]), c2 = _mm256_loadu_pd(&m.c2[i]);
+    __m256d p = _mm256_loadu_pd(&m.p[i]), q = _mm256_loadu_pd(&m.q[i]);
+    for (int t = 0; t < kT; ++t) {
+      Y[t] = _mm256_add_pd(_mm256_add_pd(Y[t], _mm256_mul_pd(c1, p)), _mm256_mul_pd(c2, q));
+      const __m256d pn = _mm256_add_pd(
+          _mm256_add_pd(_mm256_mul_pd(a11, p), _mm256_mul_pd(b1, uk[t])), _mm256_mul_pd(a12, q));
+      q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a22, q), _mm256_mul_pd(b2, uk[t])),
+                        _mm256_mul_pd(a21, p));
+      p = pn;
     }
-    for (std::ptrdiff_t g = 0; g < m.singles4; g += 4) {
-      SinglesSse2(m, g, uk, &S[0]);
-      SinglesSse2(m, g + 2, uk, &S[1]);
+    _mm256_storeu_pd(&m.p[i], p);
+    _mm256_storeu_pd(&m.q[i], q);
+  }
+  for (std::ptrdiff_t i = 0; i < m.singles4; i += 4) {
+    const __m256d a = _mm256_loadu_pd(&m.a[i]), b = _mm256_loadu_pd(&m.b[i]);
+    const __m256d c = _mm256_loadu_pd(&m.c[i]);
+    __m256d s = _mm256_loadu_pd(&m.s[i]);
+    for (int t = 0; t < kT; ++t) {
+      Y[t] = _mm256_add_pd(Y[t], _mm256_mul_pd(c, s));
+      s = _mm256_add_pd(_mm256_mul_pd(a, s), _mm256_mul_pd(b, uk[t]));
     }
-    const __m128d t01 = _mm_add_pd(_mm_add_pd(P[0], Q[0]), S[0]);
-    const __m128d t23 = _mm_add_pd(_mm_add_pd(P[1], Q[1]), S[1]);
-    const __m128d v = _mm_add_pd(t01, t23);  // (t0 + t2, t1 + t3)
-    y[k] = _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))) + m.D * u[k];
+    _mm256_storeu_pd(&m.s[i], s);
+  }
+  for (int t = 0; t < kT; ++t) {
+    const __m128d v = _mm_add_pd(_mm256_castpd256_pd128(Y[t]), _mm256_extractf128_pd(Y[t], 1));
+    y[t] = _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))) + m.D * u[t];
   }
 }
 
 __attribute__((target("avx2"))) void RunAvx2(Arrays& m, const double* u, double* y,
                                              std::ptrdiff_t len) {
-  for (std::ptrdiff_t k = 0; k < len; ++k) {
-    const __m256d uk = _mm256_set1_pd(u[k]);
-    __m256d P = _mm256_setzero_pd(), Q = P, S = P;
-    for (std::ptrdiff_t i = 0; i < m.pairs4; i += 4) {
-      const __m256d p = _mm256_loadu_pd(&m.p[i]), q = _mm256_loadu_pd(&m.q[i]);
-      P = _mm256_add_pd(P, _mm256_mul_pd(_mm256_loadu_pd(&m.c1[i]), p));
-      Q = _mm256_add_pd(Q, _mm256_mul_pd(_mm256_loadu_pd(&m.c2[i]), q));
-      const __m256d pn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(&m.a11[i]), p),
-                                                     _mm256_mul_pd(_mm256_loadu_pd(&m.b1[i]), uk)),
-                                       _mm256_mul_pd(_mm256_loadu_pd(&m.a12[i]), q));
-      const __m256d qn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(&m.a22[i]), q),
-                                                     _mm256_mul_pd(_mm256_loadu_pd(&m.b2[i]), uk)),
-                                       _mm256_mul_pd(_mm256_loadu_pd(&m.a21[i]), p));
-      _mm256_storeu_pd(&m.p[i], pn);
-      _mm256_storeu_pd(&m.q[i], qn);
-    }
-    for (std::ptrdiff_t i = 0; i < m.singles4; i += 4) {
-      const __m256d s = _mm256_loadu_pd(&m.s[i]);
-      S = _mm256_add_pd(S, _mm256_mul_pd(_mm256_loadu_pd(&m.c[i]), s));
-      _mm256_storeu_pd(&m.s[i], _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(&m.a[i]), s),
-                                              _mm256_mul_pd(_mm256_loadu_pd(&m.b[i]), uk)));
-    }
-    const __m256d t = _mm256_add_pd(_mm256_add_pd(P, Q), S);
-    const __m128d v = _mm_add_pd(_mm256_castpd256_pd128(t), _mm256_extractf128_pd(t, 1));
-    y[k] = _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))) + m.D * u[k];
-  }
+  std::ptrdiff_t k = 0;
+  for (; k + 2 <= len; k += 2) StepAvx2<2>(m, u + k, y + k);
+  for (; k < len; ++k) StepAvx2<1>(m, u + k, y + k);
 }
 
 #else  // not x86: the same order in plain code
@@ -93,13 +128,12 @@ __attribute__((target("avx2"))) void RunAvx2(Arrays& m, const double* u, double*
 void RunPortable(Arrays& m, const double* u, double* y, std::ptrdiff_t len) {
   for (std::ptrdiff_t k = 0; k < len; ++k) {
     const double uk = u[k];
-    double P[4] = {0, 0, 0, 0}, Q[4] = {0, 0, 0, 0}, S[4] = {0, 0, 0, 0};
+    double Y[4] = {0, 0, 0, 0};
     for (std::ptrdiff_t g = 0; g < m.pairs4; g += 4) {
       for (int j = 0; j < 4; ++j) {
         const std::ptrdiff_t i = g + j;
         const double p = m.p[i], q = m.q[i];
-        P[j] += m.c1[i] * p;
-        Q[j] += m.c2[i] * q;
+        Y[j] = (Y[j] + m.c1[i] * p) + m.c2[i] * q;
         m.p[i] = (m.a11[i] * p + m.b1[i] * uk) + m.a12[i] * q;
         m.q[i] = (m.a22[i] * q + m.b2[i] * uk) + m.a21[i] * p;
       }
@@ -107,13 +141,11 @@ void RunPortable(Arrays& m, const double* u, double* y, std::ptrdiff_t len) {
     for (std::ptrdiff_t g = 0; g < m.singles4; g += 4) {
       for (int j = 0; j < 4; ++j) {
         const std::ptrdiff_t i = g + j;
-        S[j] += m.c[i] * m.s[i];
+        Y[j] += m.c[i] * m.s[i];
         m.s[i] = m.a[i] * m.s[i] + m.b[i] * uk;
       }
     }
-    double t[4];
-    for (int j = 0; j < 4; ++j) t[j] = (P[j] + Q[j]) + S[j];
-    y[k] = ((t[0] + t[2]) + (t[1] + t[3])) + m.D * uk;
+    y[k] = ((Y[0] + Y[2]) + (Y[1] + Y[3])) + m.D * uk;
   }
 }
 

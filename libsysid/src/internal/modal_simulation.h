@@ -15,13 +15,18 @@
 // x_{r-1} less its terms with a zero coefficient: the states are those of that loop exactly.
 // The output's sum over states (fixed order, the same in every variant): in four lanes j,
 // over the groups g = 0, 1, ... of four consecutive blocks of each kind (lane j: block 4g + j),
-//   P_j = sum_g c1 p,  Q_j = sum_g c2 q,  S_j = sum_g c s   (each from +0, in increasing g),
-//   t_j = (P_j + Q_j) + S_j,  y = ((t_0 + t_2) + (t_1 + t_3)) + D u.
-// Each lane's sums are short and independent, so they pipeline; the tridiagonal loop's single
-// running sum over the states was a chain of n dependent additions per sample. The arrays are
-// padded to groups of four with zero coefficients (adding exact zeros).
+//   Y_j = (...((0 + c1 p + c2 q)_{g=0} + (c1 p + c2 q)_{g=1}) ...) + (c s)_{g=0} + ...,
+// each term added in turn (the 2 x 2 blocks' c1 p then c2 q, group by group, then the 1 x 1
+// blocks' c s), and y = ((Y_0 + Y_2) + (Y_1 + Y_3)) + D u. Each lane's sum is short and the
+// lanes are independent, so they pipeline; the tridiagonal loop's single running sum over the
+// states was a chain of n dependent additions per sample. The arrays are padded to groups of
+// four with zero coefficients (adding exact zeros). Two samples are taken at a time: a group's
+// coefficients and states are loaded once for both, and its states stay in registers between
+// them (the same operations in the same order as one sample at a time).
 // Variants: SSE2 (the x86-64 baseline, 2-wide) and AVX2 (4-wide, no FMA), chosen at run time
-// (simd.h); their results are equal bit for bit.
+// (simd.h); their results are equal bit for bit. Cost per sample at order 48 (22 pairs, 4 real
+// poles), on this project's 2-core AMD EPYC VM: 9.0 ns (AVX2), 18 ns (SSE2); the tridiagonal
+// loop took 40 ns (its additions in one chain).
 #ifndef SYSID_INTERNAL_MODAL_SIMULATION_H_
 #define SYSID_INTERNAL_MODAL_SIMULATION_H_
 
