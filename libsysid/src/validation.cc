@@ -219,7 +219,31 @@ class InitialStateRightSide {
     block_diagonal_ = blocks;
     std::stable_sort(blocks_.begin(), blocks_.end(),
                      [](const Block& a, const Block& b) { return a.window > b.window; });
-    live_ = blocks_.size();
+    if (!block_diagonal_) return;
+    // Each kind of block in arrays of its own, in the order above (the longest window first).
+    for (const Block& b : blocks_) {
+      const Eigen::Index a = b.at;
+      if (b.size == 1) {
+        singles_.at.push_back(a);
+        singles_.window.push_back(b.window);
+        singles_.d.push_back(A_(a, a));
+        singles_.g.push_back(g_(a));
+      } else {
+        pairs_.at.push_back(a);
+        pairs_.window.push_back(b.window);
+        pairs_.a00.push_back(A_(a, a));
+        pairs_.a01.push_back(A_(a, a + 1));
+        pairs_.a10.push_back(A_(a + 1, a));
+        pairs_.a11.push_back(A_(a + 1, a + 1));
+        pairs_.g0.push_back(g_(a));
+        pairs_.g1.push_back(g_(a + 1));
+      }
+    }
+    singles_.h.assign(singles_.g.size(), 0.0);
+    pairs_.h0.assign(pairs_.g0.size(), 0.0);
+    pairs_.h1.assign(pairs_.g0.size(), 0.0);
+    live_singles_ = singles_.g.size();
+    live_pairs_ = pairs_.g0.size();
   }
 
   // Adds the samples k0 .. k0 + len - 1 of the residual e.
@@ -234,30 +258,50 @@ class InitialStateRightSide {
       }
       return;
     }
-    double* g = g_.data();
-    double* h = h_.data();
+    // Each block's part of g and h, as a plain loop over the live blocks of each kind (the
+    // compiler vectorises it: each block's operations are its own, so the values are those
+    // of one block at a time).
+    double* __restrict g = singles_.g.data();
+    double* __restrict h = singles_.h.data();
+    const double* __restrict d = singles_.d.data();
+    double* __restrict g0 = pairs_.g0.data();
+    double* __restrict g1 = pairs_.g1.data();
+    double* __restrict h0 = pairs_.h0.data();
+    double* __restrict h1 = pairs_.h1.data();
+    const double* __restrict a00 = pairs_.a00.data();
+    const double* __restrict a01 = pairs_.a01.data();
+    const double* __restrict a10 = pairs_.a10.data();
+    const double* __restrict a11 = pairs_.a11.data();
     for (Eigen::Index k = 0; k < len; ++k) {
-      while (live_ > 0 && blocks_[live_ - 1].window <= k0 + k) --live_;
-      if (live_ == 0) return;
+      while (live_singles_ > 0 && singles_.window[live_singles_ - 1] <= k0 + k) --live_singles_;
+      while (live_pairs_ > 0 && pairs_.window[live_pairs_ - 1] <= k0 + k) --live_pairs_;
+      if (live_singles_ == 0 && live_pairs_ == 0) return;
       const double ek = e[k];
-      for (size_t q = 0; q < live_; ++q) {
-        const Eigen::Index a = blocks_[q].at;
-        if (blocks_[q].size == 1) {
-          h[a] += g[a] * ek;
-          g[a] *= A_(a, a);
-        } else {
-          h[a] += g[a] * ek;
-          h[a + 1] += g[a + 1] * ek;
-          // (A^T g) on the block: A^T = [[A00, A10], [A01, A11]].
-          const double g0 = A_(a, a) * g[a] + A_(a + 1, a) * g[a + 1];
-          g[a + 1] = A_(a, a + 1) * g[a] + A_(a + 1, a + 1) * g[a + 1];
-          g[a] = g0;
-        }
+      for (size_t q = 0; q < live_singles_; ++q) {
+        h[q] += g[q] * ek;
+        g[q] *= d[q];
+      }
+      for (size_t q = 0; q < live_pairs_; ++q) {
+        h0[q] += g0[q] * ek;
+        h1[q] += g1[q] * ek;
+        // (A^T g) on the block: A^T = [[A00, A10], [A01, A11]].
+        const double next0 = a00[q] * g0[q] + a10[q] * g1[q];
+        g1[q] = a01[q] * g0[q] + a11[q] * g1[q];
+        g0[q] = next0;
       }
     }
   }
 
-  const Eigen::VectorXd& h() const { return h_; }
+  Eigen::VectorXd h() const {
+    if (!block_diagonal_) return h_;
+    Eigen::VectorXd h(n_);
+    for (size_t q = 0; q < singles_.at.size(); ++q) h(singles_.at[q]) = singles_.h[q];
+    for (size_t q = 0; q < pairs_.at.size(); ++q) {
+      h(pairs_.at[q]) = pairs_.h0[q];
+      h(pairs_.at[q] + 1) = pairs_.h1[q];
+    }
+    return h;
+  }
 
  private:
   struct Block {
@@ -270,7 +314,15 @@ class InitialStateRightSide {
   Eigen::VectorXd g_, h_;
   bool block_diagonal_ = false;
   std::vector<Block> blocks_;
-  size_t live_ = 0;
+  struct Singles {  // 1 x 1 blocks: A(a, a) = d
+    std::vector<Eigen::Index> at, window;
+    std::vector<double> d, g, h;
+  } singles_;
+  struct Pairs {  // 2 x 2 blocks [[a00, a01], [a10, a11]] at rows a, a + 1
+    std::vector<Eigen::Index> at, window;
+    std::vector<double> a00, a01, a10, a11, g0, g1, h0, h1;
+  } pairs_;
+  size_t live_singles_ = 0, live_pairs_ = 0;  // blocks still followed: the first ones
 };
 
 // Samples whose free response matters for the initial state: while the slowest mode is above
@@ -537,7 +589,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   // directions), as LeastSquaresInitialState solves them.
   if (n > 0) {
     const Eigen::MatrixXd S = FreeResponseGram(scaled, K);
-    const Eigen::VectorXd& h = x0_rhs.h();
+    const Eigen::VectorXd h = x0_rhs.h();
     r.x0 = internal::SolveNormalEquations(S, h);
     r.fit_percent_x0 = fit(ee - 2.0 * r.x0.dot(h) + r.x0.dot(S * r.x0));
   } else {
