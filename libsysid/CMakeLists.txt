@@ -15,6 +15,11 @@ target_link_libraries(sysid_objects PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
                       PRIVATE flapkit_warnings)
 flapkit_pch(sysid_objects)
 flapkit_pic(sysid_objects)
+# The SIMD kernels (src/internal/simd.h) state their operation order, and their SSE2 and AVX2
+# variants agree bit for bit: no contraction of a * b + c into an FMA, which GCC and Clang do by
+# default wherever FMA is available (-march=native, FLAPKIT_NATIVE).
+set_source_files_properties(src/internal/lagged_products.cc src/internal/modal_simulation.cc
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # sysid_eigen: Eigen's decompositions (eigensolvers, Schur, SVD, LU, QR), compiled once for the
 # project (docs/build.md). Linked after every other library, so that where one of its inline

@@ -45,12 +45,19 @@ Reference Direct(const double* x, const double* y, long len, int lags) {
   return r;
 }
 
+// a * b rounded to double: never fused with a following addition into an FMA (which the
+// compilers would do under -march=native, FLAPKIT_NATIVE), as in the kernels.
+double Mul(double a, double b) {
+  volatile double p = a * b;
+  return p;
+}
+
 // The summation order lagged_products.h documents, written out plainly: four partial sums per
 // lag over k = j mod 4 in increasing k, then out += (s0 + s2) + (s1 + s3).
 void DocumentedOrder(const double* x, const double* y, long len, int lags, double* out) {
   for (int b = 0; b < lags; ++b) {
     double s[4] = {0.0, 0.0, 0.0, 0.0};
-    for (long k = 0; k < len; ++k) s[k % 4] += x[k] * y[k + b];
+    for (long k = 0; k < len; ++k) s[k % 4] += Mul(x[k], y[k + b]);
     out[b] += (s[0] + s[2]) + (s[1] + s[3]);
   }
 }

@@ -71,6 +71,13 @@ Model MakeModal(const std::vector<int>& kinds, uint64_t seed) {
 // group by group, block 4g + j's c1 p then c2 q (2 x 2 blocks), then the 1 x 1 blocks' c s;
 // y = ((Y0 + Y2) + (Y1 + Y3)) + D u. Also the
 // output C x + D u in long double, and sum |C(r) x(r)| + |D u| for its error bound.
+// a * b rounded to double: never fused with a following addition into an FMA (which the
+// compilers would do under -march=native, FLAPKIT_NATIVE), as in the simulator.
+double Mul(double a, double b) {
+  volatile double p = a * b;
+  return p;
+}
+
 struct Reference {
   std::vector<double> y;
   std::vector<long double> y_long;
@@ -91,11 +98,11 @@ Reference ReferenceRun(const Model& m, const Eigen::VectorXd& u) {
     const double* xs = x.data() + 1;
     double Y[4] = {0, 0, 0, 0};
     for (size_t i = 0; i < pairs.size(); ++i) {
-      Y[i % 4] += m.C(pairs[i]) * xs[pairs[i]];
-      Y[i % 4] += m.C(pairs[i] + 1) * xs[pairs[i] + 1];
+      Y[i % 4] += Mul(m.C(pairs[i]), xs[pairs[i]]);
+      Y[i % 4] += Mul(m.C(pairs[i] + 1), xs[pairs[i] + 1]);
     }
-    for (size_t i = 0; i < singles.size(); ++i) Y[i % 4] += m.C(singles[i]) * xs[singles[i]];
-    ref.y.push_back(((Y[0] + Y[2]) + (Y[1] + Y[3])) + m.D * u(k));
+    for (size_t i = 0; i < singles.size(); ++i) Y[i % 4] += Mul(m.C(singles[i]), xs[singles[i]]);
+    ref.y.push_back(((Y[0] + Y[2]) + (Y[1] + Y[3])) + Mul(m.D, u(k)));
     long double yl = static_cast<long double>(m.D) * u(k);
     double mag = std::abs(m.D * u(k));
     for (Eigen::Index r = 0; r < n; ++r) {
@@ -107,7 +114,7 @@ Reference ReferenceRun(const Model& m, const Eigen::VectorXd& u) {
     for (Eigen::Index r = 0; r < n; ++r) {
       const double up = r + 1 < n ? m.A(r, r + 1) : 0.0, lo = r > 0 ? m.A(r, r - 1) : 0.0;
       next[static_cast<size_t>(r + 1)] =
-          m.A(r, r) * xs[r] + m.B(r) * u(k) + up * xs[r + 1] + lo * xs[r - 1];
+          Mul(m.A(r, r), xs[r]) + Mul(m.B(r), u(k)) + Mul(up, xs[r + 1]) + Mul(lo, xs[r - 1]);
     }
     x.swap(next);
   }
