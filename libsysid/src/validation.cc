@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "internal/affine_signal.h"
+#include "internal/lagged_products.h"
+#include "internal/modal_simulation.h"
 #include "internal/normal_equations.h"
 #include "sysid/data_scale.h"
 
@@ -105,13 +108,19 @@ CorrelationTest InputCorrelationTest(const Eigen::VectorXd& e, const Eigen::Vect
 namespace {
 
 // x(k+1) = A x(k) + B u(k), y(k) = C x(k) + D u(k), a chunk at a time with the state kept, so
-// that a record is simulated without an output vector of its length. A tridiagonal A (which
-// includes the real modal form the identification returns) costs O(n) per sample: the state is
-// kept with a zero on either side so that the loop has no branches.
+// that a record is simulated without an output vector of its length. The real modal form the
+// identification returns (A block diagonal with 1 x 1 and 2 x 2 blocks) goes to the vectorised
+// ModalSimulator (internal/modal_simulation.h: the same states, the output's sum over states
+// in four lanes). Another tridiagonal A costs O(n) per sample: the state is kept with a zero on
+// either side so that the loop has no branches.
 class ChunkSimulator {
  public:
   explicit ChunkSimulator(const StateSpace& sys)
       : n_(sys.order()), sys_(sys), x_(Eigen::VectorXd::Zero(n_ + 2)), next_(x_) {
+    if (n_ > 0 && internal::ModalSimulator::Applies(sys.A)) {
+      modal_.emplace(sys.A, sys.B, sys.C, sys.D);
+      return;
+    }
     tridiagonal_ = true;
     for (Eigen::Index r = 0; r < n_ && tridiagonal_; ++r)
       for (Eigen::Index c = 0; c < n_ && tridiagonal_; ++c)
@@ -129,6 +138,10 @@ class ChunkSimulator {
     const double D = sys_.D;
     if (n_ == 0) {
       for (Eigen::Index k = 0; k < len; ++k) y[k] = D * u[k];
+      return;
+    }
+    if (modal_) {
+      modal_->Run(u, y, len);
       return;
     }
     const double* c = sys_.C.data();
@@ -164,6 +177,7 @@ class ChunkSimulator {
  private:
   Eigen::Index n_;
   const StateSpace& sys_;
+  std::optional<internal::ModalSimulator> modal_;
   bool tridiagonal_ = false;
   Eigen::VectorXd x_, next_;  // the state with a zero on either side
   Eigen::VectorXd diag_, upper_, lower_;
@@ -205,7 +219,31 @@ class InitialStateRightSide {
     block_diagonal_ = blocks;
     std::stable_sort(blocks_.begin(), blocks_.end(),
                      [](const Block& a, const Block& b) { return a.window > b.window; });
-    live_ = blocks_.size();
+    if (!block_diagonal_) return;
+    // Each kind of block in arrays of its own, in the order above (the longest window first).
+    for (const Block& b : blocks_) {
+      const Eigen::Index a = b.at;
+      if (b.size == 1) {
+        singles_.at.push_back(a);
+        singles_.window.push_back(b.window);
+        singles_.d.push_back(A_(a, a));
+        singles_.g.push_back(g_(a));
+      } else {
+        pairs_.at.push_back(a);
+        pairs_.window.push_back(b.window);
+        pairs_.a00.push_back(A_(a, a));
+        pairs_.a01.push_back(A_(a, a + 1));
+        pairs_.a10.push_back(A_(a + 1, a));
+        pairs_.a11.push_back(A_(a + 1, a + 1));
+        pairs_.g0.push_back(g_(a));
+        pairs_.g1.push_back(g_(a + 1));
+      }
+    }
+    singles_.h.assign(singles_.g.size(), 0.0);
+    pairs_.h0.assign(pairs_.g0.size(), 0.0);
+    pairs_.h1.assign(pairs_.g0.size(), 0.0);
+    live_singles_ = singles_.g.size();
+    live_pairs_ = pairs_.g0.size();
   }
 
   // Adds the samples k0 .. k0 + len - 1 of the residual e.
@@ -220,30 +258,50 @@ class InitialStateRightSide {
       }
       return;
     }
-    double* g = g_.data();
-    double* h = h_.data();
+    // Each block's part of g and h, as a plain loop over the live blocks of each kind (the
+    // compiler vectorises it: each block's operations are its own, so the values are those
+    // of one block at a time).
+    double* __restrict g = singles_.g.data();
+    double* __restrict h = singles_.h.data();
+    const double* __restrict d = singles_.d.data();
+    double* __restrict g0 = pairs_.g0.data();
+    double* __restrict g1 = pairs_.g1.data();
+    double* __restrict h0 = pairs_.h0.data();
+    double* __restrict h1 = pairs_.h1.data();
+    const double* __restrict a00 = pairs_.a00.data();
+    const double* __restrict a01 = pairs_.a01.data();
+    const double* __restrict a10 = pairs_.a10.data();
+    const double* __restrict a11 = pairs_.a11.data();
     for (Eigen::Index k = 0; k < len; ++k) {
-      while (live_ > 0 && blocks_[live_ - 1].window <= k0 + k) --live_;
-      if (live_ == 0) return;
+      while (live_singles_ > 0 && singles_.window[live_singles_ - 1] <= k0 + k) --live_singles_;
+      while (live_pairs_ > 0 && pairs_.window[live_pairs_ - 1] <= k0 + k) --live_pairs_;
+      if (live_singles_ == 0 && live_pairs_ == 0) return;
       const double ek = e[k];
-      for (size_t q = 0; q < live_; ++q) {
-        const Eigen::Index a = blocks_[q].at;
-        if (blocks_[q].size == 1) {
-          h[a] += g[a] * ek;
-          g[a] *= A_(a, a);
-        } else {
-          h[a] += g[a] * ek;
-          h[a + 1] += g[a + 1] * ek;
-          // (A^T g) on the block: A^T = [[A00, A10], [A01, A11]].
-          const double g0 = A_(a, a) * g[a] + A_(a + 1, a) * g[a + 1];
-          g[a + 1] = A_(a, a + 1) * g[a] + A_(a + 1, a + 1) * g[a + 1];
-          g[a] = g0;
-        }
+      for (size_t q = 0; q < live_singles_; ++q) {
+        h[q] += g[q] * ek;
+        g[q] *= d[q];
+      }
+      for (size_t q = 0; q < live_pairs_; ++q) {
+        h0[q] += g0[q] * ek;
+        h1[q] += g1[q] * ek;
+        // (A^T g) on the block: A^T = [[A00, A10], [A01, A11]].
+        const double next0 = a00[q] * g0[q] + a10[q] * g1[q];
+        g1[q] = a01[q] * g0[q] + a11[q] * g1[q];
+        g0[q] = next0;
       }
     }
   }
 
-  const Eigen::VectorXd& h() const { return h_; }
+  Eigen::VectorXd h() const {
+    if (!block_diagonal_) return h_;
+    Eigen::VectorXd h(n_);
+    for (size_t q = 0; q < singles_.at.size(); ++q) h(singles_.at[q]) = singles_.h[q];
+    for (size_t q = 0; q < pairs_.at.size(); ++q) {
+      h(pairs_.at[q]) = pairs_.h0[q];
+      h(pairs_.at[q] + 1) = pairs_.h1[q];
+    }
+    return h;
+  }
 
  private:
   struct Block {
@@ -256,7 +314,15 @@ class InitialStateRightSide {
   Eigen::VectorXd g_, h_;
   bool block_diagonal_ = false;
   std::vector<Block> blocks_;
-  size_t live_ = 0;
+  struct Singles {  // 1 x 1 blocks: A(a, a) = d
+    std::vector<Eigen::Index> at, window;
+    std::vector<double> d, g, h;
+  } singles_;
+  struct Pairs {  // 2 x 2 blocks [[a00, a01], [a10, a11]] at rows a, a + 1
+    std::vector<Eigen::Index> at, window;
+    std::vector<double> a00, a01, a10, a11, g0, g1, h0, h1;
+  } pairs_;
+  size_t live_singles_ = 0, live_pairs_ = 0;  // blocks still followed: the first ones
 };
 
 // Samples whose free response matters for the initial state: while the slowest mode is above
@@ -447,6 +513,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   std::vector<double> dbuf(static_cast<size_t>(L + kChunk), 0.0),
       vbuf(static_cast<size_t>(L + kChunk), 0.0);
   std::vector<double> ub(kChunk), yb(kChunk), yhat(kChunk);
+  // The lagged sums, lag t at index L - t (the order of internal::LaggedProducts' lags):
   std::vector<double> rdd(static_cast<size_t>(L + 1), 0.0);  // sum d_k d_{k-t}, t = 1..L
   std::vector<double> rdv(static_cast<size_t>(L + 1), 0.0);  // sum d_k v_{k-t}, t = 0..L
   std::vector<double> rvd(static_cast<size_t>(L + 1), 0.0);  // sum d_{k-m} v_k, m = 1..L
@@ -486,15 +553,12 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
         vhead[static_cast<size_t>(k)] = v[k];
       }
     }
-    // Lagged products over the chunk; the zeros before the record's start add nothing.
-    const Eigen::Map<const Eigen::VectorXd> dk(d, len), vk(v, len);
-    for (int t = 1; t <= L; ++t) {
-      rdd[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
-      rvd[static_cast<size_t>(t)] += vk.dot(Eigen::Map<const Eigen::VectorXd>(d - t, len));
-    }
-    for (int t = 0; t <= L; ++t) {
-      rdv[static_cast<size_t>(t)] += dk.dot(Eigen::Map<const Eigen::VectorXd>(v - t, len));
-    }
+    // Lagged products over the chunk; the zeros before the record's start add nothing. By the
+    // register-blocked kernel (internal/lagged_products.h): out[b] += sum_k x_k w_{k+b}, with
+    // w = d - L or v - L the buffer's start, is lag t = L - b.
+    internal::LaggedProducts(d, d - L, len, L, rdd.data());
+    internal::LaggedProducts(v, d - L, len, L, rvd.data());
+    internal::LaggedProducts(d, v - L, len, L + 1, rdv.data());
     // The initial state's right side, while the free response matters.
     if (k0 < K) x0_rhs.Add(k0, eb.data(), len);
     // The last L values move to the front for the next chunk.
@@ -525,7 +589,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   // directions), as LeastSquaresInitialState solves them.
   if (n > 0) {
     const Eigen::MatrixXd S = FreeResponseGram(scaled, K);
-    const Eigen::VectorXd& h = x0_rhs.h();
+    const Eigen::VectorXd h = x0_rhs.h();
     r.x0 = internal::SolveNormalEquations(S, h);
     r.fit_percent_x0 = fit(ee - 2.0 * r.x0.dot(h) + r.x0.dot(S * r.x0));
   } else {
@@ -539,7 +603,7 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
   for (int t = 1; t <= L; ++t) {
     head += dhead[static_cast<size_t>(t - 1)];
     tail += dtail[L - t];
-    const double s = rdd[static_cast<size_t>(t)] - delta * ((dsum - head) + (dsum - tail)) +
+    const double s = rdd[static_cast<size_t>(L - t)] - delta * ((dsum - head) + (dsum - tail)) +
                      static_cast<double>(N - t) * delta * delta;
     white[static_cast<size_t>(t - 1)] = xx > 0 ? s / xx : 0.0;
   }
@@ -551,11 +615,11 @@ ValidationReport ValidateModel(const StateSpace& model, const Eigen::VectorXd& u
       vt += vtail[L - t];
     }
     // t >= 0: sum_{k >= t} x_k v_{k-t} = rdv - delta sum_{j < N-t} v_j.
-    const double pos = rdv[static_cast<size_t>(t)] - delta * (vsum - vt);
+    const double pos = rdv[static_cast<size_t>(L - t)] - delta * (vsum - vt);
     cross[static_cast<size_t>(L + t)] = norm > 0 ? pos / norm : 0.0;
     if (t > 0) {
       // -t: sum_{k >= t} x_{k-t} v_k = rvd - delta sum_{k >= t} v_k.
-      const double neg = rvd[static_cast<size_t>(t)] - delta * (vsum - vh);
+      const double neg = rvd[static_cast<size_t>(L - t)] - delta * (vsum - vh);
       cross[static_cast<size_t>(L - t)] = norm > 0 ? neg / norm : 0.0;
     }
   }
