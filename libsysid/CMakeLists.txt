@@ -19,7 +19,7 @@ flapkit_pic(sysid_objects)
 # variants agree bit for bit: no contraction of a * b + c into an FMA, which GCC and Clang do by
 # default wherever FMA is available (-march=native, FLAPKIT_NATIVE).
 set_source_files_properties(src/internal/lagged_products.cc src/internal/modal_simulation.cc
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+                            src/internal/modal_gram.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # sysid_eigen: Eigen's decompositions (eigensolvers, Schur, SVD, LU, QR), compiled once for the
 # project (docs/build.md). Linked after every other library, so that where one of its inline

@@ -144,6 +144,29 @@ std::complex<double> HiddenPole() { return std::polar(std::sqrt(1 - 1e-3), 2.5);
 
 Eigen::VectorXd HidingInput(long n) { return flapkit_test::LowPassNoise(n, 0.05, 4, 5); }
 
+TEST(ModalGramTest, VariantsAgreeBitForBit) {
+  // The pass over the record's SSE2 and AVX2 kernels (internal/simd.h): the same operations
+  // elementwise over the modes, so the same bits; modes and live x0 regressors of counts that
+  // are not multiples of 2 or 4, a burn-in, x0 regressors ending inside chunks.
+  if (!internal::CpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  const long n = 10007;
+  const Eigen::VectorXd u = flapkit_test::WhiteNoise(n, 2.0, 13);
+  const Eigen::VectorXd y = flapkit_test::WhiteNoise(n, 1.0, 14) + 0.3 * u;
+  const AffineSignal ua{u.data(), n, 0.5, 0.1}, ya{y.data(), n, 0.25, -0.2};
+  for (const long begin : {0L, 37L}) {
+    const ModalGramSpec spec = MixedSpec(begin, n);
+    const ModalNormalEquations a =
+        ModalNormalEquationsClosedForm(spec, ua, ya, internal::SimdVariant::kSse2);
+    const ModalNormalEquations b =
+        ModalNormalEquationsClosedForm(spec, ua, ya, internal::SimdVariant::kAvx2);
+    ASSERT_TRUE(a.ok);
+    ASSERT_TRUE(b.ok);
+    for (Eigen::Index i = 0; i < a.G.size(); ++i) EXPECT_EQ(a.G.data()[i], b.G.data()[i]) << i;
+    for (Eigen::Index i = 0; i < a.g.size(); ++i) EXPECT_EQ(a.g(i), b.g(i)) << i;
+    EXPECT_EQ(a.yy, b.yy);
+  }
+}
+
 TEST(ModalGramTest, SumsTheEntriesWhoseBoundIsLoose) {
   const long n = 5000;
   const Eigen::VectorXd u = HidingInput(n);

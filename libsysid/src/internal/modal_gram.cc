@@ -6,6 +6,10 @@
 #include <limits>
 #include <utility>
 
+#ifdef SYSID_SIMD_X86
+#include <immintrin.h>
+#endif
+
 namespace sysid::internal {
 namespace {
 
@@ -128,7 +132,7 @@ void PutProducts(Eigen::MatrixXd& G, Eigen::Index cx, bool px, Eigen::Index cy, 
 }
 
 // s += x, compensated (Kahan); the sum is s - c.
-inline void Compensated(double x, double* s, double* c) {
+__attribute__((always_inline)) inline void Compensated(double x, double* s, double* c) {
   const double y = x - *c;
   const double t = *s + y;
   *c = (t - *s) - y;
@@ -190,10 +194,14 @@ void RunBurnIn(Accumulators& acc, Eigen::Index live, const double* u, Eigen::Ind
   }
 }
 
+#ifndef SYSID_SIMD_X86
 // `len` fitted samples with the first `live` initial-state regressors running: each sample's
-// sums, then the step to the next sample.
-void RunFitted(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
-               Eigen::Index len) {
+// sums, then the step to the next sample. Every operation is elementwise over the modes, in the
+// order written here; RunFittedSse2 and RunFittedAvx2 (internal/simd.h) do the same on two and
+// four modes at a time, so that all give the same results (the file is compiled without FMA
+// contraction). This plain one is what other processors run.
+void RunFittedPlain(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
+                    Eigen::Index len) {
   const Eigen::Index M = acc.pr.size();
   double* __restrict w_r = acc.wr.data();
   double* __restrict w_i = acc.wi.data();
@@ -244,6 +252,197 @@ void RunFitted(Accumulators& acc, Eigen::Index live, const double* u, const doub
   acc.cU2 = cU2;
   acc.uy = uy;
   acc.yy = yy;
+}
+
+#else
+
+// Compensated() on two lanes: the same operations in the same order.
+inline void CompensatedSse2(__m128d x, double* s, double* c) {
+  const __m128d sv = _mm_loadu_pd(s);
+  const __m128d y = _mm_sub_pd(x, _mm_loadu_pd(c));
+  const __m128d t = _mm_add_pd(sv, y);
+  _mm_storeu_pd(c, _mm_sub_pd(_mm_sub_pd(t, sv), y));
+  _mm_storeu_pd(s, t);
+}
+
+// RunFittedPlain two modes at a time (GCC 12 does not vectorise that loop nest by itself), the
+// rest of the modes as written there.
+void RunFittedSse2(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
+                   Eigen::Index len) {
+  const Eigen::Index M = acc.pr.size();
+  const Eigen::Index MW = M - M % 2, LW = live - live % 2;
+  double* w_r = acc.wr.data();
+  double* w_i = acc.wi.data();
+  double* R_r = acc.Rr.data();
+  double* R_i = acc.Ri.data();
+  double* c_r = acc.cRr.data();
+  double* c_i = acc.cRi.data();
+  double* g_r = acc.gr.data();
+  double* g_i = acc.gi.data();
+  const double* p_r = acc.pr.data();
+  const double* p_i = acc.pi.data();
+  double* q_r = acc.qr.data();
+  double* q_i = acc.qi.data();
+  double* V_r = acc.Vr.data();
+  double* V_i = acc.Vi.data();
+  double* d_r = acc.cVr.data();
+  double* d_i = acc.cVi.data();
+  double* h_r = acc.hr.data();
+  double* h_i = acc.hi.data();
+  const double* x_r = acc.qpr.data();
+  const double* x_i = acc.qpi.data();
+  double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
+  for (Eigen::Index j = 0; j < len; ++j) {
+    const double uk = u[j], yk = y[j];
+    const __m128d U = _mm_set1_pd(uk), Y = _mm_set1_pd(yk);
+    for (Eigen::Index a = 0; a < MW; a += 2) {
+      const __m128d xr = _mm_loadu_pd(w_r + a), xi = _mm_loadu_pd(w_i + a);
+      CompensatedSse2(_mm_mul_pd(xr, U), R_r + a, c_r + a);
+      CompensatedSse2(_mm_mul_pd(xi, U), R_i + a, c_i + a);
+      _mm_storeu_pd(g_r + a, _mm_add_pd(_mm_loadu_pd(g_r + a), _mm_mul_pd(xr, Y)));
+      _mm_storeu_pd(g_i + a, _mm_add_pd(_mm_loadu_pd(g_i + a), _mm_mul_pd(xi, Y)));
+      const __m128d pr = _mm_loadu_pd(p_r + a), pi = _mm_loadu_pd(p_i + a);
+      _mm_storeu_pd(w_r + a, _mm_add_pd(_mm_sub_pd(_mm_mul_pd(pr, xr), _mm_mul_pd(pi, xi)), U));
+      _mm_storeu_pd(w_i + a, _mm_add_pd(_mm_mul_pd(pi, xr), _mm_mul_pd(pr, xi)));
+    }
+    for (Eigen::Index a = MW; a < M; ++a) {
+      const double xr = w_r[a], xi = w_i[a];
+      Compensated(xr * uk, &R_r[a], &c_r[a]);
+      Compensated(xi * uk, &R_i[a], &c_i[a]);
+      g_r[a] += xr * yk;
+      g_i[a] += xi * yk;
+      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+      w_i[a] = p_i[a] * xr + p_r[a] * xi;
+    }
+    for (Eigen::Index q = 0; q < LW; q += 2) {
+      const __m128d xr = _mm_loadu_pd(q_r + q), xi = _mm_loadu_pd(q_i + q);
+      CompensatedSse2(_mm_mul_pd(xr, U), V_r + q, d_r + q);
+      CompensatedSse2(_mm_mul_pd(xi, U), V_i + q, d_i + q);
+      _mm_storeu_pd(h_r + q, _mm_add_pd(_mm_loadu_pd(h_r + q), _mm_mul_pd(xr, Y)));
+      _mm_storeu_pd(h_i + q, _mm_add_pd(_mm_loadu_pd(h_i + q), _mm_mul_pd(xi, Y)));
+      const __m128d pr = _mm_loadu_pd(x_r + q), pi = _mm_loadu_pd(x_i + q);
+      _mm_storeu_pd(q_r + q, _mm_sub_pd(_mm_mul_pd(pr, xr), _mm_mul_pd(pi, xi)));
+      _mm_storeu_pd(q_i + q, _mm_add_pd(_mm_mul_pd(pi, xr), _mm_mul_pd(pr, xi)));
+    }
+    for (Eigen::Index q = LW; q < live; ++q) {
+      const double xr = q_r[q], xi = q_i[q];
+      Compensated(xr * uk, &V_r[q], &d_r[q]);
+      Compensated(xi * uk, &V_i[q], &d_i[q]);
+      h_r[q] += xr * yk;
+      h_i[q] += xi * yk;
+      q_r[q] = x_r[q] * xr - x_i[q] * xi;
+      q_i[q] = x_i[q] * xr + x_r[q] * xi;
+    }
+    Compensated(uk * uk, &U2, &cU2);
+    uy += uk * yk;
+    yy += yk * yk;
+  }
+  acc.U2 = U2;
+  acc.cU2 = cU2;
+  acc.uy = uy;
+  acc.yy = yy;
+}
+
+// Compensated() on four lanes: the same operations in the same order.
+__attribute__((target("avx2"))) inline void CompensatedAvx2(__m256d x, double* s, double* c) {
+  const __m256d sv = _mm256_loadu_pd(s);
+  const __m256d y = _mm256_sub_pd(x, _mm256_loadu_pd(c));
+  const __m256d t = _mm256_add_pd(sv, y);
+  _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_sub_pd(t, sv), y));
+  _mm256_storeu_pd(s, t);
+}
+
+// RunFittedPlain four modes at a time, the rest of the modes as written there.
+__attribute__((target("avx2"))) void RunFittedAvx2(Accumulators& acc, Eigen::Index live,
+                                                   const double* u, const double* y,
+                                                   Eigen::Index len) {
+  const Eigen::Index M = acc.pr.size();
+  const Eigen::Index MW = M - M % 4, LW = live - live % 4;
+  double* w_r = acc.wr.data();
+  double* w_i = acc.wi.data();
+  double* R_r = acc.Rr.data();
+  double* R_i = acc.Ri.data();
+  double* c_r = acc.cRr.data();
+  double* c_i = acc.cRi.data();
+  double* g_r = acc.gr.data();
+  double* g_i = acc.gi.data();
+  const double* p_r = acc.pr.data();
+  const double* p_i = acc.pi.data();
+  double* q_r = acc.qr.data();
+  double* q_i = acc.qi.data();
+  double* V_r = acc.Vr.data();
+  double* V_i = acc.Vi.data();
+  double* d_r = acc.cVr.data();
+  double* d_i = acc.cVi.data();
+  double* h_r = acc.hr.data();
+  double* h_i = acc.hi.data();
+  const double* x_r = acc.qpr.data();
+  const double* x_i = acc.qpi.data();
+  double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
+  for (Eigen::Index j = 0; j < len; ++j) {
+    const double uk = u[j], yk = y[j];
+    const __m256d U = _mm256_set1_pd(uk), Y = _mm256_set1_pd(yk);
+    for (Eigen::Index a = 0; a < MW; a += 4) {
+      const __m256d xr = _mm256_loadu_pd(w_r + a), xi = _mm256_loadu_pd(w_i + a);
+      CompensatedAvx2(_mm256_mul_pd(xr, U), R_r + a, c_r + a);
+      CompensatedAvx2(_mm256_mul_pd(xi, U), R_i + a, c_i + a);
+      _mm256_storeu_pd(g_r + a, _mm256_add_pd(_mm256_loadu_pd(g_r + a), _mm256_mul_pd(xr, Y)));
+      _mm256_storeu_pd(g_i + a, _mm256_add_pd(_mm256_loadu_pd(g_i + a), _mm256_mul_pd(xi, Y)));
+      const __m256d pr = _mm256_loadu_pd(p_r + a), pi = _mm256_loadu_pd(p_i + a);
+      _mm256_storeu_pd(
+          w_r + a, _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(pr, xr), _mm256_mul_pd(pi, xi)), U));
+      _mm256_storeu_pd(w_i + a, _mm256_add_pd(_mm256_mul_pd(pi, xr), _mm256_mul_pd(pr, xi)));
+    }
+    for (Eigen::Index a = MW; a < M; ++a) {
+      const double xr = w_r[a], xi = w_i[a];
+      Compensated(xr * uk, &R_r[a], &c_r[a]);
+      Compensated(xi * uk, &R_i[a], &c_i[a]);
+      g_r[a] += xr * yk;
+      g_i[a] += xi * yk;
+      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
+      w_i[a] = p_i[a] * xr + p_r[a] * xi;
+    }
+    for (Eigen::Index q = 0; q < LW; q += 4) {
+      const __m256d xr = _mm256_loadu_pd(q_r + q), xi = _mm256_loadu_pd(q_i + q);
+      CompensatedAvx2(_mm256_mul_pd(xr, U), V_r + q, d_r + q);
+      CompensatedAvx2(_mm256_mul_pd(xi, U), V_i + q, d_i + q);
+      _mm256_storeu_pd(h_r + q, _mm256_add_pd(_mm256_loadu_pd(h_r + q), _mm256_mul_pd(xr, Y)));
+      _mm256_storeu_pd(h_i + q, _mm256_add_pd(_mm256_loadu_pd(h_i + q), _mm256_mul_pd(xi, Y)));
+      const __m256d pr = _mm256_loadu_pd(x_r + q), pi = _mm256_loadu_pd(x_i + q);
+      _mm256_storeu_pd(q_r + q, _mm256_sub_pd(_mm256_mul_pd(pr, xr), _mm256_mul_pd(pi, xi)));
+      _mm256_storeu_pd(q_i + q, _mm256_add_pd(_mm256_mul_pd(pi, xr), _mm256_mul_pd(pr, xi)));
+    }
+    for (Eigen::Index q = LW; q < live; ++q) {
+      const double xr = q_r[q], xi = q_i[q];
+      Compensated(xr * uk, &V_r[q], &d_r[q]);
+      Compensated(xi * uk, &V_i[q], &d_i[q]);
+      h_r[q] += xr * yk;
+      h_i[q] += xi * yk;
+      q_r[q] = x_r[q] * xr - x_i[q] * xi;
+      q_i[q] = x_i[q] * xr + x_r[q] * xi;
+    }
+    Compensated(uk * uk, &U2, &cU2);
+    uy += uk * yk;
+    yy += yk * yk;
+  }
+  acc.U2 = U2;
+  acc.cU2 = cU2;
+  acc.uy = uy;
+  acc.yy = yy;
+}
+
+#endif
+
+using RunFittedKernel = void (*)(Accumulators&, Eigen::Index, const double*, const double*,
+                                 Eigen::Index);
+
+RunFittedKernel FittedKernel(SimdVariant variant) {
+#ifdef SYSID_SIMD_X86
+  return variant == SimdVariant::kAvx2 ? &RunFittedAvx2 : &RunFittedSse2;
+#else
+  (void)variant;
+  return &RunFittedPlain;
+#endif
 }
 
 // An entry pair (S = sum x y, H = sum x conj(y)) of the products of w_a with w_b (q < 0) or
@@ -319,6 +518,15 @@ void SumProducts(const ModalGramSpec& spec, const AffineSignal& u, std::vector<P
 
 ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
                                                     const AffineSignal& u, const AffineSignal& y) {
+  return ModalNormalEquationsClosedForm(spec, u, y,
+                                        CpuHasAvx2() ? SimdVariant::kAvx2 : SimdVariant::kSse2);
+}
+
+ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
+                                                    const AffineSignal& u, const AffineSignal& y,
+                                                    SimdVariant variant) {
+  CheckSimdVariant(variant, "ModalNormalEquationsClosedForm");
+  const RunFittedKernel run_fitted = FittedKernel(variant);
   const Eigen::Index N = u.size;
   const long s = spec.begin;
   const Eigen::Index M = static_cast<Eigen::Index>(spec.modes.size());
@@ -367,7 +575,7 @@ ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
       Eigen::Index stop = len;
       if (live > 0)
         stop = std::min<Eigen::Index>(stop, spec.x0[static_cast<size_t>(live - 1)].end - k0);
-      RunFitted(acc, live, ub.data() + j, yb.data() + j, stop - j);
+      run_fitted(acc, live, ub.data() + j, yb.data() + j, stop - j);
       j = stop;
     }
   }

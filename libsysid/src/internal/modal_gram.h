@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "internal/affine_signal.h"
+#include "internal/simd.h"
 
 namespace sysid::internal {
 
@@ -68,8 +69,15 @@ struct ModalNormalEquations {
   long summed = 0;
 };
 
+/// With the pass over the record's AVX2 kernel when CpuHasAvx2(), else the SSE2 one.
 ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
                                                     const AffineSignal& u, const AffineSignal& y);
+
+/// The same by the given variant of that kernel (the two agree bit for bit; kAvx2 only when
+/// CpuHasAvx2(), else std::invalid_argument).
+ModalNormalEquations ModalNormalEquationsClosedForm(const ModalGramSpec& spec,
+                                                    const AffineSignal& u, const AffineSignal& y,
+                                                    SimdVariant variant);
 
 }  // namespace sysid::internal
 

@@ -3,7 +3,7 @@
 // function with __attribute__((target("avx2"))) chosen once through a function pointer when
 // CpuHasAvx2(). The variants use no FMA and the same operation order, so their results are
 // equal bit for bit (each kernel's test compares them). Kernels: lagged_products.h,
-// modal_simulation.h.
+// modal_simulation.h, modal_gram.h.
 #ifndef SYSID_INTERNAL_SIMD_H_
 #define SYSID_INTERNAL_SIMD_H_
 
