@@ -1,9 +1,15 @@
 // CSV data records: see sysid/csv.h and docs/cli.md, "Data records: CSV".
 //
-// The text is scanned once with pointers: lines are found with memchr, the selected cells are
-// parsed in place with std::from_chars and the unselected ones are skipped without being looked
-// at. Nothing is allocated per row or per field; u, y (and t) are sized from a count of the line
-// breaks up front. Error paths are allowed to be slow (they re-split lines, build strings).
+// The text is scanned once with pointers. A row of the usual form (numbers and delimiters, no
+// blanks, quotes or '+', LF or CRLF) is parsed in one walk from its first character to the next
+// line (Parser::ParseRowFast, numbers by Clinger's fast path: internal/csv_scan.h); any other
+// line is found with memchr and parsed by the general ParseRow, whose cells go through
+// std::from_chars. Both give the same values bit for bit (correct rounding) and the same
+// messages (a line the fast walk does not take is parsed again by ParseRow from its start).
+// The unselected cells are skipped without being looked at. Nothing is allocated per row or per
+// field; u, y (and t) are sized from a count of the line breaks up front (CountLines: SSE2,
+// with the check for NUL bytes). Error paths are allowed to be slow (they re-split lines,
+// build strings).
 #include "sysid/csv.h"
 
 #include <fcntl.h>
@@ -26,6 +32,7 @@
 #include <vector>
 
 #include "internal/csv_large_file.h"
+#include "internal/csv_scan.h"
 #include "sysid/error.h"
 #include "sysid/file_io.h"
 #include "sysid/text.h"
@@ -130,6 +137,13 @@ class LineReader {
  public:
   explicit LineReader(std::string_view text) : p_(text.data()), end_(text.data() + text.size()) {}
 
+  // The start of the next line, and a step past a line that was parsed without Next.
+  const char* position() const { return p_; }
+  void Skip(const char* next_line) {
+    p_ = next_line;
+    ++number_;
+  }
+
   bool Next(Line* line) {
     if (p_ >= end_) return false;
     const auto* nl = static_cast<const char*>(std::memchr(p_, '\n', end_ - p_));
@@ -206,6 +220,7 @@ void Unquote(const char** b, const char** e) {
 // number starts at p. Non-finite results (nan, inf, overflow) are returned as such; underflow
 // gives the nearest representable value (from_chars reports it as out of range).
 const char* ParseNumber(const char* p, const char* end, double* value) {
+  if (const char* q = internal::ParsePlainDecimal(p, end, value); q != nullptr) return q;
   if (p < end && *p == '+' && end - p >= 2 && (IsDigit(p[1]) || p[1] == '.')) ++p;
   const auto r = std::from_chars(p, end, *value, std::chars_format::general);
   if (r.ec == std::errc()) return r.ptr;
@@ -293,6 +308,8 @@ class Parser {
   int FindName(const std::string& name) const;
   int ResolveColumn(const std::string& spec, std::uint8_t role) const;
   void ParseRow(const Line& line, long row);
+  const char* ParseRowFast(const char* p, long row);
+  void Store(std::uint8_t role, long row, double value);
   [[noreturn]] void FailCell(const Line& line, const char* cell, long column) const;
   [[noreturn]] void FailFieldCount(const Line& line, long fields) const;
   bool EndsWithDelimiter(const Line& line) const;
@@ -321,6 +338,7 @@ class Parser {
   const std::string& source_;
   const CsvOptions& options_;
   const LargeFileMap* file_;
+  const char* terminated_end_ = nullptr;  // after the text's last '\n' (ParseRowFast)
   const char* next_release_ = nullptr;
   const char* released_ = nullptr;
   Layout layout_;
@@ -617,26 +635,7 @@ void Parser::ParseRow(const Line& line, long row) {
         while (p < end && IsBlank(*p) && *p != delimiter) ++p;
         if (p < end && *p != delimiter) FailCell(line, cell, column);
       }
-      switch (role) {
-        case kInput:
-          u_[row] = value;
-          break;
-        case kOutput:
-          y_[row] = value;
-          break;
-        default:
-          if (keep_time_) t_[static_cast<std::size_t>(row)] = value;
-          if (row == 0) {
-            t_first_ = value;
-          } else {
-            const double step = value - t_prev_;
-            min_step_ = std::min(min_step_, step);
-            max_step_ = std::max(max_step_, step);
-          }
-          t_prev_ = value;
-          time_rows_ = row + 1;
-          break;
-      }
+      Store(role, row, value);
     } else if (delimiter == ' ') {
       while (p < end && !IsBlank(*p)) ++p;
     } else {
@@ -654,6 +653,70 @@ void Parser::ParseRow(const Line& line, long row) {
     ++column;
   }
   if (column != n && !(column == n + 1 && EndsWithDelimiter(line))) FailFieldCount(line, column);
+}
+
+// The value of a selected cell of data row `row` (0-based).
+inline void Parser::Store(std::uint8_t role, long row, double value) {
+  switch (role) {
+    case kInput:
+      u_[row] = value;
+      break;
+    case kOutput:
+      y_[row] = value;
+      break;
+    default:
+      if (keep_time_) t_[static_cast<std::size_t>(row)] = value;
+      if (row == 0) {
+        t_first_ = value;
+      } else {
+        const double step = value - t_prev_;
+        min_step_ = std::min(min_step_, step);
+        max_step_ = std::max(max_step_, step);
+      }
+      t_prev_ = value;
+      time_rows_ = row + 1;
+      break;
+  }
+}
+
+// The hot loop's fast walk: the data row that starts at p (a line start after the first
+// content line; delimiter ',', ';' or tab) when it has the usual form: a first character that
+// makes it a content line (a digit, '-' or '.'), each selected cell a plain decimal
+// (internal::ParsePlainDecimal) directly between delimiters, exactly `columns` fields, and an
+// LF, a CRLF or the end of the text after the last. Returns the start of the next line, the
+// values stored. Anything else (blanks, quotes, a '+', from_chars's forms, a missing or an extra
+// field, a trailing delimiter, a comment or a blank line) returns nullptr with nothing stored:
+// the caller reads the line with LineReader and parses it with ParseRow, which accepts it or
+// names what is wrong. On the lines it takes, ParseRow would store the same values: the same
+// fields (unselected cells end at the delimiter, as ParseRow's memchr finds it), the same
+// numbers (bit for bit, internal/csv_scan.h) and the same line end (LineReader drops a '\r'
+// only before the '\n' or at the end of the text).
+const char* Parser::ParseRowFast(const char* p, long row) {
+  // Only lines that end with a '\n' (the parsing below relies on one ahead; the text's last line
+  // without one goes through ParseRow).
+  const char* const end = terminated_end_;
+  if (p >= end || !(IsDigit(*p) || *p == '-' || *p == '.')) return nullptr;
+  const char delimiter = layout_.delimiter;
+  const long n = layout_.columns;
+  const std::uint8_t* role_of = layout_.role_of.data();
+  double values[4];  // by role; values[kNone] unused, values[kTime] only with a time column
+  for (long column = 1;; ++column) {
+    if (const std::uint8_t role = role_of[column]; role != kNone) {
+      p = internal::ParsePlainDecimalTerminated(p, end, &values[role]);
+      if (p == nullptr) return nullptr;
+    } else {
+      while (*p != delimiter && *p != '\n') ++p;  // a '\n' is ahead
+    }
+    if (column == n) break;
+    if (*p != delimiter) return nullptr;  // p is before the '\n' ahead
+    ++p;
+  }
+  if (*p == '\r') ++p;
+  if (*p != '\n') return nullptr;
+  u_[row] = values[kInput];
+  y_[row] = values[kOutput];
+  if (layout_.index[kTime] != 0) Store(kTime, row, values[kTime]);
+  return p + 1;
 }
 
 // The line's last non-blank character is the delimiter: an empty last field, ignored.
@@ -784,21 +847,21 @@ IoRecord Parser::Run() {
   }
   // A UTF-8 byte order mark (as some spreadsheet programs write) is not part of the first field.
   text_ = WithoutUtf8Bom(text_);
-  // Upper bound on the rows: one per line (memchr is about twice as fast as std::count here),
-  // counted in slices that are then released, with the check for NUL bytes.
+  // Upper bound on the rows: one per line, counted in slices that are then released, with the
+  // check for NUL bytes.
   long max_rows = 1;
   StartPass();
   for (const char *q = text_.data(), *end = q + text_.size(); q < end;) {
     const char* slice_end = q + std::min<std::ptrdiff_t>(end - q, release_bytes_);
-    if (std::memchr(q, '\0', static_cast<std::size_t>(slice_end - q)) != nullptr) CheckNoNul();
-    for (const char* p = q;
-         (p = static_cast<const char*>(std::memchr(p, '\n', slice_end - p))) != nullptr; ++p) {
-      ++max_rows;
-    }
+    bool nul = false;
+    max_rows += internal::CountLines(q, slice_end, &nul);
+    if (nul) CheckNoNul();
     q = slice_end;
     Release(q);
   }
   StartPass();
+  terminated_end_ = text_.data() + text_.size();
+  while (terminated_end_ > text_.data() && terminated_end_[-1] != '\n') --terminated_end_;
 
   LineReader reader(text_);
   Line line;
@@ -806,7 +869,18 @@ IoRecord Parser::Run() {
   long rows = 0;
   long pending_blank = 0;  // first blank line since the last content line
   long header_line = 0;
-  while (reader.Next(&line)) {
+  bool fast_rows = false;  // ParseRowFast applies (not for whitespace-delimited records)
+  while (true) {
+    if (fast_rows && pending_blank == 0) {
+      const char* begin = reader.position();
+      if (const char* next = ParseRowFast(begin, rows); next != nullptr) {
+        reader.Skip(next);
+        ++rows;
+        Release(begin);
+        continue;
+      }
+    }
+    if (!reader.Next(&line)) break;
     const LineKind kind = Classify(line);
     if (kind == LineKind::kComment) continue;
     if (kind == LineKind::kBlank) {
@@ -821,6 +895,7 @@ IoRecord Parser::Run() {
       first = false;
       ReadFirstLine(line);
       ChooseColumns();
+      fast_rows = layout_.delimiter != ' ';
       u_.resize(max_rows);
       y_.resize(max_rows);
       if (layout_.index[kTime] != 0 && keep_time_) t_.resize(static_cast<std::size_t>(max_rows));

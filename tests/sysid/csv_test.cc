@@ -5,16 +5,22 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "internal/csv_large_file.h"
+#include "internal/csv_scan.h"
 #include "sysid/error.h"
 #include "util/test_util.h"
 
@@ -716,5 +722,221 @@ TEST(CsvLargeFileTest, ErrorsAfterReleasedPagesNameTheSameLineAndColumn) {
 
 }  // namespace
 }  // namespace large_file
+}  // namespace csv_test
+}  // namespace sysid
+
+// The reader's scanning kernels (issue 15, item 8; internal/csv_scan.h) against independent
+// references: ParsePlainDecimal against std::from_chars (correctly rounded, libstdc++), bit for
+// bit and end pointer for end pointer, on generated decimals of every length around the 8-byte
+// steps, with every kind of character after them; CountLines against std::count. Then the
+// reader itself: rows that take the fast walk and rows that the general ParseRow parses (blanks,
+// quotes, '+', long numbers, CRLF, no final line break) against from_chars on each cell's text.
+namespace sysid {
+namespace csv_test {
+namespace scan {
+namespace {
+
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+std::string G17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Checks ParsePlainDecimal (and the terminated form, on the same text with a '\n' appended)
+// against from_chars on `number` followed by `tail`; returns whether the fast path took it.
+bool AgreesWithFromChars(const std::string& number, const std::string& tail) {
+  const std::string text = number + tail;
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  double fast = -12345.0;
+  const char* fast_end = internal::ParsePlainDecimal(begin, end, &fast);
+  const std::string terminated = text + "\n";
+  double fast_t = -12345.0;
+  const char* fast_t_end = internal::ParsePlainDecimalTerminated(
+      terminated.data(), terminated.data() + terminated.size(), &fast_t);
+  // Both forms accept the same text, with the same value and end.
+  EXPECT_EQ(fast_end == nullptr, fast_t_end == nullptr) << "'" << text << "'";
+  if (fast_end == nullptr || fast_t_end == nullptr) {
+    EXPECT_EQ(fast, -12345.0) << "'" << text << "': value changed though refused";
+    return false;
+  }
+  EXPECT_EQ(fast_t_end - terminated.data(), fast_end - begin) << "'" << text << "'";
+  EXPECT_EQ(Bits(fast_t), Bits(fast)) << "'" << text << "'";
+  double reference = 0.0;
+  const auto r = std::from_chars(begin, end, reference, std::chars_format::general);
+  EXPECT_EQ(r.ec, std::errc()) << "'" << text << "': from_chars refused what the fast path took";
+  EXPECT_EQ(r.ptr - begin, fast_end - begin) << "'" << text << "'";
+  EXPECT_EQ(Bits(fast), Bits(reference))
+      << "'" << text << "': " << G17(fast) << " vs from_chars " << G17(reference);
+  return true;
+}
+
+// What can follow a number: the first eight end it, the rest continue it or make it refused
+// ("1.5e" is 1.5 for from_chars, left to it: an 'e' without exponent digits).
+const char* const kTails[] = {"",         ",", "\n", "\r\n", ";", "\t", " ",
+                              ",1.5,2\n", "x", "-",  ".",    "e", "E+", "5"};
+constexpr std::size_t kEndingTails = 8;
+
+TEST(CsvScanTest, PlainDecimalsAreFromCharsBitForBit) {
+  // The forms a logger writes are taken by the fast path (so that this test checks it).
+  for (const char* number :
+       {"0", "-0", "12", "0.0003428639236", "-0.4781800192", "1.5e-3", "-2.5E+7", "19.9999", ".5",
+        "5.", "1.e5", "9007199254740992", "0.1234567890123456", "0.000000000000000001", "1e22",
+        "1e-22", "-0.0", "123456789e20"}) {
+    for (std::size_t t = 0; t < std::size(kTails); ++t) {
+      const bool taken = AgreesWithFromChars(number, kTails[t]);
+      if (t < kEndingTails) {
+        EXPECT_TRUE(taken) << "'" << number << kTails[t] << "' refused";
+      }
+    }
+  }
+  // Left to from_chars: more than 19 digits, m > 2^53, |exponent| > 22, a '+', no digits,
+  // inf/nan, an 'e' without exponent digits, six exponent digits.
+  for (const char* number :
+       {"12345678901234567890", "9007199254740993", "1e23", "1e-23", "123456789e30", "+1", "-", ".",
+        "-.", "e5", "inf", "-nan", "1e", "1e+", "2E-", "1e000001", "0.00000000000000000001"}) {
+    double v = -12345.0;
+    const std::string text = number;
+    EXPECT_EQ(internal::ParsePlainDecimal(text.data(), text.data() + text.size(), &v), nullptr)
+        << number;
+    for (const char* tail : kTails) AgreesWithFromChars(number, tail);
+  }
+  // Random decimals: 0..21 integer digits, 0..21 fraction digits (every count around the 8-digit
+  // steps), an exponent of 0..3 digits; random digits, so the last bits (and ties) vary.
+  std::mt19937_64 rng(20260415);
+  auto digits = [&](int n) {
+    std::string d;
+    for (int k = 0; k < n; ++k) d += static_cast<char>('0' + rng() % 10);
+    return d;
+  };
+  long taken = 0, tried = 0;
+  for (int int_digits = 0; int_digits <= 21; ++int_digits) {
+    for (int frac_digits = 0; frac_digits <= 21; ++frac_digits) {
+      for (int k = 0; k < 12; ++k) {
+        std::string number = (rng() % 3 == 0 ? "-" : "") + digits(int_digits);
+        if (frac_digits > 0 || rng() % 4 == 0) number += "." + digits(frac_digits);
+        if (rng() % 3 == 0) {
+          number += (rng() % 2 == 0 ? "e" : "E");
+          const int sign = static_cast<int>(rng() % 3);
+          number += sign == 0 ? "" : (sign == 1 ? "-" : "+");
+          number += digits(1 + static_cast<int>(rng() % 3));
+        }
+        ++tried;
+        taken += AgreesWithFromChars(number, kTails[rng() % std::size(kTails)]);
+      }
+    }
+  }
+  EXPECT_GT(taken, tried / 5) << "the fast path took " << taken << " of " << tried;
+}
+
+TEST(CsvScanTest, CountLinesIsStdCount) {
+  // Lengths around the 16-byte steps and past 255 steps (4,080 bytes), line breaks from none
+  // to every byte (each byte lane then counts to 255 in one run), NUL bytes anywhere.
+  std::mt19937_64 rng(7);
+  for (const std::size_t size :
+       {std::size_t{0}, std::size_t{1}, std::size_t{15}, std::size_t{16}, std::size_t{17},
+        std::size_t{31}, std::size_t{4079}, std::size_t{4080}, std::size_t{4081}, std::size_t{8191},
+        std::size_t{65537}}) {
+    for (const int density : {0, 1, 4, 16, 100}) {
+      for (const bool with_nul : {false, true}) {
+        std::string text(size, 'a');
+        for (char& c : text) {
+          if (density == 100 || (density > 0 && static_cast<int>(rng() % 100) < density)) {
+            c = '\n';
+          }
+        }
+        if (with_nul && size > 0) text[rng() % size] = '\0';
+        // Every start offset 0..3, so the 16-byte loads are not aligned alike.
+        for (std::size_t offset = 0; offset < std::min<std::size_t>(4, size + 1); ++offset) {
+          bool nul = !with_nul;
+          const long n = internal::CountLines(text.data() + offset, text.data() + size, &nul);
+          EXPECT_EQ(n, std::count(text.begin() + static_cast<long>(offset), text.end(), '\n'))
+              << size << " " << density << " " << offset;
+          EXPECT_EQ(nul, std::find(text.begin() + static_cast<long>(offset), text.end(), '\0') !=
+                             text.end())
+              << size << " " << density << " " << offset;
+        }
+      }
+    }
+  }
+}
+
+// Rows for the fast walk and for ParseRow, mixed; the reference for each value is from_chars (or
+// strtod for the '+' and the quoted forms' inner text) on the cell's own text.
+TEST(CsvScanTest, FastAndGeneralRowsGiveTheValuesOfTheirCells) {
+  const std::vector<std::pair<std::string, std::string>> cells = {
+      {"0.0003428639236", "0.0003428639236"},
+      {"-0.4781800192", "-0.4781800192"},
+      {" 1.25 ", "1.25"},                                    // blanks: ParseRow
+      {"\"2.5\"", "2.5"},                                    // quoted: ParseRow
+      {"+3.75", "3.75"},                                     // '+': ParseRow
+      {"0.30000000000000004441", "0.30000000000000004441"},  // 20 digits: from_chars
+      {"1e-300", "1e-300"},  // exponent out of the fast range: from_chars
+      {"123456789012", "123456789012"},
+      {"-7", "-7"}};
+  std::mt19937_64 rng(99);
+  for (const char* eol : {"\n", "\r\n"}) {
+    for (const bool final_break : {true, false}) {
+      std::string text = "t,u,y" + std::string(eol);
+      std::vector<double> u, y;
+      const long rows = 997;  // not a multiple of anything the reader steps by
+      for (long k = 0; k < rows; ++k) {
+        const auto& cu = cells[rng() % cells.size()];
+        const auto& cy = cells[rng() % cells.size()];
+        if (k % 101 == 50) text += "# a comment line" + std::string(eol);
+        text += std::to_string(k) + "," + cu.first + "," + cy.first;
+        if (k + 1 < rows || final_break) text += eol;
+        double v = 0.0;
+        std::from_chars(cu.second.data(), cu.second.data() + cu.second.size(), v);
+        u.push_back(v);
+        std::from_chars(cy.second.data(), cy.second.data() + cy.second.size(), v);
+        y.push_back(v);
+      }
+      const IoRecord r = ParseIoCsv(text, kSource);
+      ASSERT_EQ(r.size(), rows);
+      for (long k = 0; k < rows; ++k) {
+        ASSERT_EQ(Bits(r.u(k)), Bits(u[static_cast<std::size_t>(k)])) << "row " << k;
+        ASSERT_EQ(Bits(r.y(k)), Bits(y[static_cast<std::size_t>(k)])) << "row " << k;
+      }
+      EXPECT_EQ(r.sample_rate_hz, 1.0);
+    }
+  }
+}
+
+// A bad cell after many fast rows, in every column and at the last line without a line break:
+// the message of the general path, with the line and the character column.
+TEST(CsvScanTest, ErrorsAfterFastRowsNameTheLineAndColumn) {
+  std::string text = "t,u,y\n";
+  for (int k = 0; k < 300; ++k) text += std::to_string(k) + ",0.5,-0.25\n";
+  EXPECT_EQ(ErrorOf(text + "300,0.5,1.5x\n"),
+            "f.csv:302:9: field 3 ('y') is '1.5x', not a finite number (fix or remove this row)");
+  EXPECT_EQ(ErrorOf(text + "300,,1"),
+            "f.csv:302:5: field 2 ('u') is empty, not a finite number (fill in or remove this "
+            "row)");
+  EXPECT_EQ(ErrorOf(text + "300,1,2,3\n"),
+            "f.csv:302:9: row has 4 fields, the header has 3 (remove the extra fields or name "
+            "them in the header)");
+  EXPECT_EQ(ErrorOf(text + "300,1\n"),
+            "f.csv:302:6: row has 2 fields, column 3 ('y') is missing (every row needs 3 fields)");
+  // A trailing delimiter (an empty last field) is accepted there too.
+  EXPECT_EQ(ParseIoCsv(text + "300,1,2,\n", kSource).size(), 301);
+  EXPECT_EQ(ParseIoCsv(text + "300,1,2,", kSource).y(300), 2.0);
+  // A NUL byte in an unselected column, after the fast rows.
+  CsvOptions options = Fs(10.0);
+  options.input_column = "u";
+  options.output_column = "y";
+  EXPECT_EQ(ErrorOf(text + "30" + std::string(1, '\0') + ",1,2\n", options),
+            "f.csv:302:3: NUL byte: this is a binary file, not CSV text (give a text file of "
+            "numbers)");
+}
+
+}  // namespace
+}  // namespace scan
 }  // namespace csv_test
 }  // namespace sysid
