@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sysid/arx.h"
 #include "sysid/subspace.h"
@@ -85,6 +87,93 @@ TEST(DataScaleTest, ZerosDoNotCountAsTheMedian) {
   Eigen::VectorXd u = Eigen::VectorXd::Zero(1000);
   u(10) = 1e300;
   EXPECT_FALSE(FindDynamicRangeViolation(u).found());
+}
+
+// FindDynamicRangeViolation's vectorised pass (issue 15, item 8: two lanes, two accumulators, a
+// scalar tail) against the header's definition computed plainly: the largest magnitude (NaN
+// ignored; its first sample), the median nonzero magnitude from a full sort (the upper median,
+// element n/2), a violation when max > MaxDynamicRange() * median. Every length 0..13 (the tail
+// after the steps of 4), every position of the outlier, with zeros, NaN, infinities, subnormals
+// and ties of the largest magnitude.
+DynamicRangeViolation ByDefinition(const Eigen::VectorXd& x) {
+  DynamicRangeViolation v;
+  double max_abs = 0;
+  long arg = -1;
+  std::vector<double> mags;
+  for (long k = 0; k < x.size(); ++k) {
+    const double a = std::abs(x(k));
+    if (std::isnan(a)) continue;
+    if (a > max_abs) {
+      max_abs = a;
+      arg = k;
+    }
+    if (a > 0) mags.push_back(a);
+  }
+  if (arg < 0) return v;
+  std::sort(mags.begin(), mags.end());
+  const double median = mags[mags.size() / 2];
+  if (!(max_abs > MaxDynamicRange() * median)) return v;
+  v.index = arg;
+  v.value = x(arg);
+  v.median = median;
+  v.ratio = max_abs / median;
+  return v;
+}
+
+void ExpectSameViolation(const Eigen::VectorXd& x, const std::string& what) {
+  const DynamicRangeViolation got = FindDynamicRangeViolation(x);
+  const DynamicRangeViolation want = ByDefinition(x);
+  ASSERT_EQ(got.index, want.index) << what;
+  if (!want.found()) return;
+  EXPECT_EQ(got.value, want.value) << what;
+  EXPECT_EQ(got.median, want.median) << what;
+  EXPECT_EQ(got.ratio, want.ratio) << what;
+  EXPECT_EQ(DescribeDynamicRangeViolation(got, "u"), DescribeDynamicRangeViolation(want, "u"));
+}
+
+TEST(DataScaleTest, VectorisedRangePassMatchesTheDefinitionAtEveryLengthAndPosition) {
+  const double nan = std::nan("");
+  const double inf = INFINITY;
+  const double specials[] = {0.0, -0.0, nan, inf, -inf, 1e300, -1e300, 4.9e-324, 1e-310, 2.0};
+  long found = 0;
+  for (long n = 0; n <= 13; ++n) {
+    const Eigen::VectorXd base = WhiteNoise(n, 1.0, static_cast<unsigned>(n + 1));
+    ExpectSameViolation(base, "noise n=" + std::to_string(n));
+    for (long at = 0; at < n; ++at) {
+      for (const double special : specials) {
+        Eigen::VectorXd x = base;
+        x(at) = special;
+        ExpectSameViolation(x, "n=" + std::to_string(n) + " at=" + std::to_string(at));
+        found += FindDynamicRangeViolation(x).found();
+        // The same special twice, and its negative later: the first one is named.
+        if (at + 2 < n) {
+          x(at + 2) = -special;
+          ExpectSameViolation(x, "pair n=" + std::to_string(n) + " at=" + std::to_string(at));
+        }
+      }
+      // A huge sample with NaN after it in the same lane and in the other: NaN must not
+      // replace the running maximum (maxpd's operand order), nor count in the median.
+      if (at + 4 < n) {
+        Eigen::VectorXd x = base;
+        x(at) = 1e300;
+        x(at + 4) = nan;
+        x(at + 1) = nan;
+        ExpectSameViolation(x, "nan after n=" + std::to_string(n) + " at=" + std::to_string(at));
+        EXPECT_TRUE(FindDynamicRangeViolation(x).found());
+      }
+      // Tiny samples everywhere else: 1e-300 around one 1e-150 (ratio 1e150: fits) and one
+      // 1e+300 (ratio 1e600 / overflow to inf: violates).
+      Eigen::VectorXd tiny = Eigen::VectorXd::Constant(n, 1e-300);
+      tiny(at) = 1e-150;
+      ExpectSameViolation(tiny, "tiny n=" + std::to_string(n));
+      tiny(at) = -1e300;
+      ExpectSameViolation(tiny, "tiny huge n=" + std::to_string(n));
+    }
+  }
+  EXPECT_GT(found, 100);  // the violating cases were reached
+  // All NaN, all zero: nothing to name.
+  EXPECT_FALSE(FindDynamicRangeViolation(Eigen::VectorXd::Constant(9, nan)).found());
+  EXPECT_FALSE(FindDynamicRangeViolation(Eigen::VectorXd::Zero(9)).found());
 }
 
 // Regression: a record scaled by 1e154 gave "the input is not persistently exciting of order 20

@@ -39,7 +39,8 @@ struct DynamicRangeViolation {
 };
 
 /// The largest-magnitude sample of x when |x| / (median nonzero |x|) exceeds MaxDynamicRange(),
-/// else none. O(N); the median is only computed when max / min nonzero magnitude exceeds it.
+/// else none. O(N): one vectorised pass for max |x| and the smallest nonzero |x| (NaN samples
+/// ignored); the median (and the sample's index) only when max / min nonzero exceeds the limit.
 DynamicRangeViolation FindDynamicRangeViolation(const Eigen::VectorXd& x);
 
 /// "u = 1e+300 in data row 1001 is 1.3e+300 times the median magnitude 0.8 of u: ..." (the
