@@ -83,6 +83,25 @@ long CharColumn(const char* line_begin, const char* p) {
 // it, so that the reader can let the pages it has passed leave memory (Release): a long
 // record's text is then not resident beside its samples (20,000,000 rows are 740 MB of text
 // and 320 MB of samples). Anything else (small files, pipes, errors) goes through MappedFile.
+// Asks the kernel to map the whole pages of [p, p + bytes) for writing now, in one call, instead
+// of one page fault per 4 kB page when the rows are stored (a 200,000-row record's u and y are
+// 780 pages: ~780 faults, each an exception and, on a virtual machine, often an exit). Advice
+// only: without MADV_POPULATE_WRITE (Linux < 5.14) or on failure the pages fault in as before,
+// and the values stored are the same either way.
+void PrefaultForWriting(void* p, std::size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+  const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + page - 1) / page * page;
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / page * page;
+  if (end > begin + 16 * page) {  // small vectors: not worth a system call
+    (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  }
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
 class LargeFileMap {
  public:
   LargeFileMap(const std::string& path, std::size_t threshold) {
@@ -139,9 +158,9 @@ class LineReader {
 
   // The start of the next line, and a step past a line that was parsed without Next.
   const char* position() const { return p_; }
-  void Skip(const char* next_line) {
-    p_ = next_line;
-    ++number_;
+  void Skip(const char* next, long lines) {
+    p_ = next;
+    number_ += lines;
   }
 
   bool Next(Line* line) {
@@ -309,6 +328,7 @@ class Parser {
   int ResolveColumn(const std::string& spec, std::uint8_t role) const;
   void ParseRow(const Line& line, long row);
   const char* ParseRowFast(const char* p, long row);
+  long ParseFastRows(LineReader* reader, long row);
   void Store(std::uint8_t role, long row, double value);
   [[noreturn]] void FailCell(const Line& line, const char* cell, long column) const;
   [[noreturn]] void FailFieldCount(const Line& line, long fields) const;
@@ -695,10 +715,12 @@ const char* Parser::ParseRowFast(const char* p, long row) {
   // Only lines that end with a '\n' (the parsing below relies on one ahead; the text's last line
   // without one goes through ParseRow).
   const char* const end = terminated_end_;
-  if (p >= end || !(IsDigit(*p) || *p == '-' || *p == '.')) return nullptr;
+  if (p >= end) return nullptr;
   const char delimiter = layout_.delimiter;
   const long n = layout_.columns;
   const std::uint8_t* role_of = layout_.role_of.data();
+  // A selected first cell that parses starts with one of these itself.
+  if (role_of[1] == kNone && !(IsDigit(*p) || *p == '-' || *p == '.')) return nullptr;
   double values[4];  // by role; values[kNone] unused, values[kTime] only with a time column
   for (long column = 1;; ++column) {
     if (const std::uint8_t role = role_of[column]; role != kNone) {
@@ -717,6 +739,20 @@ const char* Parser::ParseRowFast(const char* p, long row) {
   y_[row] = values[kOutput];
   if (layout_.index[kTime] != 0) Store(kTime, row, values[kTime]);
   return p + 1;
+}
+
+// The rows from the reader's position on that take the fast walk, up to the first one that does
+// not (left to the reader and ParseRow); `row` is the first one's index. Returns how many.
+long Parser::ParseFastRows(LineReader* reader, long row) {
+  const char* p = reader->position();
+  const long first = row;
+  while (const char* next = ParseRowFast(p, row)) {
+    Release(p);
+    p = next;
+    ++row;
+  }
+  reader->Skip(p, row - first);
+  return row - first;
 }
 
 // The line's last non-blank character is the delimiter: an empty last field, ignored.
@@ -871,15 +907,7 @@ IoRecord Parser::Run() {
   long header_line = 0;
   bool fast_rows = false;  // ParseRowFast applies (not for whitespace-delimited records)
   while (true) {
-    if (fast_rows && pending_blank == 0) {
-      const char* begin = reader.position();
-      if (const char* next = ParseRowFast(begin, rows); next != nullptr) {
-        reader.Skip(next);
-        ++rows;
-        Release(begin);
-        continue;
-      }
-    }
+    if (fast_rows && pending_blank == 0) rows += ParseFastRows(&reader, rows);
     if (!reader.Next(&line)) break;
     const LineKind kind = Classify(line);
     if (kind == LineKind::kComment) continue;
@@ -898,6 +926,10 @@ IoRecord Parser::Run() {
       fast_rows = layout_.delimiter != ' ';
       u_.resize(max_rows);
       y_.resize(max_rows);
+      if (file_ == nullptr) {  // (the large-file path, LargeFileMap, is left as it was)
+        PrefaultForWriting(u_.data(), sizeof(double) * static_cast<std::size_t>(max_rows));
+        PrefaultForWriting(y_.data(), sizeof(double) * static_cast<std::size_t>(max_rows));
+      }
       if (layout_.index[kTime] != 0 && keep_time_) t_.resize(static_cast<std::size_t>(max_rows));
       if (layout_.has_header) {
         header_line = line.number;
