@@ -777,11 +777,12 @@ bool AgreesWithFromChars(const std::string& number, const std::string& tail) {
   return true;
 }
 
-// What can follow a number: the first eight end it, the rest continue it or make it refused
+// What can follow a number: the first nine end it, the rest continue it or make it refused
 // ("1.5e" is 1.5 for from_chars, left to it: an 'e' without exponent digits).
-const char* const kTails[] = {"",         ",", "\n", "\r\n", ";", "\t", " ",
-                              ",1.5,2\n", "x", "-",  ".",    "e", "E+", "5"};
-constexpr std::size_t kEndingTails = 8;
+// The long one leaves 8 bytes to load after any digit (the 8-byte steps' other branch).
+const char* const kTails[] = {"",  ",", "\n", "\r\n", ";",  "\t", " ", ",1.5,2\n", ",0.125,7,8,9\n",
+                              "x", "-", ".",  "e",    "E+", "5"};
+constexpr std::size_t kEndingTails = 9;
 
 TEST(CsvScanTest, PlainDecimalsAreFromCharsBitForBit) {
   // The forms a logger writes are taken by the fast path (so that this test checks it).

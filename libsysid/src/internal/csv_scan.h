@@ -13,12 +13,13 @@
 //
 // Accepted here: [-]D*[.D*][(e|E)[+|-]D{1,5}] with at least one mantissa digit, at most 19
 // mantissa digits (leading zeros included, so that m cannot wrap), m <= 2^53 and the resulting
-// exponent in [-22, 22]. A '+', "inf", "nan", a hexadecimal or a longer number returns nullptr
-// (not a failure: the caller asks from_chars). Where a number is accepted, the end pointer is the
-// one from_chars returns: the grammar is the same, and an 'e' without exponent digits (where
-// from_chars stops before the 'e') is left to from_chars.
-// Tested against std::from_chars bit for bit, and CountLines against std::count
-// (tests/sysid/csv_test.cc, CsvScanTest).
+// exponent in [-22, 22]. The fraction's first 8 digits and the next 1..7 are converted with SWAR
+// (8 bytes a step), the rest digit by digit. A '+', "inf", "nan", a hexadecimal or a longer number
+// returns nullptr (not a failure: the caller asks from_chars). Where a number is accepted, the end
+// pointer is the one from_chars returns: the grammar is the same, and an 'e' without exponent
+// digits (where from_chars stops before the 'e') is left to from_chars. Tested against
+// std::from_chars bit for bit, and CountLines against std::count (tests/sysid/csv_test.cc,
+// CsvScanTest).
 #ifndef SYSID_INTERNAL_CSV_SCAN_H_
 #define SYSID_INTERNAL_CSV_SCAN_H_
 
@@ -91,6 +92,10 @@ inline std::uint32_t EightDigitsValue(std::uint64_t v) {
   return static_cast<std::uint32_t>(sum >> 32);
 }
 
+/// 10^k, k = 0..8, as integers.
+inline constexpr std::uint64_t kPow10Int[9] = {1,      10,      100,      1000,     10000,
+                                               100000, 1000000, 10000000, 100000000};
+
 /// Whether c is an ASCII digit; *d is then its value.
 inline bool Digit(char c, unsigned* d) {
   *d = static_cast<unsigned char>(c) - unsigned{'0'};
@@ -127,6 +132,27 @@ inline const char* ParseDecimal(const char* p, const char* end, double* value) {
       if (AreEightDigits(v)) {
         m = m * 100000000 + EightDigitsValue(v);
         q += 8;
+        // The next 1..7 digits at once: the first byte that is not a digit (a zero byte of
+        // not_digit is a digit: the AreEightDigits test per byte; a carry from a byte >= 0xFA
+        // only reaches bytes after it) gives n, and the n digits are shifted to the top of the
+        // word with '0's below them, for one EightDigitsValue. No branch per digit (whose exit
+        // the processor mispredicts when the lengths vary): fewer cycles, a few more
+        // instructions. Eight digits (not_digit == 0) are left to the loop below.
+        if (end - q >= 8) {
+          std::memcpy(&v, q, 8);
+          constexpr std::uint64_t kHigh = 0xF0F0F0F0F0F0F0F0;
+          const std::uint64_t not_digit =
+              ((v & kHigh) | (((v + 0x0606060606060606) & kHigh) >> 4)) ^ 0x3333333333333333;
+          if (not_digit != 0) {
+            const int n = __builtin_ctzll(not_digit) >> 3;  // digits before the first non-digit
+            if (n > 0) {
+              const int shift = 8 * (8 - n);  // 8..56
+              m = m * kPow10Int[n] +
+                  EightDigitsValue((v << shift) | (0x3030303030303030 >> (64 - shift)));
+              q += n;
+            }
+          }
+        }
       }
     }
 #endif
