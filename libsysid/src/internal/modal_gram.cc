@@ -3,12 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstring>
 #include <limits>
 #include <utility>
-
-#ifdef SYSID_SIMD_X86
-#include <immintrin.h>
-#endif
 
 namespace sysid::internal {
 namespace {
@@ -131,10 +128,11 @@ void PutProducts(Eigen::MatrixXd& G, Eigen::Index cx, bool px, Eigen::Index cy, 
   if (px && py) put(cx + 1, cy + 1, 0.5 * (H.real() - S.real()));  // sum Im X Im Y
 }
 
-// s += x, compensated (Kahan); the sum is s - c.
-__attribute__((always_inline)) inline void Compensated(double x, double* s, double* c) {
-  const double y = x - *c;
-  const double t = *s + y;
+// s += x, compensated (Kahan); the sum is s - c. T: double or a vector of doubles.
+template <class T>
+__attribute__((always_inline)) inline void Compensated(const T& x, T* s, T* c) {
+  const T y = x - *c;
+  const T t = *s + y;
   *c = (t - *s) - y;
   *s = t;
 }
@@ -194,144 +192,78 @@ void RunBurnIn(Accumulators& acc, Eigen::Index live, const double* u, Eigen::Ind
   }
 }
 
-#ifndef SYSID_SIMD_X86
-// `len` fitted samples with the first `live` initial-state regressors running: each sample's
-// sums, then the step to the next sample. Every operation is elementwise over the modes, in the
-// order written here; RunFittedSse2 and RunFittedAvx2 (internal/simd.h) do the same on two and
-// four modes at a time, so that all give the same results (the file is compiled without FMA
-// contraction). This plain one is what other processors run.
-void RunFittedPlain(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
-                    Eigen::Index len) {
-  const Eigen::Index M = acc.pr.size();
-  double* __restrict w_r = acc.wr.data();
-  double* __restrict w_i = acc.wi.data();
-  double* __restrict R_r = acc.Rr.data();
-  double* __restrict R_i = acc.Ri.data();
-  double* __restrict c_r = acc.cRr.data();
-  double* __restrict c_i = acc.cRi.data();
-  double* __restrict g_r = acc.gr.data();
-  double* __restrict g_i = acc.gi.data();
-  const double* __restrict p_r = acc.pr.data();
-  const double* __restrict p_i = acc.pi.data();
-  double* __restrict q_r = acc.qr.data();
-  double* __restrict q_i = acc.qi.data();
-  double* __restrict V_r = acc.Vr.data();
-  double* __restrict V_i = acc.Vi.data();
-  double* __restrict d_r = acc.cVr.data();
-  double* __restrict d_i = acc.cVi.data();
-  double* __restrict h_r = acc.hr.data();
-  double* __restrict h_i = acc.hi.data();
-  const double* __restrict x_r = acc.qpr.data();
-  const double* __restrict x_i = acc.qpi.data();
-  double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
-  for (Eigen::Index j = 0; j < len; ++j) {
-    const double uk = u[j], yk = y[j];
-    for (Eigen::Index a = 0; a < M; ++a) {
-      const double xr = w_r[a], xi = w_i[a];
-      Compensated(xr * uk, &R_r[a], &c_r[a]);
-      Compensated(xi * uk, &R_i[a], &c_i[a]);
-      g_r[a] += xr * yk;
-      g_i[a] += xi * yk;
-      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
-      w_i[a] = p_i[a] * xr + p_r[a] * xi;
-    }
-    for (Eigen::Index q = 0; q < live; ++q) {
-      const double xr = q_r[q], xi = q_i[q];
-      Compensated(xr * uk, &V_r[q], &d_r[q]);
-      Compensated(xi * uk, &V_i[q], &d_i[q]);
-      h_r[q] += xr * yk;
-      h_i[q] += xi * yk;
-      q_r[q] = x_r[q] * xr - x_i[q] * xi;
-      q_i[q] = x_i[q] * xr + x_r[q] * xi;
-    }
-    Compensated(uk * uk, &U2, &cU2);
-    uy += uk * yk;
-    yy += yk * yk;
+// Values of T (double, or a GCC/Clang vector of 2 or 4 doubles) at p and into p.
+// (By reference: a 32-byte vector passed or returned by value would change the ABI between the
+// SSE2 and AVX2 functions.)
+template <class T>
+__attribute__((always_inline)) inline T& Load(T& v, const double* p) {
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class T>
+__attribute__((always_inline)) inline void Store(double* p, const T& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// One fitted sample's sums and step for the modes a .. a + lanes - 1 (lanes = sizeof(T) / 8):
+// R += w u and V += q u compensated, g += w y, h += q y, w <- p w + u, q <- p q.
+template <class T>
+__attribute__((always_inline)) inline void StepRegressors(const T& uk, const T& yk,
+                                                          const double* p_r, const double* p_i,
+                                                          double* w_r, double* w_i, double* R_r,
+                                                          double* R_i, double* c_r, double* c_i,
+                                                          double* g_r, double* g_i, bool driven) {
+  T xr, xi, pr, pi, s, c, g;
+  Load(xr, w_r);
+  Load(xi, w_i);
+  Load(pr, p_r);
+  Load(pi, p_i);
+  Compensated(xr * uk, &Load(s, R_r), &Load(c, c_r));
+  Store(R_r, s);
+  Store(c_r, c);
+  Compensated(xi * uk, &Load(s, R_i), &Load(c, c_i));
+  Store(R_i, s);
+  Store(c_i, c);
+  Store(g_r, Load(g, g_r) + xr * yk);
+  Store(g_i, Load(g, g_i) + xi * yk);
+  if (driven) {
+    Store(w_r, pr * xr - pi * xi + uk);
+  } else {
+    Store(w_r, pr * xr - pi * xi);
   }
-  acc.U2 = U2;
-  acc.cU2 = cU2;
-  acc.uy = uy;
-  acc.yy = yy;
+  Store(w_i, pi * xr + pr * xi);
 }
 
-#else
-
-// Compensated() on two lanes: the same operations in the same order.
-inline void CompensatedSse2(__m128d x, double* s, double* c) {
-  const __m128d sv = _mm_loadu_pd(s);
-  const __m128d y = _mm_sub_pd(x, _mm_loadu_pd(c));
-  const __m128d t = _mm_add_pd(sv, y);
-  _mm_storeu_pd(c, _mm_sub_pd(_mm_sub_pd(t, sv), y));
-  _mm_storeu_pd(s, t);
-}
-
-// RunFittedPlain two modes at a time (GCC 12 does not vectorise that loop nest by itself), the
-// rest of the modes as written there.
-void RunFittedSse2(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
-                   Eigen::Index len) {
+// `len` fitted samples with the first `live` initial-state regressors running: each sample's
+// sums, then the step to the next sample, V (a vector of W doubles) for W modes at a time and
+// the rest one by one. Every operation is elementwise over the modes in the order written, so
+// that the SSE2 (W = 2), AVX2 (W = 4, internal/simd.h) and plain (W = 1) instances give the same
+// results (the file is compiled without FMA contraction).
+template <class V, int W>
+__attribute__((always_inline)) inline void RunFittedLanes(Accumulators& acc, Eigen::Index live,
+                                                          const double* u, const double* y,
+                                                          Eigen::Index len) {
   const Eigen::Index M = acc.pr.size();
-  const Eigen::Index MW = M - M % 2, LW = live - live % 2;
-  double* w_r = acc.wr.data();
-  double* w_i = acc.wi.data();
-  double* R_r = acc.Rr.data();
-  double* R_i = acc.Ri.data();
-  double* c_r = acc.cRr.data();
-  double* c_i = acc.cRi.data();
-  double* g_r = acc.gr.data();
-  double* g_i = acc.gi.data();
-  const double* p_r = acc.pr.data();
-  const double* p_i = acc.pi.data();
-  double* q_r = acc.qr.data();
-  double* q_i = acc.qi.data();
-  double* V_r = acc.Vr.data();
-  double* V_i = acc.Vi.data();
-  double* d_r = acc.cVr.data();
-  double* d_i = acc.cVi.data();
-  double* h_r = acc.hr.data();
-  double* h_i = acc.hi.data();
-  const double* x_r = acc.qpr.data();
-  const double* x_i = acc.qpi.data();
+  const Eigen::Index MW = M - M % W, LW = live - live % W;
   double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
   for (Eigen::Index j = 0; j < len; ++j) {
     const double uk = u[j], yk = y[j];
-    const __m128d U = _mm_set1_pd(uk), Y = _mm_set1_pd(yk);
-    for (Eigen::Index a = 0; a < MW; a += 2) {
-      const __m128d xr = _mm_loadu_pd(w_r + a), xi = _mm_loadu_pd(w_i + a);
-      CompensatedSse2(_mm_mul_pd(xr, U), R_r + a, c_r + a);
-      CompensatedSse2(_mm_mul_pd(xi, U), R_i + a, c_i + a);
-      _mm_storeu_pd(g_r + a, _mm_add_pd(_mm_loadu_pd(g_r + a), _mm_mul_pd(xr, Y)));
-      _mm_storeu_pd(g_i + a, _mm_add_pd(_mm_loadu_pd(g_i + a), _mm_mul_pd(xi, Y)));
-      const __m128d pr = _mm_loadu_pd(p_r + a), pi = _mm_loadu_pd(p_i + a);
-      _mm_storeu_pd(w_r + a, _mm_add_pd(_mm_sub_pd(_mm_mul_pd(pr, xr), _mm_mul_pd(pi, xi)), U));
-      _mm_storeu_pd(w_i + a, _mm_add_pd(_mm_mul_pd(pi, xr), _mm_mul_pd(pr, xi)));
+    const V U = V{} + uk, Y = V{} + yk;
+    for (Eigen::Index a = 0; a < MW; a += W) {
+      StepRegressors<V>(U, Y, &acc.pr[a], &acc.pi[a], &acc.wr[a], &acc.wi[a], &acc.Rr[a],
+                        &acc.Ri[a], &acc.cRr[a], &acc.cRi[a], &acc.gr[a], &acc.gi[a], true);
     }
     for (Eigen::Index a = MW; a < M; ++a) {
-      const double xr = w_r[a], xi = w_i[a];
-      Compensated(xr * uk, &R_r[a], &c_r[a]);
-      Compensated(xi * uk, &R_i[a], &c_i[a]);
-      g_r[a] += xr * yk;
-      g_i[a] += xi * yk;
-      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
-      w_i[a] = p_i[a] * xr + p_r[a] * xi;
+      StepRegressors<double>(uk, yk, &acc.pr[a], &acc.pi[a], &acc.wr[a], &acc.wi[a], &acc.Rr[a],
+                             &acc.Ri[a], &acc.cRr[a], &acc.cRi[a], &acc.gr[a], &acc.gi[a], true);
     }
-    for (Eigen::Index q = 0; q < LW; q += 2) {
-      const __m128d xr = _mm_loadu_pd(q_r + q), xi = _mm_loadu_pd(q_i + q);
-      CompensatedSse2(_mm_mul_pd(xr, U), V_r + q, d_r + q);
-      CompensatedSse2(_mm_mul_pd(xi, U), V_i + q, d_i + q);
-      _mm_storeu_pd(h_r + q, _mm_add_pd(_mm_loadu_pd(h_r + q), _mm_mul_pd(xr, Y)));
-      _mm_storeu_pd(h_i + q, _mm_add_pd(_mm_loadu_pd(h_i + q), _mm_mul_pd(xi, Y)));
-      const __m128d pr = _mm_loadu_pd(x_r + q), pi = _mm_loadu_pd(x_i + q);
-      _mm_storeu_pd(q_r + q, _mm_sub_pd(_mm_mul_pd(pr, xr), _mm_mul_pd(pi, xi)));
-      _mm_storeu_pd(q_i + q, _mm_add_pd(_mm_mul_pd(pi, xr), _mm_mul_pd(pr, xi)));
+    for (Eigen::Index q = 0; q < LW; q += W) {
+      StepRegressors<V>(U, Y, &acc.qpr[q], &acc.qpi[q], &acc.qr[q], &acc.qi[q], &acc.Vr[q],
+                        &acc.Vi[q], &acc.cVr[q], &acc.cVi[q], &acc.hr[q], &acc.hi[q], false);
     }
     for (Eigen::Index q = LW; q < live; ++q) {
-      const double xr = q_r[q], xi = q_i[q];
-      Compensated(xr * uk, &V_r[q], &d_r[q]);
-      Compensated(xi * uk, &V_i[q], &d_i[q]);
-      h_r[q] += xr * yk;
-      h_i[q] += xi * yk;
-      q_r[q] = x_r[q] * xr - x_i[q] * xi;
-      q_i[q] = x_i[q] * xr + x_r[q] * xi;
+      StepRegressors<double>(uk, yk, &acc.qpr[q], &acc.qpi[q], &acc.qr[q], &acc.qi[q], &acc.Vr[q],
+                             &acc.Vi[q], &acc.cVr[q], &acc.cVi[q], &acc.hr[q], &acc.hi[q], false);
     }
     Compensated(uk * uk, &U2, &cU2);
     uy += uk * yk;
@@ -343,94 +275,20 @@ void RunFittedSse2(Accumulators& acc, Eigen::Index live, const double* u, const 
   acc.yy = yy;
 }
 
-// Compensated() on four lanes: the same operations in the same order.
-__attribute__((target("avx2"))) inline void CompensatedAvx2(__m256d x, double* s, double* c) {
-  const __m256d sv = _mm256_loadu_pd(s);
-  const __m256d y = _mm256_sub_pd(x, _mm256_loadu_pd(c));
-  const __m256d t = _mm256_add_pd(sv, y);
-  _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_sub_pd(t, sv), y));
-  _mm256_storeu_pd(s, t);
+typedef double Double2 __attribute__((vector_size(16)));
+typedef double Double4 __attribute__((vector_size(32)));
+
+void RunFittedSse2(Accumulators& acc, Eigen::Index live, const double* u, const double* y,
+                   Eigen::Index len) {
+  RunFittedLanes<Double2, 2>(acc, live, u, y, len);
 }
 
-// RunFittedPlain four modes at a time, the rest of the modes as written there.
+#ifdef SYSID_SIMD_X86
 __attribute__((target("avx2"))) void RunFittedAvx2(Accumulators& acc, Eigen::Index live,
                                                    const double* u, const double* y,
                                                    Eigen::Index len) {
-  const Eigen::Index M = acc.pr.size();
-  const Eigen::Index MW = M - M % 4, LW = live - live % 4;
-  double* w_r = acc.wr.data();
-  double* w_i = acc.wi.data();
-  double* R_r = acc.Rr.data();
-  double* R_i = acc.Ri.data();
-  double* c_r = acc.cRr.data();
-  double* c_i = acc.cRi.data();
-  double* g_r = acc.gr.data();
-  double* g_i = acc.gi.data();
-  const double* p_r = acc.pr.data();
-  const double* p_i = acc.pi.data();
-  double* q_r = acc.qr.data();
-  double* q_i = acc.qi.data();
-  double* V_r = acc.Vr.data();
-  double* V_i = acc.Vi.data();
-  double* d_r = acc.cVr.data();
-  double* d_i = acc.cVi.data();
-  double* h_r = acc.hr.data();
-  double* h_i = acc.hi.data();
-  const double* x_r = acc.qpr.data();
-  const double* x_i = acc.qpi.data();
-  double U2 = acc.U2, cU2 = acc.cU2, uy = acc.uy, yy = acc.yy;
-  for (Eigen::Index j = 0; j < len; ++j) {
-    const double uk = u[j], yk = y[j];
-    const __m256d U = _mm256_set1_pd(uk), Y = _mm256_set1_pd(yk);
-    for (Eigen::Index a = 0; a < MW; a += 4) {
-      const __m256d xr = _mm256_loadu_pd(w_r + a), xi = _mm256_loadu_pd(w_i + a);
-      CompensatedAvx2(_mm256_mul_pd(xr, U), R_r + a, c_r + a);
-      CompensatedAvx2(_mm256_mul_pd(xi, U), R_i + a, c_i + a);
-      _mm256_storeu_pd(g_r + a, _mm256_add_pd(_mm256_loadu_pd(g_r + a), _mm256_mul_pd(xr, Y)));
-      _mm256_storeu_pd(g_i + a, _mm256_add_pd(_mm256_loadu_pd(g_i + a), _mm256_mul_pd(xi, Y)));
-      const __m256d pr = _mm256_loadu_pd(p_r + a), pi = _mm256_loadu_pd(p_i + a);
-      _mm256_storeu_pd(
-          w_r + a, _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(pr, xr), _mm256_mul_pd(pi, xi)), U));
-      _mm256_storeu_pd(w_i + a, _mm256_add_pd(_mm256_mul_pd(pi, xr), _mm256_mul_pd(pr, xi)));
-    }
-    for (Eigen::Index a = MW; a < M; ++a) {
-      const double xr = w_r[a], xi = w_i[a];
-      Compensated(xr * uk, &R_r[a], &c_r[a]);
-      Compensated(xi * uk, &R_i[a], &c_i[a]);
-      g_r[a] += xr * yk;
-      g_i[a] += xi * yk;
-      w_r[a] = p_r[a] * xr - p_i[a] * xi + uk;
-      w_i[a] = p_i[a] * xr + p_r[a] * xi;
-    }
-    for (Eigen::Index q = 0; q < LW; q += 4) {
-      const __m256d xr = _mm256_loadu_pd(q_r + q), xi = _mm256_loadu_pd(q_i + q);
-      CompensatedAvx2(_mm256_mul_pd(xr, U), V_r + q, d_r + q);
-      CompensatedAvx2(_mm256_mul_pd(xi, U), V_i + q, d_i + q);
-      _mm256_storeu_pd(h_r + q, _mm256_add_pd(_mm256_loadu_pd(h_r + q), _mm256_mul_pd(xr, Y)));
-      _mm256_storeu_pd(h_i + q, _mm256_add_pd(_mm256_loadu_pd(h_i + q), _mm256_mul_pd(xi, Y)));
-      const __m256d pr = _mm256_loadu_pd(x_r + q), pi = _mm256_loadu_pd(x_i + q);
-      _mm256_storeu_pd(q_r + q, _mm256_sub_pd(_mm256_mul_pd(pr, xr), _mm256_mul_pd(pi, xi)));
-      _mm256_storeu_pd(q_i + q, _mm256_add_pd(_mm256_mul_pd(pi, xr), _mm256_mul_pd(pr, xi)));
-    }
-    for (Eigen::Index q = LW; q < live; ++q) {
-      const double xr = q_r[q], xi = q_i[q];
-      Compensated(xr * uk, &V_r[q], &d_r[q]);
-      Compensated(xi * uk, &V_i[q], &d_i[q]);
-      h_r[q] += xr * yk;
-      h_i[q] += xi * yk;
-      q_r[q] = x_r[q] * xr - x_i[q] * xi;
-      q_i[q] = x_i[q] * xr + x_r[q] * xi;
-    }
-    Compensated(uk * uk, &U2, &cU2);
-    uy += uk * yk;
-    yy += yk * yk;
-  }
-  acc.U2 = U2;
-  acc.cU2 = cU2;
-  acc.uy = uy;
-  acc.yy = yy;
+  RunFittedLanes<Double4, 4>(acc, live, u, y, len);
 }
-
 #endif
 
 using RunFittedKernel = void (*)(Accumulators&, Eigen::Index, const double*, const double*,
@@ -438,11 +296,10 @@ using RunFittedKernel = void (*)(Accumulators&, Eigen::Index, const double*, con
 
 RunFittedKernel FittedKernel(SimdVariant variant) {
 #ifdef SYSID_SIMD_X86
-  return variant == SimdVariant::kAvx2 ? &RunFittedAvx2 : &RunFittedSse2;
-#else
-  (void)variant;
-  return &RunFittedPlain;
+  if (variant == SimdVariant::kAvx2) return &RunFittedAvx2;
 #endif
+  (void)variant;
+  return &RunFittedSse2;
 }
 
 // An entry pair (S = sum x y, H = sum x conj(y)) of the products of w_a with w_b (q < 0) or
