@@ -96,7 +96,10 @@ foreach(dir sysid afc apps)
       gtest_discover_tests(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                            DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     else()
-      flapkit_gtest_suites(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1800)
+      # SparseReduce (its 2,000- and 20,000-state strip models): about 60 s alone, 120 s in a
+      # cold CI run; started first so that the other suites fill the other core meanwhile.
+      flapkit_gtest_suites(${dir}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 1800
+                           LONG_SUITES SparseReduce)
     endif()
   endif()
 endforeach()
